@@ -1,0 +1,15 @@
+//! Equations of motion derived from energies at compile time.
+#![warn(missing_docs)]
+
+extern crate self as lagrangian;
+
+pub use lagrangian_derive::lagrangian;
+pub use lagrangian_runtime as runtime;
+pub use lagrangian_runtime::{MassMatrixError, System};
+pub use nalgebra;
+
+#[doc(hidden)]
+pub mod __private {
+    pub use lagrangian_runtime::{solve_spd, MassMatrixError, System};
+    pub use nalgebra;
+}
