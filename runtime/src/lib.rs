@@ -3,7 +3,9 @@
 #![warn(missing_docs)]
 
 pub mod input;
+mod sample;
 mod system;
 
 pub use input::Input;
+pub use sample::Sample;
 pub use system::{solve_spd, MassMatrixError, System};
