@@ -8,8 +8,10 @@ pub use lagrangian_runtime as runtime;
 pub use lagrangian_runtime::{MassMatrixError, System};
 pub use nalgebra;
 
+pub mod models;
+
 #[doc(hidden)]
 pub mod __private {
-    pub use lagrangian_runtime::{solve_spd, MassMatrixError, System};
+    pub use lagrangian_runtime::{MassMatrixError, System, solve_spd};
     pub use nalgebra;
 }

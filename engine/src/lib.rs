@@ -1,7 +1,24 @@
 //! Symbolic engine behind `#[lagrangian]`.
-use proc_macro2::TokenStream;
+//!
+//! A plain library, so the derivation can be unit-, property- and
+//! benchmark-tested without going through rustc:
+//!
+//! - [`expr`]: the hash-consed expression DAG with canonicalizing constructors;
+//! - [`diff`]: forward-mode symbolic differentiation with memoization;
+//! - [`lagrange`]: Lagrange's equation, giving M(t, q) and f(t, q, q̇, u);
+//! - [`emit`]: straight-line programs (CSE) and their Rust rendering;
+//! - [`print`]: the equations as readable text and as LaTeX;
+//! - [`parse`], [`lower`], [`expand`]: the `#[lagrangian]` attribute, from
+//!   tokens to a model to generated code.
+#![warn(missing_docs)]
 
-/// Expands `#[lagrangian(attr)] item`.
-pub fn expand(_attr: TokenStream, item: TokenStream) -> TokenStream {
-    item
-}
+pub mod diff;
+pub mod emit;
+pub mod expand;
+pub mod expr;
+pub mod lagrange;
+pub mod lower;
+pub mod parse;
+pub mod print;
+
+pub use expand::{Derived, expand, expand_checked};

@@ -2,10 +2,22 @@
 //! trajectories, energy and momentum checks, CSV and plots.
 #![warn(missing_docs)]
 
+pub mod csv;
+pub mod error;
 pub mod input;
+pub mod integrate;
+pub mod modal;
+pub mod plot;
 mod sample;
 mod system;
+#[doc(hidden)]
+pub mod test_systems;
+pub mod trajectory;
 
-pub use input::Input;
+pub use csv::{CsvError, CsvSink, CsvWriter};
+pub use error::SimError;
+pub use input::{BangCoastBang, Input, ProfileError, SwingFree};
+pub use integrate::{Method, Output, Solver, SolverBuilder, Stats};
 pub use sample::Sample;
-pub use system::{solve_spd, MassMatrixError, System};
+pub use system::{MassMatrixError, System, solve_spd};
+pub use trajectory::{Recorder, Row, RowBuilder, Trajectory};

@@ -1,0 +1,439 @@
+//! Straight-line programs: common-subexpression elimination and Rust emission.
+//!
+//! A [`Program`] holds one `let` for every distinct non-leaf node reachable
+//! from its outputs, in id order (children first), so every subexpression is
+//! computed once; a `sin` and a `cos` of the same argument become one
+//! `sin_cos`. The program can be interpreted (for tests) or rendered as Rust
+//! tokens; rendering inlines locals used exactly once, which changes the text
+//! but not the operations.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::expr::{Func, Graph, Id, Node, Sym};
+
+/// A value an operation reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Operand {
+    /// A number.
+    Num(f64),
+    /// A symbol (time, parameter, coordinate, velocity or input).
+    Sym(Sym),
+    /// The result of an earlier `let`.
+    Local(usize),
+}
+
+/// An operation of a `let`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Op {
+    /// `constant + Σ k·x`.
+    Sum(f64, Vec<(Operand, f64)>),
+    /// `Π x^e`, integer exponents.
+    Product(Vec<(Operand, i32)>),
+    /// `a.powf(b)`.
+    Pow(Operand, Operand),
+    /// `f(a)`.
+    Func(Func, Operand),
+    /// `y.atan2(x)`.
+    Atan2(Operand, Operand),
+    /// `(sin a, cos a)`, defining two locals.
+    SinCos(Operand),
+}
+
+/// One `let`: its operation and the locals it defines (two for `SinCos`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Let {
+    /// Locals defined.
+    pub targets: Vec<usize>,
+    /// The operation.
+    pub op: Op,
+}
+
+/// A straight-line program computing some outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Program {
+    /// The `let`s, in order.
+    pub lets: Vec<Let>,
+    /// Number of locals.
+    pub locals: usize,
+    /// Output values.
+    pub outputs: Vec<Operand>,
+    /// How often each local is read (by lets and outputs).
+    pub uses: Vec<usize>,
+    /// Symbols read.
+    pub symbols: Vec<Sym>,
+}
+
+impl Program {
+    /// Builds the program for `roots`, one `let` per distinct reachable node.
+    pub fn new(g: &Graph, roots: &[Id]) -> Program {
+        let reachable = g.reachable(roots);
+        let mut local_of: HashMap<Id, usize> = HashMap::new();
+        let mut sin_cos: HashMap<Id, (Option<Id>, Option<Id>)> = HashMap::new();
+        for &id in &reachable {
+            if let Node::Func(f @ (Func::Sin | Func::Cos), a) = *g.node(id) {
+                let e = sin_cos.entry(a).or_default();
+                if f == Func::Sin {
+                    e.0 = Some(id);
+                } else {
+                    e.1 = Some(id);
+                }
+            }
+        }
+        let mut symbols = Vec::new();
+        let mut lets = Vec::new();
+        let mut locals = 0usize;
+        for &id in &reachable {
+            match g.node(id) {
+                Node::Const(_) => continue,
+                Node::Sym(s) => {
+                    symbols.push(*s);
+                    continue;
+                }
+                _ => {}
+            }
+            if local_of.contains_key(&id) {
+                continue; // the second half of a sin_cos pair
+            }
+            let operand = |x: Id| operand(g, &local_of, x);
+            let op = match g.node(id) {
+                Node::Const(_) | Node::Sym(_) => unreachable!("leaves handled above"),
+                Node::Add(c, terms) => Op::Sum(
+                    c.get(),
+                    terms.iter().map(|&(t, k)| (operand(t), k.get())).collect(),
+                ),
+                Node::Mul(factors) => {
+                    Op::Product(factors.iter().map(|&(f, e)| (operand(f), e)).collect())
+                }
+                Node::Pow(a, b) => Op::Pow(operand(*a), operand(*b)),
+                Node::Atan2(y, x) => Op::Atan2(operand(*y), operand(*x)),
+                Node::Func(f, a) => {
+                    if let (Func::Sin | Func::Cos, Some((Some(s), Some(c)))) =
+                        (f, sin_cos.get(a).copied())
+                    {
+                        let op = Op::SinCos(operand(*a));
+                        local_of.insert(s, locals);
+                        local_of.insert(c, locals + 1);
+                        lets.push(Let {
+                            targets: vec![locals, locals + 1],
+                            op,
+                        });
+                        locals += 2;
+                        continue;
+                    }
+                    Op::Func(*f, operand(*a))
+                }
+            };
+            local_of.insert(id, locals);
+            lets.push(Let {
+                targets: vec![locals],
+                op,
+            });
+            locals += 1;
+        }
+        let outputs: Vec<Operand> = roots.iter().map(|&r| operand(g, &local_of, r)).collect();
+        let mut uses = vec![0usize; locals];
+        let mut count = |o: &Operand| {
+            if let Operand::Local(l) = o {
+                uses[*l] += 1;
+            }
+        };
+        for l in &lets {
+            l.op.for_each_operand(&mut count);
+        }
+        outputs.iter().for_each(&mut count);
+        Program {
+            lets,
+            locals,
+            outputs,
+            uses,
+            symbols,
+        }
+    }
+
+    /// Evaluates the program.
+    pub fn eval(&self, env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
+        let mut v = vec![0.0; self.locals];
+        let get = |v: &[f64], o: &Operand| match *o {
+            Operand::Num(x) => x,
+            Operand::Sym(s) => env(s),
+            Operand::Local(l) => v[l],
+        };
+        for l in &self.lets {
+            let x = match &l.op {
+                Op::Sum(c, terms) => terms.iter().fold(*c, |a, (t, k)| a + k * get(&v, t)),
+                Op::Product(fs) => fs.iter().fold(1.0, |a, (f, e)| a * get(&v, f).powi(*e)),
+                Op::Pow(a, b) => get(&v, a).powf(get(&v, b)),
+                Op::Func(f, a) => f.apply(get(&v, a)),
+                Op::Atan2(y, x) => get(&v, y).atan2(get(&v, x)),
+                Op::SinCos(a) => {
+                    let (s, c) = get(&v, a).sin_cos();
+                    v[l.targets[0]] = s;
+                    v[l.targets[1]] = c;
+                    continue;
+                }
+            };
+            v[l.targets[0]] = x;
+        }
+        self.outputs.iter().map(|o| get(&v, o)).collect()
+    }
+
+    /// Floating-point operations the program performs, counting each `+`,
+    /// `-`, `*`, `/` and each elementary function call as one (a `sin_cos`
+    /// as one call, `x^e` as |e| − 1 multiplications).
+    pub fn op_count(&self) -> usize {
+        self.lets
+            .iter()
+            .map(|l| match &l.op {
+                Op::Sum(c, terms) => {
+                    let adds = terms.len() - 1 + usize::from(*c != 0.0);
+                    let muls = terms.iter().filter(|(_, k)| k.abs() != 1.0).count();
+                    adds + muls
+                }
+                Op::Product(fs) => {
+                    let total: usize = fs.iter().map(|(_, e)| e.unsigned_abs() as usize).sum();
+                    total.saturating_sub(1) + usize::from(fs.iter().all(|(_, e)| *e < 0))
+                }
+                Op::Pow(..) | Op::Func(..) | Op::Atan2(..) | Op::SinCos(_) => 1,
+            })
+            .sum()
+    }
+}
+
+fn operand(g: &Graph, local_of: &HashMap<Id, usize>, id: Id) -> Operand {
+    match g.node(id) {
+        Node::Const(c) => Operand::Num(c.get()),
+        Node::Sym(s) => Operand::Sym(*s),
+        _ => Operand::Local(local_of[&id]),
+    }
+}
+
+impl Op {
+    fn for_each_operand(&self, f: &mut impl FnMut(&Operand)) {
+        match self {
+            Op::Sum(_, terms) => terms.iter().for_each(|(t, _)| f(t)),
+            Op::Product(fs) => fs.iter().for_each(|(t, _)| f(t)),
+            Op::Pow(a, b) | Op::Atan2(a, b) => {
+                f(a);
+                f(b);
+            }
+            Op::Func(_, a) | Op::SinCos(a) => f(a),
+        }
+    }
+}
+
+/// Renders a number as a Rust `f64` expression.
+pub fn number(x: f64) -> TokenStream {
+    if x.is_nan() {
+        quote!(::core::f64::NAN)
+    } else if x == f64::INFINITY {
+        quote!(::core::f64::INFINITY)
+    } else if x == f64::NEG_INFINITY {
+        quote!(::core::f64::NEG_INFINITY)
+    } else if x < 0.0 {
+        let lit = Literal::f64_unsuffixed(-x);
+        quote!((-#lit))
+    } else {
+        let lit = Literal::f64_unsuffixed(x);
+        quote!(#lit)
+    }
+}
+
+/// `a * b * c`.
+fn join_product(factors: Vec<TokenStream>) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (i, f) in factors.into_iter().enumerate() {
+        if i > 0 {
+            out.extend(quote!(*));
+        }
+        out.extend(f);
+    }
+    out
+}
+
+/// Rendering of programs to Rust tokens.
+pub struct Renderer<'a> {
+    /// The identifier each symbol is bound to.
+    pub symbol: &'a dyn Fn(Sym) -> TokenStream,
+    /// Prefix of temporaries; temporaries get mixed-site hygiene.
+    pub prefix: &'a str,
+}
+
+/// Precedence of a rendered expression, to decide on parentheses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Atom,
+}
+
+impl Renderer<'_> {
+    fn local_ident(&self, l: usize) -> Ident {
+        let mut id = format_ident!("{}{}", self.prefix, l);
+        id.set_span(Span::mixed_site());
+        id
+    }
+
+    /// Renders the program: the `let` statements and the output expressions.
+    /// Locals read exactly once are inlined where they are read.
+    pub fn render(&self, p: &Program) -> (TokenStream, Vec<TokenStream>) {
+        let inline: Vec<bool> = (0..p.locals)
+            .map(|l| p.uses[l] == 1 && !self.is_sin_cos_target(p, l))
+            .collect();
+        let mut exprs: Vec<Option<(TokenStream, Prec)>> = vec![None; p.locals];
+        let mut stmts = TokenStream::new();
+        for l in &p.lets {
+            if let Op::SinCos(a) = &l.op {
+                let a = self.atom(&inline, &mut exprs, a);
+                let s = self.local_ident(l.targets[0]);
+                let c = self.local_ident(l.targets[1]);
+                stmts.extend(quote!(let (#s, #c) = #a.sin_cos();));
+                continue;
+            }
+            let (e, prec) = self.op(&inline, &mut exprs, &l.op);
+            let t = l.targets[0];
+            if inline[t] {
+                exprs[t] = Some((e, prec));
+            } else {
+                let name = self.local_ident(t);
+                stmts.extend(quote!(let #name: f64 = #e;));
+            }
+        }
+        let outputs = p
+            .outputs
+            .iter()
+            .map(|o| self.expr(&inline, &mut exprs, o, Prec::Sum))
+            .collect();
+        (stmts, outputs)
+    }
+
+    fn is_sin_cos_target(&self, p: &Program, l: usize) -> bool {
+        p.lets
+            .iter()
+            .any(|x| matches!(x.op, Op::SinCos(_)) && x.targets.contains(&l))
+    }
+
+    /// An operand rendered so it can take a method call or a factor position.
+    fn atom(
+        &self,
+        inline: &[bool],
+        exprs: &mut [Option<(TokenStream, Prec)>],
+        o: &Operand,
+    ) -> TokenStream {
+        self.expr(inline, exprs, o, Prec::Atom)
+    }
+
+    /// Renders an operand, parenthesized if its precedence is below `min`.
+    fn expr(
+        &self,
+        inline: &[bool],
+        exprs: &mut [Option<(TokenStream, Prec)>],
+        o: &Operand,
+        min: Prec,
+    ) -> TokenStream {
+        let (e, prec) = match *o {
+            Operand::Num(x) => {
+                let prec = if x < 0.0 { Prec::Sum } else { Prec::Atom };
+                (number(x), prec)
+            }
+            Operand::Sym(s) => ((self.symbol)(s), Prec::Atom),
+            Operand::Local(l) if inline[l] => exprs[l].take().expect("inlined local used once"),
+            Operand::Local(l) => {
+                let id = self.local_ident(l);
+                (quote!(#id), Prec::Atom)
+            }
+        };
+        if prec < min { quote!((#e)) } else { e }
+    }
+
+    fn op(
+        &self,
+        inline: &[bool],
+        exprs: &mut [Option<(TokenStream, Prec)>],
+        op: &Op,
+    ) -> (TokenStream, Prec) {
+        match op {
+            Op::Sum(c, terms) => {
+                let mut out = TokenStream::new();
+                for (i, (t, k)) in terms.iter().enumerate() {
+                    let negative = *k < 0.0;
+                    let mag = k.abs();
+                    let body = if mag == 1.0 {
+                        self.expr(inline, exprs, t, Prec::Product)
+                    } else {
+                        let lit = number(mag);
+                        let x = self.expr(inline, exprs, t, Prec::Atom);
+                        quote!(#lit * #x)
+                    };
+                    out.extend(match (i, negative) {
+                        (0, false) => body,
+                        (0, true) => quote!(-#body),
+                        (_, false) => quote!(+ #body),
+                        (_, true) => quote!(- #body),
+                    });
+                }
+                if *c != 0.0 {
+                    let lit = number(c.abs());
+                    out.extend(if *c < 0.0 {
+                        quote!(- #lit)
+                    } else {
+                        quote!(+ #lit)
+                    });
+                }
+                (out, Prec::Sum)
+            }
+            Op::Product(fs) => {
+                let mut num: Vec<TokenStream> = Vec::new();
+                let mut den: Vec<TokenStream> = Vec::new();
+                for (f, e) in fs {
+                    let x = self.expr(inline, exprs, f, Prec::Atom);
+                    let n = e.unsigned_abs();
+                    let side = if *e > 0 { &mut num } else { &mut den };
+                    match n {
+                        1 => side.push(x),
+                        2 | 3 => side.extend(std::iter::repeat_n(x, n as usize)),
+                        _ => {
+                            let lit = Literal::i32_unsuffixed(n as i32);
+                            side.push(quote!(#x.powi(#lit)));
+                        }
+                    }
+                }
+                let num = if num.is_empty() {
+                    quote!(1.0)
+                } else {
+                    join_product(num)
+                };
+                let e = match den.len() {
+                    0 => num,
+                    1 => {
+                        let d = &den[0];
+                        quote!(#num / #d)
+                    }
+                    _ => {
+                        let d = join_product(den);
+                        quote!(#num / (#d))
+                    }
+                };
+                (e, Prec::Product)
+            }
+            Op::Pow(a, b) => {
+                let a = self.atom(inline, exprs, a);
+                let b = self.expr(inline, exprs, b, Prec::Sum);
+                (quote!(#a.powf(#b)), Prec::Atom)
+            }
+            Op::Func(f, a) => {
+                let a = self.atom(inline, exprs, a);
+                let m = format_ident!("{}", f.name());
+                (quote!(#a.#m()), Prec::Atom)
+            }
+            Op::Atan2(y, x) => {
+                let y = self.atom(inline, exprs, y);
+                let x = self.expr(inline, exprs, x, Prec::Sum);
+                (quote!(#y.atan2(#x)), Prec::Atom)
+            }
+            Op::SinCos(_) => unreachable!("rendered by the caller"),
+        }
+    }
+}

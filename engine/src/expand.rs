@@ -1,0 +1,953 @@
+//! From the attribute and the struct to generated code.
+//!
+//! Stages: [`crate::parse`] reads the attribute; [`Model::new`] checks the
+//! struct and every name; lowering turns each declaration into the DAG
+//! (errors collected, each at its token); [`crate::lagrange`] derives the
+//! equations; this module emits the functions, the constants and the
+//! `System` impl. On an error the struct is kept and, where the shape of the
+//! system is known, stub impls are emitted too, so the user sees the error
+//! that matters and not a pile of "no method" errors after it.
+
+use std::collections::{HashMap, HashSet};
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use syn::spanned::Spanned;
+
+use crate::diff::Differentiator;
+use crate::emit::{Program, Renderer};
+use crate::expr::{Graph, Id, Sym};
+use crate::lagrange::{self, Declaration, DeriveError, Equations, Forces};
+use crate::lower::{Lowerer, Value};
+use crate::parse::{Attr, Decl};
+use crate::print::{self, Names, Style};
+
+/// Expands `#[lagrangian(attr)] item`: the entry point of the proc-macro.
+/// Never panics on any input; errors become `compile_error!`s.
+pub fn expand(attr: TokenStream, item: TokenStream) -> TokenStream {
+    match expand_checked(attr, item.clone()) {
+        Ok(tokens) => tokens,
+        Err(Failure { error, stub }) => {
+            let error = error.to_compile_error();
+            let stub = stub.unwrap_or_default();
+            quote!(#item #error #stub)
+        }
+    }
+}
+
+/// An expansion error, with stubs for the items a user may already call.
+pub struct Failure {
+    /// The error(s), each at its token.
+    pub error: syn::Error,
+    /// Stub impls, when the system's shape is known.
+    pub stub: Option<TokenStream>,
+}
+
+impl From<syn::Error> for Failure {
+    fn from(error: syn::Error) -> Self {
+        Failure { error, stub: None }
+    }
+}
+
+/// Expands, returning the error instead of turning it into tokens.
+pub fn expand_checked(attr: TokenStream, item: TokenStream) -> Result<TokenStream, Failure> {
+    let derived = Derived::new(attr, item.clone())?;
+    let generated = derived.generate();
+    Ok(quote!(#item #generated))
+}
+
+/// The checked shape of a system: names and where they came from.
+pub struct Model {
+    /// The struct.
+    pub name: Ident,
+    /// Parameter fields, in order.
+    pub params: Vec<Ident>,
+    /// Coordinates, in order.
+    pub coords: Vec<Ident>,
+    /// Inputs, in order.
+    pub inputs: Vec<Ident>,
+    /// Path of the facade crate.
+    pub krate: TokenStream,
+}
+
+impl Model {
+    fn new(attr: &Attr, item: &syn::ItemStruct, errors: &mut Errors) -> Option<Model> {
+        let krate = match &attr.krate {
+            Some(p) => quote!(#p),
+            None => quote!(::lagrangian),
+        };
+        if !item.generics.params.is_empty() {
+            errors.push(syn::Error::new_spanned(
+                &item.generics,
+                "`#[lagrangian]` structs cannot be generic: parameters are `f64` fields",
+            ));
+        }
+        let mut params = Vec::new();
+        match &item.fields {
+            syn::Fields::Named(named) => {
+                for f in &named.named {
+                    let ident = f.ident.clone().expect("named field");
+                    if !is_f64(&f.ty) {
+                        errors.push(syn::Error::new_spanned(
+                            &f.ty,
+                            format!(
+                                "parameter field `{ident}` must be `f64`: the struct's fields are the \
+                                 system's physical parameters"
+                            ),
+                        ));
+                    }
+                    params.push(ident);
+                }
+            }
+            syn::Fields::Unit => {}
+            syn::Fields::Unnamed(u) => errors.push(syn::Error::new_spanned(
+                u,
+                "`#[lagrangian]` needs named `f64` fields (the parameters), not a tuple struct",
+            )),
+        }
+        let coords = match &attr.coordinates {
+            None => {
+                errors.push(syn::Error::new(
+                    Span::call_site(),
+                    "missing `coordinates(...)`: declare the generalized coordinates, e.g. \
+                     `coordinates(x, theta)`",
+                ));
+                Vec::new()
+            }
+            Some((span, c)) if c.is_empty() => {
+                errors.push(syn::Error::new(*span, "no coordinates declared"));
+                Vec::new()
+            }
+            Some((_, c)) => c.clone(),
+        };
+        // Every name once: parameters, coordinates, inputs, `t`.
+        let mut seen: HashMap<String, &'static str> = HashMap::new();
+        seen.insert("t".into(), "time");
+        for p in &params {
+            seen.insert(p.to_string(), "the parameter field");
+        }
+        for (list, what) in [(&coords, "coordinate"), (&attr.inputs, "input")] {
+            for id in list {
+                let s = id.to_string();
+                match seen.get(s.as_str()) {
+                    Some(&"time") => errors.push(syn::Error::new(
+                        id.span(),
+                        format!("`t` is time and cannot be used as {what} name"),
+                    )),
+                    Some(prev) => errors.push(syn::Error::new(
+                        id.span(),
+                        format!("`{s}` is declared twice: it is already {prev} `{s}`"),
+                    )),
+                    None => {
+                        seen.insert(s, what);
+                    }
+                }
+            }
+        }
+        if attr.kinetic.is_none() {
+            errors.push(syn::Error::new(
+                Span::call_site(),
+                "missing `kinetic = ...`: declare the kinetic energy T(q, dt(q))",
+            ));
+        }
+        Some(Model {
+            name: item.ident.clone(),
+            params,
+            coords,
+            inputs: attr.inputs.clone(),
+            krate,
+        })
+    }
+
+    fn strings(v: &[Ident]) -> Vec<String> {
+        v.iter().map(|i| i.to_string()).collect()
+    }
+}
+
+fn is_f64(ty: &syn::Type) -> bool {
+    match ty {
+        syn::Type::Path(p) if p.qself.is_none() => {
+            let segs: Vec<String> = p
+                .path
+                .segments
+                .iter()
+                .map(|s| s.ident.to_string())
+                .collect();
+            let segs: Vec<&str> = segs.iter().map(String::as_str).collect();
+            matches!(
+                segs.as_slice(),
+                ["f64"] | ["core", "primitive", "f64"] | ["std", "primitive", "f64"]
+            ) && p.path.segments.iter().all(|s| s.arguments.is_none())
+        }
+        syn::Type::Group(g) => is_f64(&g.elem),
+        syn::Type::Paren(p) => is_f64(&p.elem),
+        _ => false,
+    }
+}
+
+/// Errors collected across stages.
+#[derive(Default)]
+struct Errors(Option<syn::Error>);
+
+impl Errors {
+    fn push(&mut self, e: syn::Error) {
+        match &mut self.0 {
+            Some(all) => all.combine(e),
+            None => self.0 = Some(e),
+        }
+    }
+}
+
+/// A derived system: the model, its expressions and its equations.
+pub struct Derived {
+    /// Names.
+    pub model: Model,
+    /// The DAG.
+    pub graph: Graph,
+    /// M, f and the rest.
+    pub equations: Equations,
+}
+
+impl Derived {
+    /// Parses, checks, lowers and derives.
+    pub fn new(attr: TokenStream, item: TokenStream) -> Result<Derived, Failure> {
+        let item: syn::ItemStruct = syn::parse2(item).map_err(|e| {
+            syn::Error::new(
+                e.span(),
+                format!("`#[lagrangian]` applies to a struct with named `f64` fields: {e}"),
+            )
+        })?;
+        let attr: Attr = syn::parse2(attr)?;
+        let mut errors = Errors::default();
+        let model = Model::new(&attr, &item, &mut errors);
+        let model = match (model, errors.0.take()) {
+            (Some(m), None) => m,
+            (Some(m), Some(e)) => {
+                let stub = (!m.coords.is_empty()).then(|| stub(&m));
+                return Err(Failure { error: e, stub });
+            }
+            (None, e) => return Err(e.expect("an error explains the missing model").into()),
+        };
+        let stub_of = |m: &Model| Some(stub(m));
+
+        let mut graph = Graph::new();
+        let mut d = Differentiator::new();
+        let mut globals = HashMap::new();
+        for (i, p) in model.params.iter().enumerate() {
+            globals.insert(
+                p.to_string(),
+                Value::Scalar(graph.sym(Sym::Param(i as u32))),
+            );
+        }
+        for (i, c) in model.coords.iter().enumerate() {
+            globals.insert(
+                c.to_string(),
+                Value::Scalar(graph.sym(Sym::Coord(i as u32))),
+            );
+        }
+        for (i, u) in model.inputs.iter().enumerate() {
+            globals.insert(
+                u.to_string(),
+                Value::Scalar(graph.sym(Sym::Input(i as u32))),
+            );
+        }
+        globals.insert("t".into(), Value::Scalar(graph.sym(Sym::Time)));
+        let mut low = Lowerer::new(&mut graph, &mut d, globals, model.coords.len());
+        for l in &attr.lets {
+            let v = match low.lower(&l.expr) {
+                Ok(v) => v,
+                Err(e) => {
+                    errors.push(e);
+                    // A placeholder keeps later uses from piling up errors.
+                    Value::Scalar(low.g.constant(0.0))
+                }
+            };
+            if let Err(e) = low.bind_global(&l.name, v) {
+                errors.push(e);
+            }
+        }
+        let mut scalar = |decl: &Option<Decl>| -> Option<Id> {
+            let decl = decl.as_ref()?;
+            match low.scalar(&decl.expr) {
+                Ok(id) => Some(id),
+                Err(e) => {
+                    errors.push(e);
+                    None
+                }
+            }
+        };
+        let kinetic = scalar(&attr.kinetic);
+        let potential = scalar(&attr.potential);
+        let power = scalar(&attr.power);
+        let dissipation = scalar(&attr.dissipation);
+        let forces = match &attr.forces {
+            None => None,
+            Some(decl) => match low.lower(&decl.expr) {
+                Ok(Value::Vector(v)) if v.len() == model.coords.len() => Some(v),
+                Ok(Value::Vector(v)) => {
+                    errors.push(syn::Error::new_spanned(
+                        &decl.expr,
+                        format!(
+                            "`forces` has {} components but there are {} coordinates",
+                            v.len(),
+                            model.coords.len()
+                        ),
+                    ));
+                    None
+                }
+                Ok(Value::Scalar(s)) if model.coords.len() == 1 => Some(vec![s]),
+                Ok(Value::Scalar(_)) => {
+                    errors.push(syn::Error::new_spanned(
+                        &decl.expr,
+                        "`forces` must be a vector `[Q1, Q2, ...]`, one per coordinate",
+                    ));
+                    None
+                }
+                Err(e) => {
+                    errors.push(e);
+                    None
+                }
+            },
+        };
+        if let Some(e) = errors.0.take() {
+            return Err(Failure {
+                error: e,
+                stub: stub_of(&model),
+            });
+        }
+        let zero = graph.constant(0.0);
+        let declaration = Declaration {
+            coordinates: model.coords.len(),
+            kinetic: kinetic.expect("checked in Model::new"),
+            potential: potential.unwrap_or(zero),
+            forces: match (power, forces) {
+                (Some(p), _) => Forces::Power(p),
+                (None, Some(f)) => Forces::Direct(f),
+                (None, None) => Forces::None,
+            },
+            dissipation,
+        };
+        let equations = lagrange::derive(&mut graph, &mut d, &declaration).map_err(|e| {
+            let span_of =
+                |d: &Option<Decl>| d.as_ref().map_or(Span::call_site(), |d| d.expr.span());
+            let (span, msg) = derive_error_message(&e, &model);
+            let span = match span {
+                Which::Kinetic => span_of(&attr.kinetic),
+                Which::Potential => span_of(&attr.potential),
+                Which::Power => span_of(&attr.power),
+                Which::Forces => span_of(&attr.forces),
+                Which::Dissipation => span_of(&attr.dissipation),
+                Which::Whole => Span::call_site(),
+            };
+            Failure {
+                error: syn::Error::new(span, msg),
+                stub: stub_of(&model),
+            }
+        })?;
+        Ok(Derived {
+            model,
+            graph,
+            equations,
+        })
+    }
+
+    fn names_owned(&self) -> (Vec<String>, Vec<String>, Vec<String>) {
+        (
+            Model::strings(&self.model.params),
+            Model::strings(&self.model.coords),
+            Model::strings(&self.model.inputs),
+        )
+    }
+
+    /// The equations as text (`style = Text`) or LaTeX.
+    pub fn equations_text(&self, style: Style) -> String {
+        let (params, coords, inputs) = self.names_owned();
+        let names = Names {
+            params: &params,
+            coords: &coords,
+            inputs: &inputs,
+        };
+        let g = &self.graph;
+        let eq = &self.equations;
+        let pr = |id: Id| print::print(g, &names, id, style);
+        let n = coords.len();
+        let mut lines = Vec::new();
+        match style {
+            Style::Text => {
+                lines.push(format!("T = {}", pr(eq.kinetic)));
+                lines.push(format!("V = {}", pr(eq.potential)));
+                for i in 0..n {
+                    lines.push(format!("Q[{i}] = {}", pr(eq.forces[i])));
+                }
+                for i in 0..n {
+                    for j in i..n {
+                        lines.push(format!("M[{i}][{j}] = {}", pr(eq.mass[i][j])));
+                    }
+                }
+                for i in 0..n {
+                    lines.push(format!("f[{i}] = {}", pr(eq.forcing[i])));
+                }
+                lines.join("\n")
+            }
+            Style::Latex => {
+                lines.push(format!("T &= {}", pr(eq.kinetic)));
+                lines.push(format!("V &= {}", pr(eq.potential)));
+                for i in 0..n {
+                    lines.push(format!("Q_{{{}}} &= {}", i + 1, pr(eq.forces[i])));
+                }
+                for i in 0..n {
+                    for j in i..n {
+                        lines.push(format!("M_{{{}{}}} &= {}", i + 1, j + 1, pr(eq.mass[i][j])));
+                    }
+                }
+                for i in 0..n {
+                    lines.push(format!("f_{{{}}} &= {}", i + 1, pr(eq.forcing[i])));
+                }
+                format!(
+                    "\\begin{{aligned}}\n{}\n\\end{{aligned}}",
+                    lines.join(" \\\\\n")
+                )
+            }
+        }
+    }
+
+    /// Ids of the mass matrix in column-major order (symmetric).
+    fn mass_roots(&self) -> Vec<Id> {
+        let n = self.model.coords.len();
+        (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .map(|(i, j)| self.equations.mass[i][j])
+            .collect()
+    }
+
+    /// Straight-line programs of the generated functions, for inspection
+    /// (op counts, benchmarks): `(name, program)`.
+    pub fn programs(&self) -> Vec<(&'static str, Program)> {
+        let eq = &self.equations;
+        let mut mf = self.mass_roots();
+        mf.extend(&eq.forcing);
+        vec![
+            ("mass_matrix", Program::new(&self.graph, &self.mass_roots())),
+            ("forcing", Program::new(&self.graph, &eq.forcing)),
+            ("mass_matrix_and_forcing", Program::new(&self.graph, &mf)),
+            ("kinetic_energy", Program::new(&self.graph, &[eq.kinetic])),
+            (
+                "potential_energy",
+                Program::new(&self.graph, &[eq.potential]),
+            ),
+            ("generalized_forces", Program::new(&self.graph, &eq.forces)),
+            ("momenta", Program::new(&self.graph, &eq.momenta)),
+        ]
+    }
+
+    /// The generated items (everything but the struct itself).
+    pub fn generate(&self) -> TokenStream {
+        let body = self.items();
+        let source = format_source(&body);
+        let name = &self.model.name;
+        let text = self.equations_text(Style::Text);
+        let latex = self.equations_text(Style::Latex);
+        quote! {
+            #body
+            impl #name {
+                /// The derived equations as text: T, V, Q, the upper triangle of M, and f.
+                pub const EQUATIONS: &'static str = #text;
+                /// The derived equations as LaTeX (an `aligned` environment).
+                pub const EQUATIONS_LATEX: &'static str = #latex;
+                /// The Rust that `#[lagrangian]` generated for this struct, formatted
+                /// (this constant and the two above excluded).
+                pub const GENERATED_RUST: &'static str = #source;
+            }
+        }
+    }
+
+    fn items(&self) -> TokenStream {
+        let m = &self.model;
+        let name = &m.name;
+        let krate = &m.krate;
+        let n = m.coords.len();
+        let k = m.inputs.len();
+        let (nl, kl) = (lit(n), lit(k));
+        let na = quote!(#krate::__private::nalgebra);
+        let coords = Model::strings(&m.coords);
+        let inputs = Model::strings(&m.inputs);
+        let eq = &self.equations;
+        let text = self.equations_text(Style::Text);
+        let mut mass_doc = String::from(
+            "The mass matrix M(t, q) = ∂²L/∂q̇∂q̇, derived by `#[lagrangian]`.\n\n```text\n",
+        );
+        let mut force_doc = String::from(
+            "The right-hand side f(t, q, q̇, u) with M q̈ = f: Q + ∂L/∂q − (∂²L/∂q̇∂q) q̇ − ∂²L/∂q̇∂t.\n\n```text\n",
+        );
+        for line in text.lines() {
+            if line.starts_with("M[") {
+                mass_doc.push_str(line);
+                mass_doc.push('\n');
+            } else if line.starts_with("f[") || line.starts_with("Q[") {
+                force_doc.push_str(line);
+                force_doc.push('\n');
+            }
+        }
+        mass_doc.push_str("```");
+        force_doc.push_str("```");
+
+        let gen_fn = |fname: &str, doc: &str, roots: &[Id], ret: Ret, args: Args| {
+            self.function(fname, doc, roots, ret, args)
+        };
+        let mass = gen_fn(
+            "mass_matrix",
+            &mass_doc,
+            &self.mass_roots(),
+            Ret::Matrix,
+            Args::TQ,
+        );
+        let forcing = gen_fn("forcing", &force_doc, &eq.forcing, Ret::Vector, Args::TQVU);
+        let mut mf_roots = self.mass_roots();
+        mf_roots.extend(&eq.forcing);
+        let both = gen_fn(
+            "mass_matrix_and_forcing",
+            "M and f together, sharing their common subexpressions.",
+            &mf_roots,
+            Ret::MatrixVector,
+            Args::TQVU,
+        );
+        let kinetic = gen_fn(
+            "kinetic_energy",
+            "Kinetic energy T.",
+            &[eq.kinetic],
+            Ret::Scalar,
+            Args::TQV,
+        );
+        let potential = gen_fn(
+            "potential_energy",
+            "Potential energy V.",
+            &[eq.potential],
+            Ret::Scalar,
+            Args::TQ,
+        );
+        let forces = gen_fn(
+            "generalized_forces",
+            "Generalized (non-conservative) forces Q; the input power is Q·q̇.",
+            &eq.forces,
+            Ret::Vector,
+            Args::TQVU,
+        );
+        let momenta = gen_fn(
+            "momenta",
+            "Generalized momenta p = ∂L/∂q̇.",
+            &eq.momenta,
+            Ret::Vector,
+            Args::TQV,
+        );
+        let sigs = Signatures::new(&na, n, k);
+        let Signatures { t, q, v, u, .. } = &sigs;
+        let trait_impl = sigs.trait_impl(name, krate, |method, call| quote!(Self::#method(#call)));
+        quote! {
+            impl #name {
+                /// Names of the generalized coordinates, in declaration order.
+                pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
+                /// Names of the inputs, in declaration order.
+                pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+                #mass
+                #forcing
+                #both
+                #kinetic
+                #potential
+                #forces
+                #momenta
+                /// The accelerations q̈ = M⁻¹ f by Cholesky factorization; an error,
+                /// never NaN, when M is not positive definite or not finite.
+                #[inline]
+                pub fn accelerations(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
+                    let (m, f) = self.mass_matrix_and_forcing(#t, #q, #v, #u);
+                    #krate::__private::solve_spd(m, f)
+                }
+            }
+            #trait_impl
+        }
+    }
+
+    fn function(&self, fname: &str, doc: &str, roots: &[Id], ret: Ret, args: Args) -> TokenStream {
+        let m = &self.model;
+        let n = m.coords.len();
+        let k = m.inputs.len();
+        let (nl, kl) = (lit(n), lit(k));
+        let krate = &m.krate;
+        let na = quote!(#krate::__private::nalgebra);
+        let program = Program::new(&self.graph, roots);
+        let used: HashSet<Sym> = program.symbols.iter().copied().collect();
+        let sigs = Signatures::new(&na, n, k);
+        let vel_names = velocity_names(m);
+        let mut bind = TokenStream::new();
+        let Signatures { t, q, v, u, .. } = &sigs;
+        for &s in &program.symbols {
+            bind.extend(match s {
+                Sym::Time => continue,
+                Sym::Param(i) => {
+                    let p = &m.params[i as usize];
+                    quote!(let #p: f64 = self.#p;)
+                }
+                Sym::Coord(i) => {
+                    let c = &m.coords[i as usize];
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #q[#il];)
+                }
+                Sym::Vel(i) => {
+                    let c = &vel_names[i as usize];
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #v[#il];)
+                }
+                Sym::Input(i) => {
+                    let c = &m.inputs[i as usize];
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #u[#il];)
+                }
+            });
+        }
+        let symbol = |s: Sym| -> TokenStream {
+            match s {
+                Sym::Time => quote!(#t),
+                Sym::Param(i) => {
+                    let p = &m.params[i as usize];
+                    quote!(#p)
+                }
+                Sym::Coord(i) => {
+                    let c = &m.coords[i as usize];
+                    quote!(#c)
+                }
+                Sym::Vel(i) => {
+                    let c = &vel_names[i as usize];
+                    quote!(#c)
+                }
+                Sym::Input(i) => {
+                    let c = &m.inputs[i as usize];
+                    quote!(#c)
+                }
+            }
+        };
+        let renderer = Renderer {
+            symbol: &symbol,
+            prefix: "tmp",
+        };
+        let (stmts, outs) = renderer.render(&program);
+        let uses_arg = |pred: fn(&Sym) -> bool| used.iter().any(pred);
+        let arg = |id: &Ident, used: bool| {
+            if used {
+                id.clone()
+            } else {
+                let mut x = format_ident!("_{}", id);
+                x.set_span(Span::mixed_site());
+                x
+            }
+        };
+        let t_arg = arg(t, uses_arg(|s| matches!(s, Sym::Time)));
+        let q_arg = arg(q, uses_arg(|s| matches!(s, Sym::Coord(_))));
+        let v_arg = arg(v, uses_arg(|s| matches!(s, Sym::Vel(_))));
+        let u_arg = arg(u, uses_arg(|s| matches!(s, Sym::Input(_))));
+        let mut params = quote!(#t_arg: f64, #q_arg: &#na::SVector<f64, #nl>);
+        if matches!(args, Args::TQV | Args::TQVU) {
+            params.extend(quote!(, #v_arg: &#na::SVector<f64, #nl>));
+        }
+        if matches!(args, Args::TQVU) {
+            params.extend(quote!(, #u_arg: &#na::SVector<f64, #kl>));
+        }
+        let (ret_ty, value) = match ret {
+            Ret::Scalar => (quote!(f64), outs[0].clone()),
+            Ret::Vector => (
+                quote!(#na::SVector<f64, #nl>),
+                quote!(#na::SVector::<f64, #nl>::from_column_slice(&[#(#outs),*])),
+            ),
+            Ret::Matrix => (
+                quote!(#na::SMatrix<f64, #nl, #nl>),
+                quote!(#na::SMatrix::<f64, #nl, #nl>::from_column_slice(&[#(#outs),*])),
+            ),
+            Ret::MatrixVector => {
+                let (mo, fo) = outs.split_at(n * n);
+                (
+                    quote!((#na::SMatrix<f64, #nl, #nl>, #na::SVector<f64, #nl>)),
+                    quote!((
+                        #na::SMatrix::<f64, #nl, #nl>::from_column_slice(&[#(#mo),*]),
+                        #na::SVector::<f64, #nl>::from_column_slice(&[#(#fo),*]),
+                    )),
+                )
+            }
+        };
+        let fname = format_ident!("{}", fname);
+        quote! {
+            #[doc = #doc]
+            #[inline]
+            #[allow(clippy::all)]
+            pub fn #fname(&self, #params) -> #ret_ty {
+                #bind
+                #stmts
+                #value
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Ret {
+    Scalar,
+    Vector,
+    Matrix,
+    MatrixVector,
+}
+
+#[derive(Clone, Copy)]
+enum Args {
+    TQ,
+    TQV,
+    TQVU,
+}
+
+/// An unsuffixed integer literal, so the generated code reads `3`, not `3usize`.
+fn lit(x: usize) -> Literal {
+    Literal::usize_unsuffixed(x)
+}
+
+/// Locals for the velocities: `{coordinate}_dot`, made unique.
+fn velocity_names(m: &Model) -> Vec<Ident> {
+    let mut taken: HashSet<String> = m
+        .params
+        .iter()
+        .chain(&m.coords)
+        .chain(&m.inputs)
+        .map(|i| i.to_string())
+        .collect();
+    m.coords
+        .iter()
+        .map(|c| {
+            let mut name = format!("{c}_dot");
+            while taken.contains(&name) {
+                name.push('_');
+            }
+            taken.insert(name.clone());
+            Ident::new(&name, c.span())
+        })
+        .collect()
+}
+
+/// The argument names (mixed-site, so no user name can capture them) and
+/// the `System` impl shared by real and stub expansions.
+struct Signatures {
+    t: Ident,
+    q: Ident,
+    v: Ident,
+    u: Ident,
+    na: TokenStream,
+    nl: Literal,
+    kl: Literal,
+}
+
+impl Signatures {
+    fn new(na: &TokenStream, n: usize, k: usize) -> Self {
+        let id = |s: &str| Ident::new(s, Span::mixed_site());
+        Signatures {
+            t: id("t"),
+            q: id("q"),
+            v: id("v"),
+            u: id("u"),
+            na: na.clone(),
+            nl: lit(n),
+            kl: lit(k),
+        }
+    }
+
+    /// `impl System<N, K> for Name`, each method's body from `body(method, args)`.
+    fn trait_impl(
+        &self,
+        name: &Ident,
+        krate: &TokenStream,
+        body: impl Fn(Ident, TokenStream) -> TokenStream,
+    ) -> TokenStream {
+        let Signatures {
+            t,
+            q,
+            v,
+            u,
+            na,
+            nl,
+            kl,
+        } = self;
+        let m = |s: &str| format_ident!("{}", s);
+        let b_mass = body(m("mass_matrix"), quote!(self, #t, #q));
+        let b_forcing = body(m("forcing"), quote!(self, #t, #q, #v, #u));
+        let b_both = body(m("mass_matrix_and_forcing"), quote!(self, #t, #q, #v, #u));
+        let b_t = body(m("kinetic_energy"), quote!(self, #t, #q, #v));
+        let b_v = body(m("potential_energy"), quote!(self, #t, #q));
+        let b_q = body(m("generalized_forces"), quote!(self, #t, #q, #v, #u));
+        let b_p = body(m("momenta"), quote!(self, #t, #q, #v));
+        let b_a = body(m("accelerations"), quote!(self, #t, #q, #v, #u));
+        quote! {
+            #[automatically_derived]
+            impl #krate::__private::System<#nl, #kl> for #name {
+                const COORDINATES: [&'static str; #nl] = #name::COORDINATES;
+                const INPUTS: [&'static str; #kl] = #name::INPUTS;
+                #[inline]
+                fn mass_matrix(&self, #t: f64, #q: &#na::SVector<f64, #nl>) -> #na::SMatrix<f64, #nl, #nl> {
+                    #b_mass
+                }
+                #[inline]
+                fn forcing(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #na::SVector<f64, #nl> {
+                    #b_forcing
+                }
+                #[inline]
+                fn mass_matrix_and_forcing(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> (#na::SMatrix<f64, #nl, #nl>, #na::SVector<f64, #nl>) {
+                    #b_both
+                }
+                #[inline]
+                fn kinetic_energy(&self, #t: f64, #q: &#na::SVector<f64, #nl>, #v: &#na::SVector<f64, #nl>) -> f64 {
+                    #b_t
+                }
+                #[inline]
+                fn potential_energy(&self, #t: f64, #q: &#na::SVector<f64, #nl>) -> f64 {
+                    #b_v
+                }
+                #[inline]
+                fn generalized_forces(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #na::SVector<f64, #nl> {
+                    #b_q
+                }
+                #[inline]
+                fn momenta(&self, #t: f64, #q: &#na::SVector<f64, #nl>, #v: &#na::SVector<f64, #nl>) -> #na::SVector<f64, #nl> {
+                    #b_p
+                }
+                #[inline]
+                fn accelerations(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
+                    #b_a
+                }
+            }
+        }
+    }
+}
+
+/// Stub items for a declaration with errors: the names, and a `System` impl
+/// whose methods are never reached (the crate does not compile).
+fn stub(m: &Model) -> TokenStream {
+    let name = &m.name;
+    let krate = &m.krate;
+    let n = m.coords.len();
+    let k = m.inputs.len();
+    let (nl, kl) = (lit(n), lit(k));
+    let coords = Model::strings(&m.coords);
+    let inputs = Model::strings(&m.inputs);
+    let sigs = Signatures::new(&quote!(#krate::__private::nalgebra), n, k);
+    let trait_impl = sigs.trait_impl(name, krate, |_, args| {
+        quote!({
+            let _ = (#args);
+            ::core::unreachable!("the #[lagrangian] declaration has errors")
+        })
+    });
+    quote! {
+        impl #name {
+            #[allow(missing_docs)]
+            pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
+            #[allow(missing_docs)]
+            pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+        }
+        #trait_impl
+    }
+}
+
+/// The generated tokens as formatted Rust source.
+fn format_source(tokens: &TokenStream) -> String {
+    match syn::parse2::<syn::File>(tokens.clone()) {
+        Ok(file) => prettyplease::unparse(&file),
+        Err(_) => tokens.to_string(),
+    }
+}
+
+enum Which {
+    Kinetic,
+    Potential,
+    Power,
+    Forces,
+    Dissipation,
+    Whole,
+}
+
+fn derive_error_message(e: &DeriveError, m: &Model) -> (Which, String) {
+    let c = |i: usize| m.coords[i].to_string();
+    match e {
+        DeriveError::KineticDependsOnInput => (
+            Which::Kinetic,
+            "the kinetic energy depends on an input; inputs enter through `power` or `forces`"
+                .into(),
+        ),
+        DeriveError::PotentialDependsOn(what) => (
+            Which::Potential,
+            format!(
+                "the potential energy depends on {what}; it may depend on t, q and parameters only"
+            ),
+        ),
+        DeriveError::KineticNotQuadratic { i, j } => (
+            Which::Kinetic,
+            format!(
+                "the kinetic energy is not quadratic in the velocities: M[{i}][{j}] = \
+                 ∂²T/∂{}_dot∂{}_dot still depends on the velocities or inputs",
+                c(*i),
+                c(*j)
+            ),
+        ),
+        DeriveError::PowerNotLinear { i } => (
+            Which::Power,
+            format!(
+                "the power is not linear in the velocities: Q[{i}] = ∂P/∂{}_dot still depends \
+                 on the velocities",
+                c(*i)
+            ),
+        ),
+        DeriveError::PowerAtRest => (
+            Which::Power,
+            "the power does not vanish when every velocity is zero: P must be Q·q̇, linear in the \
+             velocities"
+                .into(),
+        ),
+        DeriveError::ForceCount { given, expected } => (
+            Which::Forces,
+            format!("`forces` has {given} components but there are {expected} coordinates"),
+        ),
+        DeriveError::DissipationDependsOnInput => (
+            Which::Dissipation,
+            "the dissipation function depends on an input".into(),
+        ),
+        DeriveError::OverBudget => (
+            Which::Whole,
+            format!(
+                "the derivation exceeded the node budget of {} nodes; simplify the declaration \
+                 (share subexpressions with `let`) or split the system",
+                Graph::DEFAULT_NODE_BUDGET
+            ),
+        ),
+    }
+}

@@ -1,0 +1,206 @@
+//! Lagrange's equation, d/dt(∂L/∂q̇) − ∂L/∂q = Q, in the form M(t, q) q̈ = f.
+//!
+//! With L = T − V and momenta p = ∂L/∂q̇:
+//!
+//! - M = ∂p/∂q̇ (symmetric: only j ≥ i is derived);
+//! - f = Q + ∂L/∂q − (∂p/∂q) q̇ − ∂p/∂t, where the last two terms are the
+//!   time derivative of p with the velocities held fixed, computed as one
+//!   directional derivative along {t: 1, qᵢ: q̇ᵢ} rather than a full Jacobian.
+//!
+//! Q is given directly, or as the power P it delivers (Qᵢ = ∂P/∂q̇ᵢ, P linear
+//! in q̇), minus ∂D/∂q̇ᵢ for a Rayleigh dissipation function D.
+
+use crate::diff::Differentiator;
+use crate::expr::{Graph, Id, Kinds, Sym};
+
+/// How the generalized forces are declared.
+#[derive(Debug, Clone)]
+pub enum Forces {
+    /// No non-conservative forces.
+    None,
+    /// Q given component by component.
+    Direct(Vec<Id>),
+    /// The power P = Q·q̇ the forces deliver.
+    Power(Id),
+}
+
+/// What a system declares, lowered to expressions.
+#[derive(Debug, Clone)]
+pub struct Declaration {
+    /// Number of coordinates N.
+    pub coordinates: usize,
+    /// Kinetic energy T(t, q, q̇).
+    pub kinetic: Id,
+    /// Potential energy V(t, q).
+    pub potential: Id,
+    /// Non-conservative forces.
+    pub forces: Forces,
+    /// Rayleigh dissipation function D(t, q, q̇), if any.
+    pub dissipation: Option<Id>,
+}
+
+/// The derived equations of motion.
+#[derive(Debug, Clone)]
+pub struct Equations {
+    /// M[i][j], symmetric (the same id at [i][j] and [j][i]).
+    pub mass: Vec<Vec<Id>>,
+    /// f with M q̈ = f.
+    pub forcing: Vec<Id>,
+    /// Generalized momenta p = ∂L/∂q̇.
+    pub momenta: Vec<Id>,
+    /// Generalized forces Q (including dissipation).
+    pub forces: Vec<Id>,
+    /// Kinetic energy T.
+    pub kinetic: Id,
+    /// Potential energy V.
+    pub potential: Id,
+}
+
+/// Why a declaration has no equations of motion of the form M(t, q) q̈ = f.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DeriveError {
+    /// T depends on an input.
+    KineticDependsOnInput,
+    /// V depends on a velocity or an input.
+    PotentialDependsOn(&'static str),
+    /// M[i][j] depends on the velocities: T is not quadratic in q̇.
+    KineticNotQuadratic {
+        /// Row.
+        i: usize,
+        /// Column.
+        j: usize,
+    },
+    /// ∂P/∂q̇ᵢ still depends on q̇: the power is not linear in the velocities.
+    PowerNotLinear {
+        /// Coordinate index.
+        i: usize,
+    },
+    /// P does not vanish when every velocity is zero.
+    PowerAtRest,
+    /// A directly given force component depends on a velocity through
+    /// nothing wrong, but the number of components is not N.
+    ForceCount {
+        /// Components given.
+        given: usize,
+        /// Coordinates.
+        expected: usize,
+    },
+    /// The dissipation function depends on an input.
+    DissipationDependsOnInput,
+    /// The node budget was exceeded while deriving.
+    OverBudget,
+}
+
+/// Derives M and f from a declaration.
+pub fn derive(
+    g: &mut Graph,
+    d: &mut Differentiator,
+    decl: &Declaration,
+) -> Result<Equations, DeriveError> {
+    let n = decl.coordinates;
+    if g.kinds(decl.kinetic).has(Kinds::INPUT) {
+        return Err(DeriveError::KineticDependsOnInput);
+    }
+    if g.kinds(decl.potential).has(Kinds::VEL) {
+        return Err(DeriveError::PotentialDependsOn("a velocity"));
+    }
+    if g.kinds(decl.potential).has(Kinds::INPUT) {
+        return Err(DeriveError::PotentialDependsOn("an input"));
+    }
+    let lagrangian = g.sub(decl.kinetic, decl.potential);
+    let vel = |i: usize| Sym::Vel(i as u32);
+    let coord = |i: usize| Sym::Coord(i as u32);
+
+    let momenta: Vec<Id> = (0..n).map(|i| d.partial(g, lagrangian, vel(i))).collect();
+    let zero = g.constant(0.0);
+    let mut mass = vec![vec![zero; n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let mij = d.partial(g, momenta[i], vel(j));
+            if g.kinds(mij).has(Kinds::VEL | Kinds::INPUT) {
+                return Err(DeriveError::KineticNotQuadratic { i, j });
+            }
+            mass[i][j] = mij;
+            mass[j][i] = mij;
+        }
+        if g.over_budget() {
+            return Err(DeriveError::OverBudget);
+        }
+    }
+
+    let forces = generalized_forces(g, d, decl)?;
+
+    // d/dt with q̇ held fixed: seeds t → 1, qᵢ → q̇ᵢ.
+    let one = g.constant(1.0);
+    let mut seeds = vec![(Sym::Time, one)];
+    for i in 0..n {
+        let v = g.sym(vel(i));
+        seeds.push((coord(i), v));
+    }
+    let along_motion = d.tangent(seeds);
+    let mut forcing = Vec::with_capacity(n);
+    for i in 0..n {
+        let dl_dq = d.partial(g, lagrangian, coord(i));
+        let dp_dt = d.derive(g, momenta[i], along_motion);
+        forcing.push(g.sum(&[(forces[i], 1.0), (dl_dq, 1.0), (dp_dt, -1.0)]));
+        if g.over_budget() {
+            return Err(DeriveError::OverBudget);
+        }
+    }
+    Ok(Equations {
+        mass,
+        forcing,
+        momenta,
+        forces,
+        kinetic: decl.kinetic,
+        potential: decl.potential,
+    })
+}
+
+fn generalized_forces(
+    g: &mut Graph,
+    d: &mut Differentiator,
+    decl: &Declaration,
+) -> Result<Vec<Id>, DeriveError> {
+    let n = decl.coordinates;
+    let vel = |i: usize| Sym::Vel(i as u32);
+    let mut q = match &decl.forces {
+        Forces::None => vec![g.constant(0.0); n],
+        Forces::Direct(v) => {
+            if v.len() != n {
+                return Err(DeriveError::ForceCount {
+                    given: v.len(),
+                    expected: n,
+                });
+            }
+            v.clone()
+        }
+        Forces::Power(p) => {
+            let p = *p;
+            let mut q = Vec::with_capacity(n);
+            for i in 0..n {
+                let qi = d.partial(g, p, vel(i));
+                if g.kinds(qi).has(Kinds::VEL) {
+                    return Err(DeriveError::PowerNotLinear { i });
+                }
+                q.push(qi);
+            }
+            let zero = g.constant(0.0);
+            let at_rest = g.substitute(p, &|s| matches!(s, Sym::Vel(_)).then_some(zero));
+            if !g.is_zero(at_rest) {
+                return Err(DeriveError::PowerAtRest);
+            }
+            q
+        }
+    };
+    if let Some(dis) = decl.dissipation {
+        if g.kinds(dis).has(Kinds::INPUT) {
+            return Err(DeriveError::DissipationDependsOnInput);
+        }
+        for (i, qi) in q.iter_mut().enumerate() {
+            let dd = d.partial(g, dis, vel(i));
+            *qi = g.sub(*qi, dd);
+        }
+    }
+    Ok(q)
+}

@@ -1,0 +1,716 @@
+//! Lowering declaration expressions (Rust syntax) into the expression DAG,
+//! with every error at the offending token.
+
+use std::collections::HashMap;
+
+use proc_macro2::Span;
+use syn::{BinOp, Expr, Lit, Pat, Stmt, UnOp};
+
+use crate::diff::{Differentiator, Tangent};
+use crate::expr::{Func, Graph, Id, Kinds, Sym};
+
+/// A lowered value: a scalar or a vector of scalars.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A scalar expression.
+    Scalar(Id),
+    /// A vector, element by element.
+    Vector(Vec<Id>),
+}
+
+/// Functions that are rejected because they are not differentiable everywhere.
+const NOT_SMOOTH: &[&str] = &[
+    "abs",
+    "signum",
+    "floor",
+    "ceil",
+    "round",
+    "trunc",
+    "fract",
+    "min",
+    "max",
+    "clamp",
+    "rem_euclid",
+    "copysign",
+];
+
+/// Scalar functions of one argument, by name.
+const FUNCS: &[(&str, Func)] = &[
+    ("sin", Func::Sin),
+    ("cos", Func::Cos),
+    ("tan", Func::Tan),
+    ("asin", Func::Asin),
+    ("acos", Func::Acos),
+    ("atan", Func::Atan),
+    ("sinh", Func::Sinh),
+    ("cosh", Func::Cosh),
+    ("tanh", Func::Tanh),
+    ("exp", Func::Exp),
+    ("ln", Func::Ln),
+    ("sqrt", Func::Sqrt),
+];
+
+/// The supported functions, for error messages.
+const SUPPORTED: &str = "sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, log10, log2, \
+    sqrt, cbrt, recip, powi, powf, atan2, hypot, dt, dot, cross, norm, norm_squared";
+
+/// Name resolution and lowering state.
+pub struct Lowerer<'a> {
+    /// The graph nodes go into.
+    pub g: &'a mut Graph,
+    /// The differentiator, for `dt(...)`.
+    pub d: &'a mut Differentiator,
+    globals: HashMap<String, Value>,
+    scopes: Vec<HashMap<String, Value>>,
+    time_derivative: Tangent,
+}
+
+impl<'a> Lowerer<'a> {
+    /// A lowerer over `g` knowing the global names (parameters, coordinates,
+    /// inputs, `t`) and the number of coordinates, for `dt`.
+    pub fn new(
+        g: &'a mut Graph,
+        d: &'a mut Differentiator,
+        globals: HashMap<String, Value>,
+        coordinates: usize,
+    ) -> Self {
+        let one = g.constant(1.0);
+        let mut seeds = vec![(Sym::Time, one)];
+        for i in 0..coordinates {
+            let v = g.sym(Sym::Vel(i as u32));
+            seeds.push((Sym::Coord(i as u32), v));
+        }
+        let time_derivative = d.tangent(seeds);
+        Lowerer {
+            g,
+            d,
+            globals,
+            scopes: Vec::new(),
+            time_derivative,
+        }
+    }
+
+    /// True if `name` is bound anywhere in scope.
+    pub fn is_bound(&self, name: &str) -> bool {
+        self.globals.contains_key(name) || self.scopes.iter().any(|s| s.contains_key(name))
+    }
+
+    /// Binds a top-level `let`, shared by the declarations after it.
+    pub fn bind_global(&mut self, name: &syn::Ident, value: Value) -> syn::Result<()> {
+        self.check_fresh(name)?;
+        self.globals.insert(name.to_string(), value);
+        Ok(())
+    }
+
+    fn check_fresh(&self, name: &syn::Ident) -> syn::Result<()> {
+        let s = name.to_string();
+        if self.is_bound(&s) {
+            return Err(syn::Error::new(
+                name.span(),
+                format!("`{s}` is already declared; every name must be unique (no shadowing)"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn lookup(&self, name: &str) -> Option<&Value> {
+        self.scopes
+            .iter()
+            .rev()
+            .find_map(|s| s.get(name))
+            .or_else(|| self.globals.get(name))
+    }
+
+    fn all_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.globals.keys().cloned().collect();
+        for s in &self.scopes {
+            v.extend(s.keys().cloned());
+        }
+        v.sort();
+        v
+    }
+
+    /// Lowers an expression that must be a scalar.
+    pub fn scalar(&mut self, e: &Expr) -> syn::Result<Id> {
+        match self.lower(e)? {
+            Value::Scalar(id) => Ok(id),
+            Value::Vector(v) => Err(syn::Error::new_spanned(
+                e,
+                format!(
+                    "expected a scalar, found a {}-vector (use `.dot(...)` or `.norm_squared()`)",
+                    v.len()
+                ),
+            )),
+        }
+    }
+
+    fn vector(&mut self, e: &Expr) -> syn::Result<Vec<Id>> {
+        match self.lower(e)? {
+            Value::Vector(v) => Ok(v),
+            Value::Scalar(_) => Err(syn::Error::new_spanned(e, "expected a vector `[a, b, c]`")),
+        }
+    }
+
+    /// Checks that a constant result is finite, pointing at `e` if not.
+    fn finite(&self, id: Id, e: &dyn quote::ToTokens) -> syn::Result<Id> {
+        match self.g.as_const(id) {
+            Some(x) if !x.is_finite() => Err(syn::Error::new_spanned(
+                e,
+                format!("this constant expression evaluates to {x}"),
+            )),
+            _ => Ok(id),
+        }
+    }
+
+    /// Lowers an expression.
+    pub fn lower(&mut self, e: &Expr) -> syn::Result<Value> {
+        match e {
+            Expr::Lit(l) => Ok(Value::Scalar(self.literal(&l.lit)?)),
+            Expr::Paren(p) => self.lower(&p.expr),
+            Expr::Group(gr) => self.lower(&gr.expr),
+            Expr::Path(p) => self.path(p),
+            Expr::Array(a) => {
+                let mut v = Vec::with_capacity(a.elems.len());
+                for x in &a.elems {
+                    v.push(self.scalar(x)?);
+                }
+                if v.is_empty() {
+                    return Err(syn::Error::new_spanned(e, "empty vector"));
+                }
+                Ok(Value::Vector(v))
+            }
+            Expr::Unary(u) => match u.op {
+                UnOp::Neg(_) => match self.lower(&u.expr)? {
+                    Value::Scalar(x) => Ok(Value::Scalar(self.g.neg(x))),
+                    Value::Vector(v) => {
+                        Ok(Value::Vector(v.iter().map(|&x| self.g.neg(x)).collect()))
+                    }
+                },
+                _ => {
+                    let op = &u.op;
+                    Err(syn::Error::new_spanned(
+                        op,
+                        format!(
+                            "unsupported operator `{}`; expressions use + - * / and unary minus",
+                            quote::quote!(#op)
+                        ),
+                    ))
+                }
+            },
+            Expr::Binary(b) => self.binary(b),
+            Expr::Block(b) => self.block(&b.block),
+            Expr::MethodCall(m) => {
+                let mut args: Vec<&Expr> = vec![&m.receiver];
+                args.extend(m.args.iter());
+                self.call(&m.method, &args, e)
+            }
+            Expr::Call(c) => {
+                let Expr::Path(p) = &*c.func else {
+                    return Err(syn::Error::new_spanned(&c.func, "expected a function name"));
+                };
+                let Some(name) = p.path.get_ident() else {
+                    return Err(syn::Error::new_spanned(
+                        &c.func,
+                        format!("unsupported function; supported: {SUPPORTED}"),
+                    ));
+                };
+                let args: Vec<&Expr> = c.args.iter().collect();
+                self.call(name, &args, e)
+            }
+            Expr::Index(ix) => {
+                let v = self.vector(&ix.expr)?;
+                let i = match &*ix.index {
+                    Expr::Lit(syn::ExprLit {
+                        lit: Lit::Int(i), ..
+                    }) => i.base10_parse::<usize>()?,
+                    other => {
+                        return Err(syn::Error::new_spanned(
+                            other,
+                            "a vector index must be an integer literal",
+                        ));
+                    }
+                };
+                v.get(i).map(|&x| Value::Scalar(x)).ok_or_else(|| {
+                    syn::Error::new_spanned(
+                        &ix.index,
+                        format!("index {i} is out of bounds for a {}-vector", v.len()),
+                    )
+                })
+            }
+            other => Err(syn::Error::new_spanned(
+                other,
+                "unsupported expression; declarations are arithmetic on numbers, names, \
+                 vectors `[a, b, c]`, function calls and `{ let ...; ... }` blocks",
+            )),
+        }
+    }
+
+    fn literal(&mut self, lit: &Lit) -> syn::Result<Id> {
+        let (x, suffix) = match lit {
+            Lit::Float(f) => (f.base10_parse::<f64>()?, f.suffix()),
+            Lit::Int(i) => (
+                i.base10_digits().parse::<f64>().map_err(|_| {
+                    syn::Error::new(i.span(), "integer literal cannot be read as f64")
+                })?,
+                i.suffix(),
+            ),
+            other => {
+                return Err(syn::Error::new(
+                    other.span(),
+                    "expected a number; declarations are real-valued",
+                ));
+            }
+        };
+        if !suffix.is_empty() && suffix != "f64" {
+            return Err(syn::Error::new(
+                lit.span(),
+                format!("unsupported literal suffix `{suffix}`: numbers are f64"),
+            ));
+        }
+        if !x.is_finite() {
+            return Err(syn::Error::new(
+                lit.span(),
+                "number literal is too large for f64",
+            ));
+        }
+        Ok(self.g.constant(x))
+    }
+
+    fn path(&mut self, p: &syn::ExprPath) -> syn::Result<Value> {
+        let segments: Vec<String> = p
+            .path
+            .segments
+            .iter()
+            .map(|s| s.ident.to_string())
+            .collect();
+        if p.qself.is_none() && segments.len() >= 2 {
+            let consts = [
+                ("PI", std::f64::consts::PI),
+                ("TAU", std::f64::consts::TAU),
+                ("E", std::f64::consts::E),
+            ];
+            let last = segments.last().expect("nonempty");
+            let prefix_ok = segments[segments.len() - 2] == "consts";
+            if let (true, Some((_, v))) = (prefix_ok, consts.iter().find(|(n, _)| n == last)) {
+                return Ok(Value::Scalar(self.g.constant(*v)));
+            }
+        }
+        let Some(ident) = p.path.get_ident() else {
+            return Err(syn::Error::new_spanned(
+                p,
+                "unsupported path; expected a name",
+            ));
+        };
+        let name = ident.to_string();
+        if let Some(v) = self.lookup(&name) {
+            return Ok(v.clone());
+        }
+        match name.as_str() {
+            "PI" => return Ok(Value::Scalar(self.g.constant(std::f64::consts::PI))),
+            "TAU" => return Ok(Value::Scalar(self.g.constant(std::f64::consts::TAU))),
+            _ => {}
+        }
+        let mut msg = format!(
+            "unknown identifier `{name}`; expected a parameter (struct field), coordinate, input, \
+             `t` or a `let` binding"
+        );
+        if let Some(s) = suggest(&name, &self.all_names()) {
+            msg.push_str(&format!(": did you mean `{s}`?"));
+        }
+        Err(syn::Error::new(ident.span(), msg))
+    }
+
+    fn block(&mut self, b: &syn::Block) -> syn::Result<Value> {
+        self.scopes.push(HashMap::new());
+        let r = self.block_inner(b);
+        self.scopes.pop();
+        r
+    }
+
+    fn block_inner(&mut self, b: &syn::Block) -> syn::Result<Value> {
+        let Some((last, init)) = b.stmts.split_last() else {
+            return Err(syn::Error::new(
+                b.brace_token.span.join(),
+                "empty block has no value",
+            ));
+        };
+        for s in init {
+            match s {
+                Stmt::Local(local) => {
+                    let ident = match &local.pat {
+                        Pat::Ident(pi)
+                            if pi.by_ref.is_none()
+                                && pi.mutability.is_none()
+                                && pi.subpat.is_none() =>
+                        {
+                            &pi.ident
+                        }
+                        Pat::Type(pt) => match &*pt.pat {
+                            Pat::Ident(pi) => &pi.ident,
+                            other => {
+                                return Err(syn::Error::new_spanned(
+                                    other,
+                                    "expected `let name = ...`",
+                                ));
+                            }
+                        },
+                        other => {
+                            return Err(syn::Error::new_spanned(other, "expected `let name = ...`"));
+                        }
+                    };
+                    let Some(init) = &local.init else {
+                        return Err(syn::Error::new_spanned(local, "a `let` needs a value"));
+                    };
+                    if let Some((_, diverge)) = &init.diverge {
+                        return Err(syn::Error::new_spanned(
+                            diverge,
+                            "`let ... else` is not supported",
+                        ));
+                    }
+                    let v = self.lower(&init.expr)?;
+                    self.check_fresh(ident)?;
+                    self.scopes
+                        .last_mut()
+                        .expect("block scope")
+                        .insert(ident.to_string(), v);
+                }
+                Stmt::Expr(e, _) => {
+                    return Err(syn::Error::new_spanned(
+                        e,
+                        "only `let` statements may come before a block's final expression",
+                    ));
+                }
+                other => {
+                    return Err(syn::Error::new_spanned(
+                        other,
+                        "unsupported statement in a declaration",
+                    ));
+                }
+            }
+        }
+        match last {
+            Stmt::Expr(e, None) => self.lower(e),
+            Stmt::Expr(e, Some(semi)) => Err(syn::Error::new_spanned(
+                semi,
+                format!(
+                    "remove this `;`: the block's value is its last expression `{}`",
+                    quote::quote!(#e)
+                ),
+            )),
+            other => Err(syn::Error::new_spanned(
+                other,
+                "a block must end with an expression",
+            )),
+        }
+    }
+
+    fn binary(&mut self, b: &syn::ExprBinary) -> syn::Result<Value> {
+        let op_name = match b.op {
+            BinOp::Add(_) => "+",
+            BinOp::Sub(_) => "-",
+            BinOp::Mul(_) => "*",
+            BinOp::Div(_) => "/",
+            _ => {
+                let op = &b.op;
+                return Err(syn::Error::new_spanned(
+                    op,
+                    format!(
+                        "unsupported operator `{}`; expressions use + - * / and unary minus",
+                        quote::quote!(#op)
+                    ),
+                ));
+            }
+        };
+        let l = self.lower(&b.left)?;
+        let r = self.lower(&b.right)?;
+        let g = &mut *self.g;
+        let v = match (op_name, l, r) {
+            ("+", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.add(a, c)),
+            ("-", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.sub(a, c)),
+            ("*", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.mul(a, c)),
+            ("/", Value::Scalar(a), Value::Scalar(c)) => {
+                if g.is_zero(c) {
+                    return Err(syn::Error::new_spanned(&b.right, "division by zero"));
+                }
+                Value::Scalar(g.div(a, c))
+            }
+            (op @ ("+" | "-"), Value::Vector(a), Value::Vector(c)) => {
+                if a.len() != c.len() {
+                    return Err(syn::Error::new_spanned(
+                        b,
+                        format!(
+                            "cannot {} a {}-vector and a {}-vector",
+                            if op == "+" { "add" } else { "subtract" },
+                            a.len(),
+                            c.len()
+                        ),
+                    ));
+                }
+                let k = if op == "+" { 1.0 } else { -1.0 };
+                Value::Vector(
+                    a.iter()
+                        .zip(&c)
+                        .map(|(&x, &y)| g.sum(&[(x, 1.0), (y, k)]))
+                        .collect(),
+                )
+            }
+            ("*", Value::Scalar(k), Value::Vector(v))
+            | ("*", Value::Vector(v), Value::Scalar(k)) => {
+                Value::Vector(v.iter().map(|&x| g.mul(k, x)).collect())
+            }
+            ("/", Value::Vector(v), Value::Scalar(k)) => {
+                if g.is_zero(k) {
+                    return Err(syn::Error::new_spanned(&b.right, "division by zero"));
+                }
+                Value::Vector(v.iter().map(|&x| g.div(x, k)).collect())
+            }
+            (op, l, r) => {
+                let kind = |v: &Value| match v {
+                    Value::Scalar(_) => "scalar".to_string(),
+                    Value::Vector(v) => format!("{}-vector", v.len()),
+                };
+                return Err(syn::Error::new_spanned(
+                    b,
+                    format!(
+                        "cannot apply `{op}` to a {} and a {} (use `.dot(...)` for a dot product)",
+                        kind(&l),
+                        kind(&r)
+                    ),
+                ));
+            }
+        };
+        if let Value::Scalar(id) = v {
+            self.finite(id, b)?;
+        }
+        Ok(v)
+    }
+
+    fn arity(name: &syn::Ident, args: &[&Expr], n: usize, whole: &Expr) -> syn::Result<()> {
+        if args.len() != n {
+            return Err(syn::Error::new_spanned(
+                whole,
+                format!(
+                    "`{name}` takes {} argument{}, found {}",
+                    n,
+                    if n == 1 { "" } else { "s" },
+                    args.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A function call `name(args)` or method call `args[0].name(args[1..])`.
+    fn call(&mut self, name: &syn::Ident, args: &[&Expr], whole: &Expr) -> syn::Result<Value> {
+        let n = name.to_string();
+        if let Some(&(_, f)) = FUNCS.iter().find(|(s, _)| *s == n) {
+            Self::arity(name, args, 1, whole)?;
+            let a = self.scalar(args[0])?;
+            let r = self.g.func(f, a);
+            return Ok(Value::Scalar(self.finite(r, whole)?));
+        }
+        let r = match n.as_str() {
+            "dt" => {
+                Self::arity(name, args, 1, whole)?;
+                let v = self.lower(args[0])?;
+                let ids = match &v {
+                    Value::Scalar(x) => vec![*x],
+                    Value::Vector(v) => v.clone(),
+                };
+                for &x in &ids {
+                    let k = self.g.kinds(x);
+                    if k.has(Kinds::VEL) {
+                        return Err(syn::Error::new_spanned(
+                            whole,
+                            "cannot take `dt` of an expression that depends on a velocity: \
+                             that would need accelerations, and energies depend on q and q̇ only",
+                        ));
+                    }
+                    if k.has(Kinds::INPUT) {
+                        return Err(syn::Error::new_spanned(
+                            whole,
+                            "cannot take `dt` of an expression that depends on an input: \
+                             inputs have no time derivative",
+                        ));
+                    }
+                }
+                let t = self.time_derivative;
+                let out: Vec<Id> = ids.iter().map(|&x| self.d.derive(self.g, x, t)).collect();
+                return Ok(match v {
+                    Value::Scalar(_) => Value::Scalar(out[0]),
+                    Value::Vector(_) => Value::Vector(out),
+                });
+            }
+            "log10" | "log2" => {
+                Self::arity(name, args, 1, whole)?;
+                let a = self.scalar(args[0])?;
+                let ln = self.g.func(Func::Ln, a);
+                let base: f64 = if n == "log10" { 10.0 } else { 2.0 };
+                self.g.scale(ln, 1.0 / base.ln())
+            }
+            "cbrt" => {
+                Self::arity(name, args, 1, whole)?;
+                let a = self.scalar(args[0])?;
+                let third = self.g.constant(1.0 / 3.0);
+                self.g.pow(a, third)
+            }
+            "recip" => {
+                Self::arity(name, args, 1, whole)?;
+                let a = self.scalar(args[0])?;
+                if self.g.is_zero(a) {
+                    return Err(syn::Error::new_spanned(args[0], "reciprocal of zero"));
+                }
+                self.g.powi(a, -1)
+            }
+            "powi" => {
+                Self::arity(name, args, 2, whole)?;
+                let a = self.scalar(args[0])?;
+                let k = integer_literal(args[1]).ok_or_else(|| {
+                    syn::Error::new_spanned(
+                        args[1],
+                        "`powi` takes an integer literal exponent; use `powf` for any other",
+                    )
+                })?;
+                if k < 0 && self.g.is_zero(a) {
+                    return Err(syn::Error::new_spanned(whole, "negative power of zero"));
+                }
+                self.g.powi(a, k)
+            }
+            "powf" => {
+                Self::arity(name, args, 2, whole)?;
+                let a = self.scalar(args[0])?;
+                let b = self.scalar(args[1])?;
+                self.g.pow(a, b)
+            }
+            "atan2" => {
+                Self::arity(name, args, 2, whole)?;
+                let y = self.scalar(args[0])?;
+                let x = self.scalar(args[1])?;
+                self.g.atan2(y, x)
+            }
+            "hypot" => {
+                Self::arity(name, args, 2, whole)?;
+                let a = self.scalar(args[0])?;
+                let b = self.scalar(args[1])?;
+                let a2 = self.g.powi(a, 2);
+                let b2 = self.g.powi(b, 2);
+                let s = self.g.add(a2, b2);
+                self.g.func(Func::Sqrt, s)
+            }
+            "dot" => {
+                Self::arity(name, args, 2, whole)?;
+                let a = self.vector(args[0])?;
+                let b = self.vector(args[1])?;
+                self.dot(&a, &b, whole)?
+            }
+            "norm_squared" | "norm" => {
+                Self::arity(name, args, 1, whole)?;
+                let a = self.vector(args[0])?;
+                let s = self.dot(&a, &a, whole)?;
+                if n == "norm" {
+                    self.g.func(Func::Sqrt, s)
+                } else {
+                    s
+                }
+            }
+            "cross" => {
+                Self::arity(name, args, 2, whole)?;
+                let a = self.vector(args[0])?;
+                let b = self.vector(args[1])?;
+                if a.len() != 3 || b.len() != 3 {
+                    return Err(syn::Error::new_spanned(
+                        whole,
+                        "`cross` takes two 3-vectors",
+                    ));
+                }
+                let g = &mut *self.g;
+                let mut c = Vec::with_capacity(3);
+                for (i, j) in [(1, 2), (2, 0), (0, 1)] {
+                    let x = g.mul(a[i], b[j]);
+                    let y = g.mul(a[j], b[i]);
+                    c.push(g.sub(x, y));
+                }
+                return Ok(Value::Vector(c));
+            }
+            _ if NOT_SMOOTH.contains(&n.as_str()) => {
+                return Err(syn::Error::new(
+                    name.span(),
+                    format!(
+                        "`{n}` is not differentiable everywhere, so the derivation cannot use it; \
+                         write a smooth model instead (for example `(x * x + eps).sqrt()` for \
+                         `abs`, or `tanh(x / eps)` for `signum`)"
+                    ),
+                ));
+            }
+            _ => {
+                return Err(syn::Error::new(
+                    name.span(),
+                    format!("unsupported function `{n}`; supported: {SUPPORTED}"),
+                ));
+            }
+        };
+        Ok(Value::Scalar(self.finite(r, whole)?))
+    }
+
+    fn dot(&mut self, a: &[Id], b: &[Id], whole: &Expr) -> syn::Result<Id> {
+        if a.len() != b.len() {
+            return Err(syn::Error::new_spanned(
+                whole,
+                format!(
+                    "cannot take the dot product of a {}-vector and a {}-vector",
+                    a.len(),
+                    b.len()
+                ),
+            ));
+        }
+        let terms: Vec<(Id, f64)> = a
+            .iter()
+            .zip(b)
+            .map(|(&x, &y)| (self.g.mul(x, y), 1.0))
+            .collect();
+        Ok(self.g.sum(&terms))
+    }
+}
+
+/// An integer literal, possibly negated.
+fn integer_literal(e: &Expr) -> Option<i64> {
+    match e {
+        Expr::Lit(syn::ExprLit {
+            lit: Lit::Int(i), ..
+        }) => i.base10_parse::<i64>().ok(),
+        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => integer_literal(&u.expr).map(|k| -k),
+        Expr::Paren(p) => integer_literal(&p.expr),
+        Expr::Group(gr) => integer_literal(&gr.expr),
+        _ => None,
+    }
+}
+
+/// The closest known name, if it is close enough to be a likely typo.
+fn suggest(name: &str, known: &[String]) -> Option<String> {
+    known
+        .iter()
+        .map(|k| (levenshtein(name, k), k))
+        .filter(|(d, k)| *d <= 2 && *d < k.len().max(1))
+        .min()
+        .map(|(_, k)| k.clone())
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, &cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// A span for errors about a whole declaration when no token fits better.
+pub fn call_site() -> Span {
+    Span::call_site()
+}

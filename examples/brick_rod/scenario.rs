@@ -1,0 +1,640 @@
+//! Scenario files of the brick-rod example: what to simulate, read from TOML.
+//!
+//! ```toml
+//! [parameters]   # BrickRodParams; every field optional, defaults from brick-rod.md
+//! mb = 2.0       # brick mass, kg
+//! w = 0.3        # brick width, m
+//! l = 1.0        # rod length, m
+//! r = 0.025      # rod radius, m
+//! mr = 0.5       # mass of one rod, kg
+//! g = 9.81       # gravity, m/s²
+//!
+//! [initial]      # every field optional, default 0
+//! x = 0.0        # brick position, m
+//! theta1 = 0.0   # rod angles from the downward vertical, rad
+//! theta2 = 0.0
+//! x_dot = 0.0    # m/s
+//! theta1_dot = 0.0  # rad/s
+//! theta2_dot = 0.0
+//!
+//! [profile]      # required; both thrusters fire together (f1 = f2)
+//! kind = "swing-free"   # or "bang-coast-bang"
+//! thrust = 1.0   # N per thruster, required; zero and negative are valid
+//! start = 0.0    # s, default 0
+//! # bang-coast-bang: burn (s) and coast (s), both required
+//! # swing-free: periods (whole number ≥ 1, default 1) and exactly one of
+//! #   distance (m, target brick displacement) or coast (s)
+//!
+//! [simulation]   # every field optional
+//! t_end = 20.0          # s, default 20
+//! integrator = "dopri5" # "dopri5" (default), "rk4" or "gauss-legendre"
+//! rtol = 1e-10          # dopri5 only, default 1e-10
+//! atol = 1e-12          # dopri5 only, default 1e-12
+//! # dt = 1e-3           # s, fixed step: required by rk4 and gauss-legendre, refused by dopri5
+//! output_dt = 0.01      # s, sampling interval of the output, default 0.01
+//! ```
+//!
+//! Reading is strict: an unknown key, a value of the wrong type or a missing
+//! required field is an error (serde's `deny_unknown_fields`), reported with the
+//! file, the dotted path of the field (`profile.thrust`) and toml's line, column
+//! and snippet. After parsing, [`Scenario`] checks the values and names the
+//! field it rejects:
+//!
+//! - every number finite; masses, lengths and the radius positive, `g` not
+//!   negative ([`BrickRodParams::validate`]);
+//! - `burn`, `coast` and `start` not negative; `periods` a whole number ≥ 1;
+//!   swing-free with exactly one of `distance` and `coast`; no field that the
+//!   chosen `kind` does not use (`burn` in swing-free, `periods` or `distance` in
+//!   bang-coast-bang);
+//! - `t_end` positive; `output_dt` positive and at most `t_end`; `rtol` at least
+//!   [`MIN_RTOL`] and below 1, `atol` positive; `dt` positive and at most `t_end`;
+//!   `dt` only with a fixed-step integrator (and then required), `rtol` and
+//!   `atol` only with dopri5.
+//!
+//! Whether a swing-free `distance` can be reached with the given thrust (it needs
+//! a non-negative coast) is checked when the profile is built, not here.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use lagrangian::models::brick_rod::BrickRodParams;
+use serde::Deserialize;
+
+/// Default end time of the simulation (s).
+pub const DEFAULT_T_END: f64 = 20.0;
+/// Default relative tolerance of dopri5.
+pub const DEFAULT_RTOL: f64 = 1e-10;
+/// Default absolute tolerance of dopri5.
+pub const DEFAULT_ATOL: f64 = 1e-12;
+/// Default sampling interval of the output (s).
+pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
+/// The smallest accepted `rtol`: ten units of round-off, below which an
+/// explicit integrator in f64 cannot control its error.
+pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
+
+/// A checked scenario: parameters, initial state, thrust profile, integration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Physical parameters.
+    pub parameters: BrickRodParams,
+    /// Initial state.
+    pub initial: Initial,
+    /// Thrust profile, the same for both thrusters.
+    pub profile: Profile,
+    /// How to integrate and sample.
+    pub simulation: Simulation,
+}
+
+/// The initial state, in SI units (angles in radians from the downward
+/// vertical); every field defaults to 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Initial {
+    /// Brick position (m).
+    pub x: f64,
+    /// Angle of rod 1 (rad).
+    pub theta1: f64,
+    /// Angle of rod 2 (rad).
+    pub theta2: f64,
+    /// Brick velocity (m/s).
+    pub x_dot: f64,
+    /// Angular velocity of rod 1 (rad/s).
+    pub theta1_dot: f64,
+    /// Angular velocity of rod 2 (rad/s).
+    pub theta2_dot: f64,
+}
+
+impl Initial {
+    /// The coordinates q = [x, theta1, theta2].
+    pub fn q(&self) -> [f64; 3] {
+        [self.x, self.theta1, self.theta2]
+    }
+
+    /// The velocities q̇ = [x_dot, theta1_dot, theta2_dot].
+    pub fn v(&self) -> [f64; 3] {
+        [self.x_dot, self.theta1_dot, self.theta2_dot]
+    }
+}
+
+/// The thrust profile of both thrusters (f1 = f2), times in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Profile {
+    /// `+thrust` for `burn` from `start`, zero for `coast`, `-thrust` for `burn`,
+    /// then zero.
+    BangCoastBang {
+        /// Thrust of each thruster (N), any sign.
+        thrust: f64,
+        /// Duration of each pulse (s).
+        burn: f64,
+        /// Time between the pulses (s).
+        coast: f64,
+        /// Start of the first pulse (s).
+        start: f64,
+    },
+    /// Bang-coast-bang with each pulse lasting a whole number of periods of the
+    /// symmetric swinging mode (computed from the parameters when the profile is
+    /// built).
+    SwingFree {
+        /// Thrust of each thruster (N), any sign.
+        thrust: f64,
+        /// Pulse duration, in periods of the symmetric mode (≥ 1).
+        periods: u32,
+        /// What sets the coast between the pulses.
+        coast: SwingFreeCoast,
+        /// Start of the first pulse (s).
+        start: f64,
+    },
+}
+
+impl Profile {
+    /// Thrust of each thruster (N).
+    pub fn thrust(&self) -> f64 {
+        match *self {
+            Profile::BangCoastBang { thrust, .. } | Profile::SwingFree { thrust, .. } => thrust,
+        }
+    }
+
+    /// Start of the first pulse (s).
+    pub fn start(&self) -> f64 {
+        match *self {
+            Profile::BangCoastBang { start, .. } | Profile::SwingFree { start, .. } => start,
+        }
+    }
+}
+
+/// How a swing-free profile's coast is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SwingFreeCoast {
+    /// From a target brick displacement (m):
+    /// `coast = distance (mb + 2 mr) / (2 thrust burn) − burn`.
+    Distance(f64),
+    /// Directly (s).
+    Coast(f64),
+}
+
+/// Integration and output settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Simulation {
+    /// End time (s); the simulation starts at t = 0.
+    pub t_end: f64,
+    /// The integrator and its settings.
+    pub integrator: Integrator,
+    /// Sampling interval of the output (s).
+    pub output_dt: f64,
+}
+
+/// The integrator and its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Dormand–Prince 5(4), adaptive.
+    Dopri5 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+    /// Classical Runge–Kutta, fixed step.
+    Rk4 {
+        /// Step (s).
+        dt: f64,
+    },
+    /// Gauss–Legendre (implicit, symplectic), fixed step.
+    GaussLegendre {
+        /// Step (s).
+        dt: f64,
+    },
+}
+
+/// Why a scenario could not be read.
+#[derive(Debug)]
+pub struct ScenarioError {
+    file: PathBuf,
+    kind: ScenarioErrorKind,
+}
+
+/// What went wrong, see [`ScenarioError`].
+#[derive(Debug)]
+pub enum ScenarioErrorKind {
+    /// The file could not be read.
+    Read(std::io::Error),
+    /// The file is not valid TOML or does not have the scenario's shape
+    /// (unknown key, wrong type, missing field).
+    Parse {
+        /// Dotted path of the field (`parameters.mb`), empty for the whole file.
+        field: String,
+        /// toml's error, with line, column and snippet.
+        error: Box<toml::de::Error>,
+    },
+    /// A value is out of range or inconsistent with another.
+    Invalid {
+        /// Dotted path of the field (`simulation.t_end`).
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+}
+
+impl ScenarioError {
+    /// The file the scenario was read from (or the name given to
+    /// [`Scenario::from_toml_str`]).
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// The dotted path of the offending field, if the error is about one.
+    pub fn field(&self) -> Option<&str> {
+        match &self.kind {
+            ScenarioErrorKind::Read(_) => None,
+            ScenarioErrorKind::Parse { field, .. } | ScenarioErrorKind::Invalid { field, .. } => {
+                (!field.is_empty()).then_some(field.as_str())
+            }
+        }
+    }
+
+    /// What went wrong.
+    pub fn kind(&self) -> &ScenarioErrorKind {
+        &self.kind
+    }
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let file = self.file.display();
+        match &self.kind {
+            ScenarioErrorKind::Read(e) => write!(f, "{file}: cannot read the scenario: {e}"),
+            ScenarioErrorKind::Parse { field, error } if field.is_empty() => {
+                write!(f, "{file}: {error}")
+            }
+            ScenarioErrorKind::Parse { field, error } => write!(f, "{file}: `{field}`: {error}"),
+            ScenarioErrorKind::Invalid { field, message } => {
+                write!(f, "{file}: `{field}` {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match &self.kind {
+            ScenarioErrorKind::Read(e) => Some(e),
+            ScenarioErrorKind::Parse { error, .. } => Some(error.as_ref()),
+            ScenarioErrorKind::Invalid { .. } => None,
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            kind: ScenarioErrorKind::Read(e),
+        })?;
+        Self::from_toml_str(&source, path)
+    }
+
+    /// Parses and checks a scenario from TOML text; `file` names it in errors.
+    pub fn from_toml_str(source: &str, file: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
+        let file = file.into();
+        let raw = parse(source).map_err(|kind| ScenarioError {
+            file: file.clone(),
+            kind,
+        })?;
+        raw.check().map_err(|(field, message)| ScenarioError {
+            file,
+            kind: ScenarioErrorKind::Invalid { field, message },
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The file's shape, as serde reads it; checked into a `Scenario`.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    #[serde(default)]
+    parameters: RawParameters,
+    #[serde(default)]
+    initial: Initial,
+    profile: RawProfile,
+    #[serde(default)]
+    simulation: RawSimulation,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawParameters {
+    mb: f64,
+    w: f64,
+    l: f64,
+    r: f64,
+    mr: f64,
+    g: f64,
+}
+
+impl Default for RawParameters {
+    fn default() -> Self {
+        let BrickRodParams { mb, w, l, r, mr, g } = BrickRodParams::default();
+        Self { mb, w, l, r, mr, g }
+    }
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+enum ProfileKind {
+    BangCoastBang,
+    SwingFree,
+}
+
+impl ProfileKind {
+    fn name(self) -> &'static str {
+        match self {
+            ProfileKind::BangCoastBang => "bang-coast-bang",
+            ProfileKind::SwingFree => "swing-free",
+        }
+    }
+}
+
+/// One flat table for both kinds, so that serde's errors point at the
+/// offending key (an internally tagged enum would report the whole table); the
+/// fields a kind does not use are refused in `check`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProfile {
+    kind: ProfileKind,
+    thrust: f64,
+    #[serde(default)]
+    start: f64,
+    burn: Option<f64>,
+    coast: Option<f64>,
+    periods: Option<i64>,
+    distance: Option<f64>,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq, Default)]
+#[serde(rename_all = "kebab-case")]
+enum IntegratorKind {
+    #[default]
+    Dopri5,
+    Rk4,
+    GaussLegendre,
+}
+
+impl IntegratorKind {
+    fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Dopri5 => "dopri5",
+            IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::GaussLegendre => "gauss-legendre",
+        }
+    }
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawSimulation {
+    t_end: Option<f64>,
+    #[serde(default)]
+    integrator: IntegratorKind,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    dt: Option<f64>,
+    output_dt: Option<f64>,
+}
+
+fn parse(source: &str) -> Result<RawScenario, ScenarioErrorKind> {
+    let parse_error = |field: String, error: toml::de::Error| {
+        // serde reports a missing field at its table: name the field itself.
+        let field = match error
+            .message()
+            .strip_prefix("missing field `")
+            .and_then(|m| m.strip_suffix('`'))
+        {
+            Some(missing) if field.is_empty() || field == "." => missing.to_owned(),
+            Some(missing) => format!("{field}.{missing}"),
+            None if field == "." => String::new(),
+            None => field,
+        };
+        ScenarioErrorKind::Parse {
+            field,
+            error: Box::new(error),
+        }
+    };
+    let de = toml::Deserializer::parse(source).map_err(|e| parse_error(String::new(), e))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        parse_error(field, e.into_inner())
+    })
+}
+
+/// A semantic error: the field's dotted path and what is wrong with it.
+type Invalid = (String, String);
+
+fn invalid(field: &str, message: impl Into<String>) -> Invalid {
+    (field.to_owned(), message.into())
+}
+
+fn finite(field: &str, value: f64) -> Result<f64, Invalid> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must be finite, got {value}")))
+    }
+}
+
+fn positive(field: &str, value: f64) -> Result<f64, Invalid> {
+    if finite(field, value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must be positive, got {value}")))
+    }
+}
+
+fn non_negative(field: &str, value: f64) -> Result<f64, Invalid> {
+    if finite(field, value)? >= 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must not be negative, got {value}")))
+    }
+}
+
+fn at_most_t_end(field: &str, value: f64, t_end: f64) -> Result<f64, Invalid> {
+    if positive(field, value)? <= t_end {
+        Ok(value)
+    } else {
+        Err(invalid(
+            field,
+            format!("must not exceed simulation.t_end = {t_end}, got {value}"),
+        ))
+    }
+}
+
+impl RawScenario {
+    fn check(self) -> Result<Scenario, Invalid> {
+        let RawParameters { mb, w, l, r, mr, g } = self.parameters;
+        let parameters = BrickRodParams { mb, w, l, r, mr, g };
+        parameters.validate().map_err(|e| {
+            invalid(
+                &format!("parameters.{}", e.field),
+                format!("{}, got {}", e.reason, e.value),
+            )
+        })?;
+        let i = &self.initial;
+        for (name, value) in [
+            ("x", i.x),
+            ("theta1", i.theta1),
+            ("theta2", i.theta2),
+            ("x_dot", i.x_dot),
+            ("theta1_dot", i.theta1_dot),
+            ("theta2_dot", i.theta2_dot),
+        ] {
+            finite(&format!("initial.{name}"), value)?;
+        }
+        Ok(Scenario {
+            parameters,
+            initial: self.initial,
+            profile: self.profile.check()?,
+            simulation: self.simulation.check()?,
+        })
+    }
+}
+
+impl RawProfile {
+    fn check(self) -> Result<Profile, Invalid> {
+        let kind = self.kind.name();
+        let unused = |field: &str| {
+            invalid(
+                &format!("profile.{field}"),
+                format!("is not a setting of kind = \"{kind}\""),
+            )
+        };
+        let required = |field: &str| {
+            invalid(
+                &format!("profile.{field}"),
+                format!("is required by kind = \"{kind}\""),
+            )
+        };
+        let thrust = finite("profile.thrust", self.thrust)?;
+        let start = non_negative("profile.start", self.start)?;
+        match self.kind {
+            ProfileKind::BangCoastBang => {
+                if self.periods.is_some() {
+                    return Err(unused("periods"));
+                }
+                if self.distance.is_some() {
+                    return Err(unused("distance"));
+                }
+                let burn = self.burn.ok_or_else(|| required("burn"))?;
+                let coast = self.coast.ok_or_else(|| required("coast"))?;
+                Ok(Profile::BangCoastBang {
+                    thrust,
+                    burn: non_negative("profile.burn", burn)?,
+                    coast: non_negative("profile.coast", coast)?,
+                    start,
+                })
+            }
+            ProfileKind::SwingFree => {
+                if self.burn.is_some() {
+                    return Err(invalid(
+                        "profile.burn",
+                        "is not a setting of kind = \"swing-free\": the burn is \
+                         `periods` periods of the symmetric mode",
+                    ));
+                }
+                let periods = match self.periods.unwrap_or(1) {
+                    p @ 1..=1_000_000 => p as u32,
+                    p => {
+                        return Err(invalid(
+                            "profile.periods",
+                            format!("must be a whole number from 1 to 1000000, got {p}"),
+                        ));
+                    }
+                };
+                let coast = match (self.distance, self.coast) {
+                    (Some(d), None) => SwingFreeCoast::Distance(finite("profile.distance", d)?),
+                    (None, Some(c)) => SwingFreeCoast::Coast(non_negative("profile.coast", c)?),
+                    (Some(_), Some(_)) => {
+                        return Err(invalid(
+                            "profile.distance",
+                            "and `profile.coast` are both given: a swing-free profile \
+                             takes exactly one of them",
+                        ));
+                    }
+                    (None, None) => {
+                        return Err(invalid(
+                            "profile.distance",
+                            "or `profile.coast` is required by kind = \"swing-free\"",
+                        ));
+                    }
+                };
+                Ok(Profile::SwingFree {
+                    thrust,
+                    periods,
+                    coast,
+                    start,
+                })
+            }
+        }
+    }
+}
+
+impl RawSimulation {
+    fn check(self) -> Result<Simulation, Invalid> {
+        let t_end = positive("simulation.t_end", self.t_end.unwrap_or(DEFAULT_T_END))?;
+        let output_dt = at_most_t_end(
+            "simulation.output_dt",
+            self.output_dt.unwrap_or(DEFAULT_OUTPUT_DT),
+            t_end,
+        )?;
+        let name = self.integrator.name();
+        let integrator = match self.integrator {
+            IntegratorKind::Dopri5 => {
+                if self.dt.is_some() {
+                    return Err(invalid(
+                        "simulation.dt",
+                        "only applies to the fixed-step integrators (\"rk4\", \
+                         \"gauss-legendre\"); dopri5 chooses its own steps from rtol and atol",
+                    ));
+                }
+                let rtol = positive("simulation.rtol", self.rtol.unwrap_or(DEFAULT_RTOL))?;
+                if !(MIN_RTOL..1.0).contains(&rtol) {
+                    return Err(invalid(
+                        "simulation.rtol",
+                        format!("must be at least {MIN_RTOL:e} and below 1, got {rtol:e}"),
+                    ));
+                }
+                let atol = positive("simulation.atol", self.atol.unwrap_or(DEFAULT_ATOL))?;
+                Integrator::Dopri5 { rtol, atol }
+            }
+            IntegratorKind::Rk4 | IntegratorKind::GaussLegendre => {
+                for (field, value) in [("rtol", self.rtol), ("atol", self.atol)] {
+                    if value.is_some() {
+                        return Err(invalid(
+                            &format!("simulation.{field}"),
+                            format!("only applies to dopri5, not to the fixed-step \"{name}\""),
+                        ));
+                    }
+                }
+                let dt = self.dt.ok_or_else(|| {
+                    invalid(
+                        "simulation.dt",
+                        format!("is required by the fixed-step integrator \"{name}\""),
+                    )
+                })?;
+                let dt = at_most_t_end("simulation.dt", dt, t_end)?;
+                if self.integrator == IntegratorKind::Rk4 {
+                    Integrator::Rk4 { dt }
+                } else {
+                    Integrator::GaussLegendre { dt }
+                }
+            }
+        };
+        Ok(Simulation {
+            t_end,
+            integrator,
+            output_dt,
+        })
+    }
+}

@@ -1,0 +1,308 @@
+//! Streaming CSV output of trajectories, written atomically.
+//!
+//! [`CsvWriter`] writes each [`Row`] as it arrives, so memory stays bounded on
+//! long runs. Rows go to a temporary file beside the target, which is renamed
+//! into place only by [`CsvWriter::finish`]; a failed or dropped run leaves
+//! nothing under the final name, and the temporary file is removed on drop.
+//! [`CsvSink`] pairs a writer with a [`RowBuilder`] so it can be handed
+//! straight to an integrator as its sink.
+//!
+//! Columns: `t`, each coordinate, each `{coordinate}_dot`, each input,
+//! `kinetic, potential, energy, input_power, energy_balance`, then
+//! `momentum_{coordinate}` for the chosen coordinates. Numbers are written in
+//! Rust's shortest round-trip form (plain for 1e-5 ≤ |x| < 1e16, scientific
+//! otherwise), so parsing them gives back the same `f64` bits.
+
+use std::fmt::Write as _;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::trajectory::{Row, RowBuilder};
+use crate::{Input, Sample, System};
+
+/// Why a CSV file could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    /// The temporary file could not be created in the target's directory.
+    #[error("cannot create a temporary file in directory {dir} for {path}: {source}")]
+    Create {
+        /// The final path.
+        path: PathBuf,
+        /// The directory the temporary file was to go into.
+        dir: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Writing or flushing the temporary file failed.
+    #[error("cannot write {temp} (for {path}): {source}")]
+    Write {
+        /// The final path.
+        path: PathBuf,
+        /// The temporary file.
+        temp: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Renaming the finished temporary file into place failed.
+    #[error("cannot rename {temp} to {path}: {source}")]
+    Rename {
+        /// The final path.
+        path: PathBuf,
+        /// The temporary file.
+        temp: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The path has no file name to write to.
+    #[error("{path} is not a file path")]
+    NotAFile {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// A momentum column names a coordinate the system does not have.
+    #[error("no coordinate `{name}` for a momentum column (coordinates: {available})")]
+    UnknownCoordinate {
+        /// The name asked for.
+        name: String,
+        /// The system's coordinates, comma-separated.
+        available: String,
+    },
+}
+
+/// A temporary file beside `path`, created exclusively; `(file, temp path)`.
+pub(crate) fn create_temp(path: &Path, extension: &str) -> Result<(File, PathBuf), CsvError> {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let name = path.file_name().ok_or_else(|| CsvError::NotAFile {
+        path: path.to_path_buf(),
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let temp = dir.join(format!(
+        ".{}.{}-{n}.tmp{extension}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temp)
+        .map_err(|source| CsvError::Create {
+            path: path.to_path_buf(),
+            dir,
+            source,
+        })?;
+    Ok((file, temp))
+}
+
+/// Appends `x` in shortest round-trip form.
+fn push_number(out: &mut String, x: f64) {
+    let a = x.abs();
+    // Writing to a String cannot fail.
+    let _ = if x == 0.0 || (1e-5..1e16).contains(&a) {
+        write!(out, "{x}")
+    } else {
+        write!(out, "{x:e}")
+    };
+}
+
+/// Streams [`Row`]s to a CSV file, renamed into place on [`finish`](Self::finish).
+pub struct CsvWriter<const N: usize, const M: usize> {
+    path: PathBuf,
+    temp: PathBuf,
+    file: Option<BufWriter<File>>,
+    momenta: Vec<usize>,
+    line: String,
+    rows: usize,
+}
+
+impl<const N: usize, const M: usize> CsvWriter<N, M> {
+    /// Creates the temporary file and writes the header. `momenta` names the
+    /// coordinates that get a `momentum_{name}` column, in that order.
+    pub fn create(
+        path: impl AsRef<Path>,
+        coordinates: [&str; N],
+        inputs: [&str; M],
+        momenta: &[&str],
+    ) -> Result<Self, CsvError> {
+        let path = path.as_ref().to_path_buf();
+        let momenta = momenta
+            .iter()
+            .map(|name| {
+                coordinates.iter().position(|c| c == name).ok_or_else(|| {
+                    CsvError::UnknownCoordinate {
+                        name: name.to_string(),
+                        available: coordinates.join(", "),
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let (file, temp) = create_temp(&path, "")?;
+        let mut writer = Self {
+            path,
+            temp,
+            file: Some(BufWriter::new(file)),
+            momenta,
+            line: String::new(),
+            rows: 0,
+        };
+        let mut header: Vec<String> = vec!["t".into()];
+        header.extend(coordinates.iter().map(|c| c.to_string()));
+        header.extend(coordinates.iter().map(|c| format!("{c}_dot")));
+        header.extend(inputs.iter().map(|u| u.to_string()));
+        header.extend(
+            [
+                "kinetic",
+                "potential",
+                "energy",
+                "input_power",
+                "energy_balance",
+            ]
+            .map(String::from),
+        );
+        header.extend(
+            writer
+                .momenta
+                .iter()
+                .map(|&i| format!("momentum_{}", coordinates[i])),
+        );
+        writer.line = header.join(",");
+        writer.line.push('\n');
+        writer.flush_line()?;
+        Ok(writer)
+    }
+
+    /// [`create`](Self::create) with the names of `S`.
+    pub fn for_system<S>(path: impl AsRef<Path>, momenta: &[&str]) -> Result<Self, CsvError>
+    where
+        S: System<N, M> + ?Sized,
+    {
+        Self::create(path, S::COORDINATES, S::INPUTS, momenta)
+    }
+
+    fn write_error(&self, source: std::io::Error) -> CsvError {
+        CsvError::Write {
+            path: self.path.clone(),
+            temp: self.temp.clone(),
+            source,
+        }
+    }
+
+    fn flush_line(&mut self) -> Result<(), CsvError> {
+        let file = self.file.as_mut().expect("open until finish");
+        let result = file.write_all(self.line.as_bytes());
+        self.line.clear();
+        result.map_err(|e| self.write_error(e))
+    }
+
+    /// Writes one row.
+    pub fn write_row(&mut self, row: &Row<N, M>) -> Result<(), CsvError> {
+        let line = &mut self.line;
+        push_number(line, row.t);
+        let values = row
+            .q
+            .iter()
+            .chain(row.v.iter())
+            .chain(row.u.iter())
+            .chain([
+                &row.kinetic,
+                &row.potential,
+                &row.energy,
+                &row.input_power,
+                &row.energy_balance,
+            ])
+            .chain(self.momenta.iter().map(|&i| &row.momenta[i]));
+        for &x in values {
+            line.push(',');
+            push_number(line, x);
+        }
+        line.push('\n');
+        self.flush_line()?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Rows written so far (not counting the header).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes, syncs and renames the file into place; returns the final path.
+    pub fn finish(mut self) -> Result<PathBuf, CsvError> {
+        let file = self.file.take().expect("open until finish");
+        let file = file
+            .into_inner()
+            .map_err(|e| self.write_error(e.into_error()))?;
+        file.sync_all().map_err(|e| self.write_error(e))?;
+        drop(file);
+        std::fs::rename(&self.temp, &self.path).map_err(|source| CsvError::Rename {
+            path: self.path.clone(),
+            temp: self.temp.clone(),
+            source,
+        })?;
+        // Renamed: nothing left for Drop to clean up.
+        self.temp = PathBuf::new();
+        Ok(std::mem::take(&mut self.path))
+    }
+}
+
+impl<const N: usize, const M: usize> Drop for CsvWriter<N, M> {
+    fn drop(&mut self) {
+        drop(self.file.take());
+        if !self.temp.as_os_str().is_empty() {
+            // Best effort: the run failed or was abandoned; leave no temp file.
+            let _ = std::fs::remove_file(&self.temp);
+        }
+    }
+}
+
+/// A [`CsvWriter`] with its [`RowBuilder`]: give [`CsvSink::record`] to an
+/// integrator as the sink, then call [`CsvSink::finish`].
+pub struct CsvSink<'a, S: ?Sized, I: ?Sized, const N: usize, const M: usize> {
+    rows: RowBuilder<'a, S, I, N, M>,
+    writer: CsvWriter<N, M>,
+}
+
+impl<'a, S, I, const N: usize, const M: usize> CsvSink<'a, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    /// Opens a CSV for `system` driven by `input`, with momentum columns for `momenta`.
+    pub fn create(
+        path: impl AsRef<Path>,
+        system: &'a S,
+        input: &'a I,
+        momenta: &[&str],
+    ) -> Result<Self, CsvError> {
+        Ok(Self {
+            rows: RowBuilder::new(system, input),
+            writer: CsvWriter::for_system::<S>(path, momenta)?,
+        })
+    }
+
+    /// Computes and writes the row for `sample`.
+    pub fn record(&mut self, sample: &Sample<N>) -> Result<(), CsvError> {
+        let row = self.rows.row(sample);
+        self.writer.write_row(&row)
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.writer.rows()
+    }
+
+    /// Renames the file into place; returns the final path.
+    pub fn finish(self) -> Result<PathBuf, CsvError> {
+        self.writer.finish()
+    }
+}

@@ -1,0 +1,363 @@
+//! Dormand–Prince 5(4) with error control, PI step-size control and dense
+//! output, after E. Hairer's Fortran code `dopri5.f` (version of 2004).
+//!
+//! - Tableau and error coefficients: J. R. Dormand & P. J. Prince (1980), "A
+//!   family of embedded Runge–Kutta formulae", *J. Comput. Appl. Math.* 6,
+//!   19–26; Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., Sect. II.5,
+//!   Table 5.2; coefficients as in `dopri5.f` (`CDOPRI`).
+//! - Error norm, PI ("Lund-stabilized") step-size control with β = 0.04,
+//!   safety factor 0.9, step ratio limited to [0.2, 10], and the initial step
+//!   (`HINIT`): Hairer, Nørsett & Wanner, Sect. II.4 and IV.2, and `dopri5.f`.
+//! - Dense output of order 4 (coefficients d1…d7 by Shampine, routine
+//!   `CONTD5`): Hairer, Nørsett & Wanner, Sect. II.6, and `dopri5.f`.
+//!
+//! Departures from `dopri5.f`: a step ending on a switch time is not FSAL (the
+//! first stage of the next step is evaluated anew with the new input value);
+//! a step whose stages are not finite is rejected (step ÷ 5) instead of
+//! producing NaN, so a blow-up ends in [`SimError::StepSizeTooSmall`]; the
+//! work W is part of the error norm; there is no stiffness detection.
+
+use super::{MIN_STEP_FACTOR, Run, Span, State};
+use crate::error::SimError;
+use crate::{Input, System};
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Safety factor of the step-size prediction (`SAFE` in `dopri5.f`).
+const SAFETY: f64 = 0.9;
+/// Smallest step ratio h_new/h (`FAC1`).
+const FAC_MIN: f64 = 0.2;
+/// Largest step ratio h_new/h (`FAC2`).
+const FAC_MAX: f64 = 10.0;
+/// PI control parameter β (`BETA`), Hairer & Wanner's recommended 0.04.
+const BETA: f64 = 0.04;
+/// Exponent of the current error: 1/5 − 0.75 β (`EXPO1`).
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+/// Floor of the previous error kept for the PI controller (`FACOLD` minimum).
+const ERR_OLD_MIN: f64 = 1e-4;
+/// A step that reaches within this factor of a stop is stretched onto it.
+const STRETCH: f64 = 1.01;
+
+/// Validated settings.
+pub(crate) struct Options {
+    pub rtol: f64,
+    pub atol: f64,
+    pub initial_step: Option<f64>,
+    pub max_step: f64,
+}
+
+impl Options {
+    /// RMS norm of `e` scaled by atol + rtol·max(|y|, |y_new|).
+    fn error_norm<const N: usize>(&self, e: &State<N>, y: &State<N>, y_new: &State<N>) -> f64 {
+        let mut sum = 0.0;
+        for ((ei, yi), zi) in e.components().zip(y.components()).zip(y_new.components()) {
+            let scale = self.atol + self.rtol * yi.abs().max(zi.abs());
+            let r = if scale > 0.0 {
+                ei / scale
+            } else if ei == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            };
+            sum += r * r;
+        }
+        (sum / (2 * N + 1) as f64).sqrt()
+    }
+}
+
+/// The stages of one attempted step.
+struct Attempt<const N: usize> {
+    y_new: State<N>,
+    k: [State<N>; 7],
+}
+
+/// Integrates with Dormand–Prince 5(4).
+pub(crate) fn run<S, I, const N: usize, const M: usize>(
+    run: &mut Run<'_, S, I, N>,
+    options: &Options,
+    y0: State<N>,
+    t0_is_switch: bool,
+) -> Result<(), SimError>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    let t_end = run.t_end;
+    let mut t = run.t0;
+    let mut y = y0;
+    let mut start_is_switch = t0_is_switch;
+    run.emit_initial(&y)?;
+    let first = Span {
+        t,
+        t_new: t,
+        start_is_switch,
+        end_is_switch: false,
+    };
+    let mut k1 = run.rhs.eval(t, first.input_at_start(), &y)?;
+    let mut h = match options.initial_step {
+        Some(h0) => h0,
+        None => initial_step(run, options, &y, &k1, start_is_switch)?,
+    };
+    let mut err_old = ERR_OLD_MIN;
+    let mut last_rejected = false;
+    while t < t_end {
+        run.check_budget(t, &y)?;
+        h = h.min(options.max_step);
+        if h < MIN_STEP_FACTOR * t.abs().max(t_end.abs()) || !h.is_finite() {
+            return Err(SimError::StepSizeTooSmall {
+                t,
+                h,
+                state: y.state_vec(),
+            });
+        }
+        let stop = run.next_stop();
+        let lands = t + STRETCH * h >= stop;
+        let t_new = if lands { stop } else { t + h };
+        let span = Span {
+            t,
+            t_new,
+            start_is_switch,
+            end_is_switch: lands && run.next_switch() == Some(stop),
+        };
+        let h_step = span.h();
+        let attempt = match stages(run, &span, &y, &k1) {
+            Ok(a) => Some(a),
+            // Non-finite stages: reject and shrink, like a huge error.
+            Err(SimError::NonFiniteState { .. }) => None,
+            Err(e) => return Err(e),
+        };
+        let err = match &attempt {
+            Some(a) => {
+                let [k1, _, k3, k4, k5, k6, k7] = a.k;
+                let e = h_step * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
+                options.error_norm(&e, &y, &a.y_new)
+            }
+            None => f64::INFINITY,
+        };
+        let err = if err.is_nan() { f64::INFINITY } else { err };
+        let fac11 = err.powf(EXPO1);
+        match attempt {
+            Some(a) if err <= 1.0 && a.y_new.is_finite() => {
+                // PI step-size control (Gustafsson), as in dopri5.f.
+                let fac = (fac11 / err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let mut h_new = h_step / fac;
+                err_old = err.max(ERR_OLD_MIN);
+                if last_rejected {
+                    h_new = h_new.min(h_step);
+                }
+                if lands && h_step < h && h_new >= h_step {
+                    // The step was cut short to reach a stop and its error
+                    // allows growth: the uncut proposal h still holds, and
+                    // keeping it avoids creeping up from a sliver step.
+                    h_new = h_new.max(h);
+                }
+                last_rejected = false;
+                run.rhs.stats.steps += 1;
+                emit_step(run, &span, &y, &a)?;
+                t = t_new;
+                y = a.y_new;
+                if span.end_is_switch {
+                    run.pass_switch();
+                    start_is_switch = true;
+                    let restart = Span {
+                        t,
+                        t_new: t,
+                        start_is_switch,
+                        end_is_switch: false,
+                    };
+                    k1 = run.rhs.eval(t, restart.input_at_start(), &y)?;
+                } else {
+                    start_is_switch = false;
+                    k1 = a.k[6];
+                }
+                h = h_new;
+            }
+            _ => {
+                run.rhs.stats.rejected_steps += 1;
+                h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
+                last_rejected = true;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Stages 2 to 7 and the 5th-order solution.
+fn stages<S, I, const N: usize, const M: usize>(
+    run: &mut Run<'_, S, I, N>,
+    span: &Span,
+    y: &State<N>,
+    k1: &State<N>,
+) -> Result<Attempt<N>, SimError>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    let (t, h) = (span.t, span.h());
+    let k1 = *k1;
+    let rhs = &mut run.rhs;
+    let k2 = rhs.eval(t + C2 * h, t + C2 * h, &(*y + (h * A21) * k1))?;
+    let k3 = rhs.eval(t + C3 * h, t + C3 * h, &(*y + h * (A31 * k1 + A32 * k2)))?;
+    let k4 = rhs.eval(
+        t + C4 * h,
+        t + C4 * h,
+        &(*y + h * (A41 * k1 + A42 * k2 + A43 * k3)),
+    )?;
+    let k5 = rhs.eval(
+        t + C5 * h,
+        t + C5 * h,
+        &(*y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4)),
+    )?;
+    let y6 = *y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
+    let k6 = rhs.eval(span.t_new, span.input_at_end(), &y6)?;
+    let y_new = *y + h * (A71 * k1 + A73 * k3 + A74 * k4 + A75 * k5 + A76 * k6);
+    let k7 = rhs.eval(span.t_new, span.input_at_end(), &y_new)?;
+    Ok(Attempt {
+        y_new,
+        k: [k1, k2, k3, k4, k5, k6, k7],
+    })
+}
+
+/// Emits the outputs that fall in (t, t_new] of an accepted step: the step
+/// end value where an output time is the step end, dense output otherwise.
+fn emit_step<S: ?Sized, I: ?Sized, const N: usize>(
+    run: &mut Run<'_, S, I, N>,
+    span: &Span,
+    y: &State<N>,
+    a: &Attempt<N>,
+) -> Result<(), SimError> {
+    if run.outputs.every_step() {
+        return run.emit(span.t_new, &a.y_new);
+    }
+    let mut dense: Option<[State<N>; 5]> = None;
+    while let Some(t_out) = run.outputs.peek() {
+        if t_out > span.t_new {
+            break;
+        }
+        run.outputs.advance();
+        if t_out == span.t_new {
+            run.emit(t_out, &a.y_new)?;
+            continue;
+        }
+        let r = *dense.get_or_insert_with(|| dense_coefficients(span.h(), y, a));
+        let theta = (t_out - span.t) / span.h();
+        let theta1 = 1.0 - theta;
+        let value = r[0] + theta * (r[1] + theta1 * (r[2] + theta * (r[3] + theta1 * r[4])));
+        run.emit(t_out, &value)?;
+    }
+    Ok(())
+}
+
+/// `RCONT` of `dopri5.f`: the coefficients of the order-4 dense output.
+fn dense_coefficients<const N: usize>(h: f64, y: &State<N>, a: &Attempt<N>) -> [State<N>; 5] {
+    let [k1, _, k3, k4, k5, k6, k7] = a.k;
+    let ydiff = a.y_new - *y;
+    let bspl = h * k1 - ydiff;
+    [
+        *y,
+        ydiff,
+        bspl,
+        ydiff - h * k7 - bspl,
+        h * (D1 * k1 + D3 * k3 + D4 * k4 + D5 * k5 + D6 * k6 + D7 * k7),
+    ]
+}
+
+/// Initial step as `HINIT` of `dopri5.f` (order 5), capped by the distance
+/// to the first stop and the maximal step.
+fn initial_step<S, I, const N: usize, const M: usize>(
+    run: &mut Run<'_, S, I, N>,
+    options: &Options,
+    y: &State<N>,
+    f0: &State<N>,
+    start_is_switch: bool,
+) -> Result<f64, SimError>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    const ORDER: i32 = 5;
+    let t = run.t0;
+    let stop = run.next_stop();
+    let h_cap = options.max_step.min(stop - t);
+    let scale = |yi: f64| options.atol + options.rtol * yi.abs();
+    let ratio = |num: f64, den: f64| {
+        if den > 0.0 {
+            num / den
+        } else if num == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    };
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for (fi, yi) in f0.components().zip(y.components()) {
+        dnf += ratio(fi, scale(yi)).powi(2);
+        dny += ratio(yi, scale(yi)).powi(2);
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 || !dnf.is_finite() || !dny.is_finite() {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    h = h.min(h_cap);
+    // One explicit Euler step to estimate the second derivative.
+    let y1 = *y + h * *f0;
+    let span = Span {
+        t,
+        t_new: t + h,
+        start_is_switch,
+        end_is_switch: t + h == stop && run.next_switch() == Some(stop),
+    };
+    let f1 = match run.rhs.eval(span.t_new, span.input_at_end(), &y1) {
+        Ok(f1) => f1,
+        Err(SimError::NonFiniteState { .. }) => return Ok(h),
+        Err(e) => return Err(e),
+    };
+    let mut der2 = 0.0;
+    for ((f1i, f0i), yi) in f1.components().zip(f0.components()).zip(y.components()) {
+        der2 += ratio(f1i - f0i, scale(yi)).powi(2);
+    }
+    let der2 = der2.sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 || !der12.is_finite() {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / f64::from(ORDER))
+    };
+    Ok((100.0 * h).min(h1).min(h_cap))
+}

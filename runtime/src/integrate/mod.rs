@@ -1,0 +1,722 @@
+//! Integrators for [`System`]s driven by an [`Input`].
+//!
+//! The equations of motion M(t, q) q̈ = f(t, q, q̇, u) are integrated as the
+//! first-order system y = (q, q̇, W) with
+//!
+//! ```text
+//! q' = q̇,   q̇' = System::accelerations(t, q, q̇, u),   W' = Q(t, q, q̇, u) · q̇,
+//! ```
+//!
+//! where u = [`Input::input`]`(t, q, q̇)` and Q are the generalized forces. The
+//! work W is integrated with the same method as the state, so the energy
+//! balance E(t) − E(0) − W(t) measures the integration error alone.
+//!
+//! Three methods, chosen with [`Method`]:
+//!
+//! - [`Method::Rk4`]: the classic fixed-step Runge–Kutta method of order 4.
+//! - [`Method::Dopri5`]: Dormand–Prince 5(4) with error control, PI step-size
+//!   control and dense output of order 4, after Hairer's `dopri5` code.
+//! - [`Method::GaussLegendre`]: the 2-stage Gauss–Legendre collocation method,
+//!   order 4, implicit and symplectic, for long runs whose energy error must
+//!   stay bounded.
+//!
+//! Every method lands exactly on the input's [`Input::switch_times`] (a step
+//! that would cross one is shortened to end on it) and on `t_end`. Inside a
+//! step that ends on a switch time the input is evaluated just below it (at the
+//! previous `f64`), and a step that starts on one evaluates it just above, so
+//! a jump is seen on the correct side whichever way the input treats the
+//! switch instant itself.
+//!
+//! Output goes to a sink callback at the requested [`Output`] times, in order,
+//! so long runs can stream to disk with bounded memory:
+//!
+//! ```
+//! use lagrangian_runtime::integrate::{Method, Solver};
+//! use lagrangian_runtime::test_systems::{HarmonicOscillator, ZeroInput};
+//! use nalgebra::SVector;
+//!
+//! let solver = Solver::builder()
+//!     .method(Method::dopri5(1e-10, 1e-12))
+//!     .t_span(0.0, 10.0)
+//!     .output_dt(0.5)
+//!     .build()?;
+//! let oscillator = HarmonicOscillator { mass: 1.0, stiffness: 1.0 };
+//! let (samples, stats) = solver.solve_collect(&oscillator, &ZeroInput, SVector::<f64, 1>::new(1.0), SVector::<f64, 1>::new(0.0))?;
+//! assert_eq!(samples.len(), 21);
+//! assert_eq!(samples[20].t, 10.0);
+//! assert!((samples[20].q[0] - 10.0f64.cos()).abs() < 1e-8);
+//! assert!(stats.steps > 0);
+//! # Ok::<(), lagrangian_runtime::SimError>(())
+//! ```
+
+mod dopri5;
+mod fixed;
+mod gauss_legendre;
+mod rk4;
+mod state;
+
+use nalgebra::SVector;
+
+use crate::error::{SimError, SinkError};
+use crate::{Input, Sample, System};
+use state::{State, next_down, next_up};
+
+/// Default step budget (accepted plus rejected steps) of a run.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+/// Default tolerance of the implicit stage iteration: it stops when
+/// h·|ΔK_i| ≤ tol·(1 + |y_i|) for every component i.
+pub const DEFAULT_IMPLICIT_TOLERANCE: f64 = 1e-14;
+/// Default maximum number of implicit stage iterations per step.
+pub const DEFAULT_MAX_ITERATIONS: u32 = 50;
+/// The adaptive step size may not fall below this times max(|t|, |t_end|).
+pub const MIN_STEP_FACTOR: f64 = 1e-14;
+
+/// Which integrator to use, with its own settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Classic Runge–Kutta of order 4 with fixed step `dt` (shortened to land
+    /// on switch times, output times and `t_end`).
+    Rk4 {
+        /// Step size, > 0.
+        dt: f64,
+    },
+    /// Dormand–Prince 5(4), adaptive, with dense output of order 4.
+    Dopri5 {
+        /// Relative tolerance, ≥ machine epsilon.
+        rtol: f64,
+        /// Absolute tolerance, ≥ 0.
+        atol: f64,
+        /// Initial step; `None` chooses it as Hairer's `hinit` does.
+        initial_step: Option<f64>,
+        /// Largest step; `None` means `t_end − t0`.
+        max_step: Option<f64>,
+    },
+    /// 2-stage Gauss–Legendre (order 4, symplectic), fixed step `dt`, with
+    /// the stage equations solved by fixed-point iteration (see
+    /// [`SolverBuilder::implicit_tolerance`]).
+    GaussLegendre {
+        /// Step size, > 0.
+        dt: f64,
+    },
+}
+
+impl Method {
+    /// [`Method::Dopri5`] with automatic initial step and no step limit.
+    pub fn dopri5(rtol: f64, atol: f64) -> Self {
+        Method::Dopri5 {
+            rtol,
+            atol,
+            initial_step: None,
+            max_step: None,
+        }
+    }
+}
+
+/// When the sink is called.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Output {
+    /// At `t0` and after every accepted step.
+    Steps,
+    /// Every `dt` from `t0`: t0 + k·dt, computed by multiplication (no
+    /// accumulated round-off), and last exactly `t_end`.
+    Every(f64),
+    /// At the given times: finite, strictly ascending, within [t0, t_end].
+    Times(Vec<f64>),
+}
+
+/// Counts of one run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive methods only).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations, one per `System::accelerations` call.
+    pub rhs_evaluations: u64,
+    /// Iterations of the implicit stage equations (implicit methods only).
+    pub implicit_iterations: u64,
+    /// Samples handed to the sink.
+    pub outputs: u64,
+}
+
+/// Builds a [`Solver`], validating its options.
+///
+/// ```
+/// use lagrangian_runtime::integrate::Solver;
+/// let solver = Solver::builder().rk4(0.01).t_span(0.0, 1.0).output_dt(0.1).build();
+/// assert!(solver.is_ok());
+/// let bad = Solver::builder().rk4(-0.01).t_span(0.0, 1.0).build();
+/// assert!(bad.unwrap_err().to_string().contains("`dt`"));
+/// ```
+#[derive(Debug, Clone)]
+pub struct SolverBuilder {
+    method: Option<Method>,
+    t_span: Option<(f64, f64)>,
+    output: Output,
+    max_steps: u64,
+    implicit_tolerance: f64,
+    max_iterations: u32,
+}
+
+impl Default for SolverBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SolverBuilder {
+    /// A builder with no method and no time span (both required), output at
+    /// every step, and the default budgets.
+    pub fn new() -> Self {
+        SolverBuilder {
+            method: None,
+            t_span: None,
+            output: Output::Steps,
+            max_steps: DEFAULT_MAX_STEPS,
+            implicit_tolerance: DEFAULT_IMPLICIT_TOLERANCE,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+        }
+    }
+
+    /// The integrator.
+    pub fn method(mut self, method: Method) -> Self {
+        self.method = Some(method);
+        self
+    }
+
+    /// Shorthand for [`Method::Rk4`].
+    pub fn rk4(self, dt: f64) -> Self {
+        self.method(Method::Rk4 { dt })
+    }
+
+    /// Shorthand for [`Method::dopri5`].
+    pub fn dopri5(self, rtol: f64, atol: f64) -> Self {
+        self.method(Method::dopri5(rtol, atol))
+    }
+
+    /// Shorthand for [`Method::GaussLegendre`].
+    pub fn gauss_legendre(self, dt: f64) -> Self {
+        self.method(Method::GaussLegendre { dt })
+    }
+
+    /// Start and end time; `t_end > t0`, both finite.
+    pub fn t_span(mut self, t0: f64, t_end: f64) -> Self {
+        self.t_span = Some((t0, t_end));
+        self
+    }
+
+    /// When to call the sink.
+    pub fn output(mut self, output: Output) -> Self {
+        self.output = output;
+        self
+    }
+
+    /// Shorthand for [`Output::Every`].
+    pub fn output_dt(self, dt: f64) -> Self {
+        self.output(Output::Every(dt))
+    }
+
+    /// Shorthand for [`Output::Times`].
+    pub fn output_times(self, times: impl Into<Vec<f64>>) -> Self {
+        self.output(Output::Times(times.into()))
+    }
+
+    /// Step budget: accepted plus rejected steps (default [`DEFAULT_MAX_STEPS`]).
+    pub fn max_steps(mut self, max_steps: u64) -> Self {
+        self.max_steps = max_steps;
+        self
+    }
+
+    /// Tolerance of the implicit stage iteration (default
+    /// [`DEFAULT_IMPLICIT_TOLERANCE`]); must be in [ε, 1e-3].
+    pub fn implicit_tolerance(mut self, tol: f64) -> Self {
+        self.implicit_tolerance = tol;
+        self
+    }
+
+    /// Maximum implicit stage iterations per step (default [`DEFAULT_MAX_ITERATIONS`]), ≥ 1.
+    pub fn max_iterations(mut self, n: u32) -> Self {
+        self.max_iterations = n;
+        self
+    }
+
+    /// Checks every option and builds the solver.
+    pub fn build(self) -> Result<Solver, SimError> {
+        let method = self
+            .method
+            .ok_or_else(|| SimError::invalid("method", "no integrator was chosen"))?;
+        let (t0, t_end) = self
+            .t_span
+            .ok_or_else(|| SimError::invalid("t_span", "no time span was given"))?;
+        if !t0.is_finite() || !t_end.is_finite() {
+            return Err(SimError::invalid(
+                "t_span",
+                format!("t0 = {t0} and t_end = {t_end} must be finite"),
+            ));
+        }
+        if t_end <= t0 {
+            return Err(SimError::invalid(
+                "t_span",
+                format!("t_end = {t_end} must be greater than t0 = {t0}"),
+            ));
+        }
+        let positive = |option, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(SimError::invalid(
+                    option,
+                    format!("must be positive and finite, got {value}"),
+                ))
+            }
+        };
+        match method {
+            Method::Rk4 { dt } | Method::GaussLegendre { dt } => positive("dt", dt)?,
+            Method::Dopri5 {
+                rtol,
+                atol,
+                initial_step,
+                max_step,
+            } => {
+                if !(rtol.is_finite() && rtol >= f64::EPSILON) {
+                    return Err(SimError::invalid(
+                        "rtol",
+                        format!("must be finite and at least {:e}, got {rtol}", f64::EPSILON),
+                    ));
+                }
+                if !(atol.is_finite() && atol >= 0.0) {
+                    return Err(SimError::invalid(
+                        "atol",
+                        format!("must be finite and non-negative, got {atol}"),
+                    ));
+                }
+                if let Some(h0) = initial_step {
+                    positive("initial_step", h0)?;
+                }
+                if let Some(h_max) = max_step {
+                    positive("max_step", h_max)?;
+                }
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(SimError::invalid("max_steps", "must be at least 1"));
+        }
+        if !(self.implicit_tolerance >= f64::EPSILON && self.implicit_tolerance <= 1e-3) {
+            return Err(SimError::invalid(
+                "implicit_tolerance",
+                format!(
+                    "must be in [{:e}, 1e-3], got {}",
+                    f64::EPSILON,
+                    self.implicit_tolerance
+                ),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(SimError::invalid("max_iterations", "must be at least 1"));
+        }
+        let output = match self.output {
+            Output::Steps => OutputPlan::Steps,
+            Output::Every(dt) => {
+                positive("output_dt", dt)?;
+                let ratio = (t_end - t0) / dt;
+                // Intervals: a last one shorter than dt by less than this
+                // fraction is merged into t_end rather than left as a sliver.
+                let slack = 1e-9 + 64.0 * f64::EPSILON * ratio;
+                let intervals = (ratio - slack).ceil().max(1.0);
+                if intervals > 1e12 {
+                    return Err(SimError::invalid(
+                        "output_dt",
+                        format!("{dt} gives more than 1e12 outputs over [{t0}, {t_end}]"),
+                    ));
+                }
+                OutputPlan::Every {
+                    dt,
+                    intervals: intervals as u64,
+                }
+            }
+            Output::Times(times) => {
+                for (i, &ti) in times.iter().enumerate() {
+                    if !(ti.is_finite() && ti >= t0 && ti <= t_end) {
+                        return Err(SimError::invalid(
+                            "output_times",
+                            format!(
+                                "time {ti} (index {i}) is not finite or outside [{t0}, {t_end}]"
+                            ),
+                        ));
+                    }
+                    if i > 0 && ti <= times[i - 1] {
+                        return Err(SimError::invalid(
+                            "output_times",
+                            format!(
+                                "times must be strictly ascending, but {ti} (index {i}) follows {}",
+                                times[i - 1]
+                            ),
+                        ));
+                    }
+                }
+                OutputPlan::Times(times)
+            }
+        };
+        Ok(Solver {
+            method,
+            t0,
+            t_end,
+            output,
+            max_steps: self.max_steps,
+            implicit_tolerance: self.implicit_tolerance,
+            max_iterations: self.max_iterations,
+        })
+    }
+}
+
+/// Validated output schedule.
+#[derive(Debug, Clone, PartialEq)]
+enum OutputPlan {
+    Steps,
+    Every { dt: f64, intervals: u64 },
+    Times(Vec<f64>),
+}
+
+/// A validated integrator configuration, ready to run any number of times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solver {
+    method: Method,
+    t0: f64,
+    t_end: f64,
+    output: OutputPlan,
+    max_steps: u64,
+    implicit_tolerance: f64,
+    max_iterations: u32,
+}
+
+impl Solver {
+    /// Starts a [`SolverBuilder`].
+    pub fn builder() -> SolverBuilder {
+        SolverBuilder::new()
+    }
+
+    /// The integrator.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Start time.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
+    /// End time.
+    pub fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Integrates from (q0, v0) at `t0` (work 0) to `t_end`, calling `sink`
+    /// in time order for every output time.
+    ///
+    /// A sink error stops the run with [`SimError::Sink`]. Any error of the
+    /// system, the input or the integration stops it with the matching
+    /// [`SimError`] variant; nothing panics.
+    pub fn solve<S, I, F, E, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        input: &I,
+        q0: SVector<f64, N>,
+        v0: SVector<f64, N>,
+        mut sink: F,
+    ) -> Result<Stats, SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+        F: FnMut(&Sample<N>) -> Result<(), E>,
+        E: Into<SinkError>,
+    {
+        let y0 = State {
+            q: q0,
+            v: v0,
+            w: 0.0,
+        };
+        if !y0.is_finite() {
+            return Err(SimError::NonFiniteState {
+                t: self.t0,
+                state: y0.state_vec(),
+                work: 0.0,
+            });
+        }
+        let (switches, t0_is_switch) = prepare_switches(input.switch_times(), self.t0, self.t_end)?;
+        let mut run = Run {
+            rhs: Rhs {
+                system,
+                input,
+                stats: Stats::default(),
+            },
+            switches,
+            next_switch: 0,
+            outputs: OutputCursor {
+                plan: &self.output,
+                next: 0,
+                t0: self.t0,
+                t_end: self.t_end,
+            },
+            sink: &mut |t: f64, y: &State<N>| {
+                let sample = Sample {
+                    t,
+                    q: y.q,
+                    v: y.v,
+                    work: y.w,
+                };
+                sink(&sample).map_err(|e| SimError::Sink {
+                    t,
+                    source: e.into(),
+                })
+            },
+            t0: self.t0,
+            t_end: self.t_end,
+            max_steps: self.max_steps,
+        };
+        match self.method {
+            Method::Rk4 { dt } => fixed::run(&mut run, &mut rk4::Rk4, y0, t0_is_switch, dt)?,
+            Method::GaussLegendre { dt } => {
+                let mut stepper = gauss_legendre::GaussLegendre::new(
+                    self.implicit_tolerance,
+                    self.max_iterations,
+                );
+                fixed::run(&mut run, &mut stepper, y0, t0_is_switch, dt)?
+            }
+            Method::Dopri5 {
+                rtol,
+                atol,
+                initial_step,
+                max_step,
+            } => {
+                let options = dopri5::Options {
+                    rtol,
+                    atol,
+                    initial_step,
+                    max_step: max_step.unwrap_or(self.t_end - self.t0),
+                };
+                dopri5::run(&mut run, &options, y0, t0_is_switch)?
+            }
+        }
+        Ok(run.rhs.stats)
+    }
+
+    /// [`Solver::solve`] into memory: all samples, in time order, and the stats.
+    pub fn solve_collect<S, I, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        input: &I,
+        q0: SVector<f64, N>,
+        v0: SVector<f64, N>,
+    ) -> Result<(Vec<Sample<N>>, Stats), SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+    {
+        let mut samples = Vec::new();
+        let stats = self.solve(system, input, q0, v0, |s: &Sample<N>| {
+            samples.push(*s);
+            Ok::<(), std::convert::Infallible>(())
+        })?;
+        Ok((samples, stats))
+    }
+}
+
+/// Sorted, deduplicated switch times in (t0, t_end], and whether t0 is one.
+fn prepare_switches(
+    mut times: Vec<f64>,
+    t0: f64,
+    t_end: f64,
+) -> Result<(Vec<f64>, bool), SimError> {
+    if let Some(bad) = times.iter().find(|t| !t.is_finite()) {
+        return Err(SimError::invalid(
+            "switch_times",
+            format!("the input returned a non-finite switch time {bad}"),
+        ));
+    }
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let t0_is_switch = times.contains(&t0);
+    times.retain(|&t| t > t0 && t <= t_end);
+    Ok((times, t0_is_switch))
+}
+
+/// The right-hand side of the first-order system, with its counters.
+pub(crate) struct Rhs<'a, S: ?Sized, I: ?Sized> {
+    system: &'a S,
+    input: &'a I,
+    pub stats: Stats,
+}
+
+impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
+    /// y' at time `t`, with the input evaluated at `t_input` (equal to `t`,
+    /// or one ulp beside it at a switch time).
+    pub fn eval<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        y: &State<N>,
+    ) -> Result<State<N>, SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        if !y.is_finite() {
+            return Err(SimError::NonFiniteState {
+                t,
+                state: y.state_vec(),
+                work: y.w,
+            });
+        }
+        let u = self.input.input(t_input, &y.q, &y.v);
+        if !u.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFiniteInput {
+                t,
+                state: y.state_vec(),
+                input: u.iter().copied().collect(),
+            });
+        }
+        self.stats.rhs_evaluations += 1;
+        let a = self
+            .system
+            .accelerations(t, &y.q, &y.v, &u)
+            .map_err(|source| SimError::MassMatrix {
+                t,
+                state: y.state_vec(),
+                source,
+            })?;
+        let forces = self.system.generalized_forces(t, &y.q, &y.v, &u);
+        Ok(State {
+            q: y.v,
+            v: a,
+            w: forces.dot(&y.v),
+        })
+    }
+}
+
+/// Where a step starts and ends, and whether those are switch times.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Span {
+    pub t: f64,
+    pub t_new: f64,
+    pub start_is_switch: bool,
+    pub end_is_switch: bool,
+}
+
+impl Span {
+    /// Step size.
+    pub fn h(&self) -> f64 {
+        self.t_new - self.t
+    }
+
+    /// Input time for a stage at the step start.
+    pub fn input_at_start(&self) -> f64 {
+        if self.start_is_switch {
+            next_up(self.t)
+        } else {
+            self.t
+        }
+    }
+
+    /// Input time for a stage at the step end.
+    pub fn input_at_end(&self) -> f64 {
+        if self.end_is_switch {
+            next_down(self.t_new)
+        } else {
+            self.t_new
+        }
+    }
+}
+
+/// Output times in order.
+pub(crate) struct OutputCursor<'a> {
+    plan: &'a OutputPlan,
+    next: u64,
+    t0: f64,
+    t_end: f64,
+}
+
+impl OutputCursor<'_> {
+    /// Whether the sink wants every step.
+    pub fn every_step(&self) -> bool {
+        matches!(self.plan, OutputPlan::Steps)
+    }
+
+    /// The next output time not yet emitted.
+    pub fn peek(&self) -> Option<f64> {
+        match self.plan {
+            OutputPlan::Steps => None,
+            OutputPlan::Every { dt, intervals } => match self.next.cmp(intervals) {
+                std::cmp::Ordering::Less => Some(self.t0 + self.next as f64 * dt),
+                std::cmp::Ordering::Equal => Some(self.t_end),
+                std::cmp::Ordering::Greater => None,
+            },
+            OutputPlan::Times(times) => times.get(self.next as usize).copied(),
+        }
+    }
+
+    /// Marks the next output time as emitted.
+    pub fn advance(&mut self) {
+        self.next += 1;
+    }
+}
+
+/// One run: the right-hand side, the stops and the sink.
+pub(crate) struct Run<'a, S: ?Sized, I: ?Sized, const N: usize> {
+    pub rhs: Rhs<'a, S, I>,
+    switches: Vec<f64>,
+    next_switch: usize,
+    pub outputs: OutputCursor<'a>,
+    sink: &'a mut dyn FnMut(f64, &State<N>) -> Result<(), SimError>,
+    pub t0: f64,
+    pub t_end: f64,
+    pub max_steps: u64,
+}
+
+impl<S: ?Sized, I: ?Sized, const N: usize> Run<'_, S, I, N> {
+    /// The next switch time after the current time, if any.
+    pub fn next_switch(&self) -> Option<f64> {
+        self.switches.get(self.next_switch).copied()
+    }
+
+    /// Marks the next switch time as reached.
+    pub fn pass_switch(&mut self) {
+        self.next_switch += 1;
+    }
+
+    /// The next time a step must end on: a switch time or `t_end`.
+    pub fn next_stop(&self) -> f64 {
+        self.next_switch().map_or(self.t_end, |s| s.min(self.t_end))
+    }
+
+    /// Hands (t, y) to the sink.
+    pub fn emit(&mut self, t: f64, y: &State<N>) -> Result<(), SimError> {
+        self.rhs.stats.outputs += 1;
+        (self.sink)(t, y)
+    }
+
+    /// Emits the output times equal to `t0`.
+    pub fn emit_initial(&mut self, y0: &State<N>) -> Result<(), SimError> {
+        if self.outputs.every_step() {
+            return self.emit(self.t0, y0);
+        }
+        if self.outputs.peek() == Some(self.t0) {
+            self.outputs.advance();
+            self.emit(self.t0, y0)?;
+        }
+        Ok(())
+    }
+
+    /// Fails when the step budget is spent.
+    pub fn check_budget(&self, t: f64, y: &State<N>) -> Result<(), SimError> {
+        let stats = &self.rhs.stats;
+        if stats.steps + stats.rejected_steps >= self.max_steps {
+            Err(SimError::MaxStepsExceeded {
+                t,
+                state: y.state_vec(),
+                max_steps: self.max_steps,
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
