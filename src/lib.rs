@@ -1,4 +1,4 @@
-//! Equations of motion derived from energies at compile time.
+#![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
 extern crate self as lagrangian;

@@ -189,7 +189,12 @@ impl Program {
             .map(|l| match &l.op {
                 Op::Sum(c, terms) => {
                     let adds = terms.len() - 1 + usize::from(*c != 0.0);
-                    let muls = terms.iter().filter(|(_, k)| k.abs() != 1.0).count();
+                    let common = common_magnitude(*c, terms);
+                    let muls = if common != 1.0 {
+                        1
+                    } else {
+                        terms.iter().filter(|(_, k)| k.abs() != 1.0).count()
+                    };
                     adds + muls
                 }
                 Op::Product(fs) => {
@@ -238,6 +243,17 @@ pub fn number(x: f64) -> TokenStream {
     } else {
         let lit = Literal::f64_unsuffixed(x);
         quote!(#lit)
+    }
+}
+
+/// The magnitude shared by every coefficient of a sum without constant, to
+/// be factored out when rendering; 1 when there is none.
+fn common_magnitude(c: f64, terms: &[(Operand, f64)]) -> f64 {
+    let m = terms.first().map_or(1.0, |(_, k)| k.abs());
+    if c == 0.0 && terms.len() >= 2 && terms.iter().all(|(_, k)| k.abs() == m) {
+        m
+    } else {
+        1.0
     }
 }
 
@@ -356,10 +372,12 @@ impl Renderer<'_> {
     ) -> (TokenStream, Prec) {
         match op {
             Op::Sum(c, terms) => {
+                // `k·a − k·b` renders as `k * (a - b)`: one multiplication.
+                let common = common_magnitude(*c, terms);
                 let mut out = TokenStream::new();
                 for (i, (t, k)) in terms.iter().enumerate() {
                     let negative = *k < 0.0;
-                    let mag = k.abs();
+                    let mag = k.abs() / common;
                     let body = if mag == 1.0 {
                         self.expr(inline, exprs, t, Prec::Product)
                     } else {
@@ -381,6 +399,10 @@ impl Renderer<'_> {
                     } else {
                         quote!(+ #lit)
                     });
+                }
+                if common != 1.0 {
+                    let lit = number(common);
+                    return (quote!(#lit * (#out)), Prec::Product);
                 }
                 (out, Prec::Sum)
             }

@@ -124,9 +124,9 @@ impl Model {
         let mut seen: HashMap<String, &'static str> = HashMap::new();
         seen.insert("t".into(), "time");
         for p in &params {
-            seen.insert(p.to_string(), "the parameter field");
+            seen.insert(p.to_string(), "a parameter (struct field)");
         }
-        for (list, what) in [(&coords, "coordinate"), (&attr.inputs, "input")] {
+        for (list, what) in [(&coords, "a coordinate"), (&attr.inputs, "an input")] {
             for id in list {
                 let s = id.to_string();
                 match seen.get(s.as_str()) {
@@ -136,7 +136,7 @@ impl Model {
                     )),
                     Some(prev) => errors.push(syn::Error::new(
                         id.span(),
-                        format!("`{s}` is declared twice: it is already {prev} `{s}`"),
+                        format!("`{s}` is declared twice: it is already {prev}"),
                     )),
                     None => {
                         seen.insert(s, what);
@@ -223,7 +223,10 @@ impl Derived {
         let model = match (model, errors.0.take()) {
             (Some(m), None) => m,
             (Some(m), Some(e)) => {
-                let stub = (!m.coords.is_empty()).then(|| stub(&m));
+                // A stub for a generic struct would itself be an error
+                // (missing generics), the very pile-up stubs are there to avoid.
+                let stub =
+                    (!m.coords.is_empty() && item.generics.params.is_empty()).then(|| stub(&m));
                 return Err(Failure { error: e, stub });
             }
             (None, e) => return Err(e.expect("an error explains the missing model").into()),
@@ -258,8 +261,8 @@ impl Derived {
                 Ok(v) => v,
                 Err(e) => {
                     errors.push(e);
-                    // A placeholder keeps later uses from piling up errors.
-                    Value::Scalar(low.g.constant(0.0))
+                    // A stand-in keeps later uses from piling up errors.
+                    low.placeholder()
                 }
             };
             if let Err(e) = low.bind_global(&l.name, v) {
@@ -328,22 +331,27 @@ impl Derived {
             dissipation,
         };
         let equations = lagrange::derive(&mut graph, &mut d, &declaration).map_err(|e| {
-            let span_of =
-                |d: &Option<Decl>| d.as_ref().map_or(Span::call_site(), |d| d.expr.span());
-            let (span, msg) = derive_error_message(&e, &model);
-            let span = match span {
-                Which::Kinetic => span_of(&attr.kinetic),
-                Which::Potential => span_of(&attr.potential),
-                Which::Power => span_of(&attr.power),
-                Which::Forces => span_of(&attr.forces),
-                Which::Dissipation => span_of(&attr.dissipation),
-                Which::Whole => Span::call_site(),
+            // The whole declaration, first to last token: on stable a joined
+            // span (`Spanned::span`) is only the first token.
+            let at = |d: &Option<Decl>, msg: String| match d {
+                Some(d) => syn::Error::new_spanned(&d.expr, msg),
+                None => syn::Error::new(Span::call_site(), msg),
+            };
+            let (which, msg) = derive_error_message(&e, &model);
+            let error = match which {
+                Which::Kinetic => at(&attr.kinetic, msg),
+                Which::Potential => at(&attr.potential, msg),
+                Which::Power => at(&attr.power, msg),
+                Which::Forces => at(&attr.forces, msg),
+                Which::Dissipation => at(&attr.dissipation, msg),
+                Which::Whole => syn::Error::new(Span::call_site(), msg),
             };
             Failure {
-                error: syn::Error::new(span, msg),
+                error,
                 stub: stub_of(&model),
             }
         })?;
+        let equations = factored(&mut graph, equations);
         Ok(Derived {
             model,
             graph,
@@ -499,9 +507,15 @@ impl Derived {
             &mass_doc,
             &self.mass_roots(),
             Ret::Matrix,
-            Args::TQ,
+            Args::Positions,
         );
-        let forcing = gen_fn("forcing", &force_doc, &eq.forcing, Ret::Vector, Args::TQVU);
+        let forcing = gen_fn(
+            "forcing",
+            &force_doc,
+            &eq.forcing,
+            Ret::Vector,
+            Args::Inputs,
+        );
         let mut mf_roots = self.mass_roots();
         mf_roots.extend(&eq.forcing);
         let both = gen_fn(
@@ -509,35 +523,35 @@ impl Derived {
             "M and f together, sharing their common subexpressions.",
             &mf_roots,
             Ret::MatrixVector,
-            Args::TQVU,
+            Args::Inputs,
         );
         let kinetic = gen_fn(
             "kinetic_energy",
             "Kinetic energy T.",
             &[eq.kinetic],
             Ret::Scalar,
-            Args::TQV,
+            Args::Velocities,
         );
         let potential = gen_fn(
             "potential_energy",
             "Potential energy V.",
             &[eq.potential],
             Ret::Scalar,
-            Args::TQ,
+            Args::Positions,
         );
         let forces = gen_fn(
             "generalized_forces",
             "Generalized (non-conservative) forces Q; the input power is Q·q̇.",
             &eq.forces,
             Ret::Vector,
-            Args::TQVU,
+            Args::Inputs,
         );
         let momenta = gen_fn(
             "momenta",
             "Generalized momenta p = ∂L/∂q̇.",
             &eq.momenta,
             Ret::Vector,
-            Args::TQV,
+            Args::Velocities,
         );
         let sigs = Signatures::new(&na, n, k);
         let Signatures { t, q, v, u, .. } = &sigs;
@@ -651,29 +665,43 @@ impl Derived {
         let v_arg = arg(v, uses_arg(|s| matches!(s, Sym::Vel(_))));
         let u_arg = arg(u, uses_arg(|s| matches!(s, Sym::Input(_))));
         let mut params = quote!(#t_arg: f64, #q_arg: &#na::SVector<f64, #nl>);
-        if matches!(args, Args::TQV | Args::TQVU) {
+        if matches!(args, Args::Velocities | Args::Inputs) {
             params.extend(quote!(, #v_arg: &#na::SVector<f64, #nl>));
         }
-        if matches!(args, Args::TQVU) {
+        if matches!(args, Args::Inputs) {
             params.extend(quote!(, #u_arg: &#na::SVector<f64, #kl>));
         }
+        // Matrices are built straight from their column-major array storage:
+        // no iterator, no length check.
+        let columns = |outs: &[TokenStream], rows: usize| -> TokenStream {
+            let cols = outs.chunks(rows).map(|c| quote!([#(#c),*]));
+            quote!(#na::ArrayStorage([#(#cols),*]))
+        };
         let (ret_ty, value) = match ret {
             Ret::Scalar => (quote!(f64), outs[0].clone()),
-            Ret::Vector => (
-                quote!(#na::SVector<f64, #nl>),
-                quote!(#na::SVector::<f64, #nl>::from_column_slice(&[#(#outs),*])),
-            ),
-            Ret::Matrix => (
-                quote!(#na::SMatrix<f64, #nl, #nl>),
-                quote!(#na::SMatrix::<f64, #nl, #nl>::from_column_slice(&[#(#outs),*])),
-            ),
+            Ret::Vector => {
+                let s = columns(&outs, n);
+                (
+                    quote!(#na::SVector<f64, #nl>),
+                    quote!(#na::SVector::<f64, #nl>::from_array_storage(#s)),
+                )
+            }
+            Ret::Matrix => {
+                let s = columns(&outs, n);
+                (
+                    quote!(#na::SMatrix<f64, #nl, #nl>),
+                    quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s)),
+                )
+            }
             Ret::MatrixVector => {
                 let (mo, fo) = outs.split_at(n * n);
+                let ms = columns(mo, n);
+                let fs = columns(fo, n);
                 (
                     quote!((#na::SMatrix<f64, #nl, #nl>, #na::SVector<f64, #nl>)),
                     quote!((
-                        #na::SMatrix::<f64, #nl, #nl>::from_column_slice(&[#(#mo),*]),
-                        #na::SVector::<f64, #nl>::from_column_slice(&[#(#fo),*]),
+                        #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#ms),
+                        #na::SVector::<f64, #nl>::from_array_storage(#fs),
                     )),
                 )
             }
@@ -702,9 +730,40 @@ enum Ret {
 
 #[derive(Clone, Copy)]
 enum Args {
-    TQ,
-    TQV,
-    TQVU,
+    /// `(t, q)`
+    Positions,
+    /// `(t, q, v)`
+    Velocities,
+    /// `(t, q, v, u)`
+    Inputs,
+}
+
+/// The equations with common factors pulled out of every sum, which is what
+/// is emitted and printed.
+fn factored(g: &mut Graph, eq: Equations) -> Equations {
+    let n = eq.forcing.len();
+    let mut roots: Vec<Id> = eq.mass.iter().flatten().copied().collect();
+    roots.extend(&eq.forcing);
+    roots.extend(&eq.momenta);
+    roots.extend(&eq.forces);
+    roots.push(eq.kinetic);
+    roots.push(eq.potential);
+    let f = crate::factor::factor(g, &roots);
+    let mut it = f.into_iter();
+    let mut take = |k: usize| -> Vec<Id> { it.by_ref().take(k).collect() };
+    let mass: Vec<Vec<Id>> = (0..n).map(|_| take(n)).collect();
+    let forcing = take(n);
+    let momenta = take(n);
+    let forces = take(n);
+    let rest = take(2);
+    Equations {
+        mass,
+        forcing,
+        momenta,
+        forces,
+        kinetic: rest[0],
+        potential: rest[1],
+    }
 }
 
 /// An unsuffixed integer literal, so the generated code reads `3`, not `3usize`.

@@ -194,6 +194,15 @@ pub enum Node {
     Atan2(Id, Id),
 }
 
+/// Terms `k·A·cos²u` and `k·A·sin²u` of one sum.
+struct PythagoreanPair {
+    cos_term: Id,
+    sin_term: Id,
+    /// The factors of `A`.
+    rest: Vec<(Id, i32)>,
+    k: f64,
+}
+
 /// Largest integer exponent kept in a product; beyond it `powi` becomes `Pow`.
 const MAX_INT_EXPONENT: i64 = 64;
 
@@ -454,9 +463,15 @@ impl Graph {
     /// Returns the constant that such replacements produced (`k` where `A = 1`).
     fn pythagoras(&mut self, acc: &mut BTreeMap<Id, f64>) -> f64 {
         let mut constant = 0.0;
-        while let Some((a, b, rest, k)) = self.find_pythagorean_pair(acc) {
-            acc.remove(&a);
-            acc.remove(&b);
+        while let Some(PythagoreanPair {
+            cos_term,
+            sin_term,
+            rest,
+            k,
+        }) = self.find_pythagorean_pair(acc)
+        {
+            acc.remove(&cos_term);
+            acc.remove(&sin_term);
             let r = self.product(&rest);
             match self.node(r).clone() {
                 Node::Const(c) => constant += k * c.get(),
@@ -473,12 +488,9 @@ impl Graph {
         constant
     }
 
-    /// Finds terms `k·A·cos²u` and `k·A·sin²u` of a sum; returns both ids, the
-    /// factors of `A`, and `k`. Only looks nodes up, never creates them.
-    fn find_pythagorean_pair(
-        &self,
-        acc: &BTreeMap<Id, f64>,
-    ) -> Option<(Id, Id, Vec<(Id, i32)>, f64)> {
+    /// Finds terms `k·A·cos²u` and `k·A·sin²u` of a sum. Only looks nodes up,
+    /// never creates them.
+    fn find_pythagorean_pair(&self, acc: &BTreeMap<Id, f64>) -> Option<PythagoreanPair> {
         for (&term, &k) in acc.iter() {
             let factors: Vec<(Id, i32)> = match self.node(term) {
                 Node::Mul(f) => f.to_vec(),
@@ -504,7 +516,12 @@ impl Graph {
                 if let Some(s) = sibling_id
                     && acc.get(&s) == Some(&k)
                 {
-                    return Some((term, s, rest.into_iter().collect(), k));
+                    return Some(PythagoreanPair {
+                        cos_term: term,
+                        sin_term: s,
+                        rest: rest.into_iter().collect(),
+                        k,
+                    });
                 }
             }
         }

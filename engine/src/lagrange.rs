@@ -77,8 +77,7 @@ pub enum DeriveError {
     },
     /// P does not vanish when every velocity is zero.
     PowerAtRest,
-    /// A directly given force component depends on a velocity through
-    /// nothing wrong, but the number of components is not N.
+    /// `forces` does not have one component per coordinate.
     ForceCount {
         /// Components given.
         given: usize,
@@ -112,22 +111,33 @@ pub fn derive(
     let coord = |i: usize| Sym::Coord(i as u32);
 
     let momenta: Vec<Id> = (0..n).map(|i| d.partial(g, lagrangian, vel(i))).collect();
-    let zero = g.constant(0.0);
-    let mut mass = vec![vec![zero; n]; n];
-    for i in 0..n {
+    // Upper triangle by rows; the lower one mirrors it (same ids).
+    let mut upper: Vec<Vec<Id>> = Vec::with_capacity(n);
+    for (i, &p) in momenta.iter().enumerate() {
+        let mut row = Vec::with_capacity(n - i);
         for j in i..n {
-            let mij = d.partial(g, momenta[i], vel(j));
+            let mij = d.partial(g, p, vel(j));
             if g.kinds(mij).has(Kinds::VEL | Kinds::INPUT) {
                 return Err(DeriveError::KineticNotQuadratic { i, j });
             }
-            mass[i][j] = mij;
-            mass[j][i] = mij;
+            row.push(mij);
         }
+        upper.push(row);
         if g.over_budget() {
             return Err(DeriveError::OverBudget);
         }
     }
 
+    let mass: Vec<Vec<Id>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    let (a, b) = if i <= j { (i, j) } else { (j, i) };
+                    upper[a][b - a]
+                })
+                .collect()
+        })
+        .collect();
     let forces = generalized_forces(g, d, decl)?;
 
     // d/dt with q̇ held fixed: seeds t → 1, qᵢ → q̇ᵢ.

@@ -6,6 +6,7 @@
 //! - [`expr`]: the hash-consed expression DAG with canonicalizing constructors;
 //! - [`diff`]: forward-mode symbolic differentiation with memoization;
 //! - [`lagrange`]: Lagrange's equation, giving M(t, q) and f(t, q, q̇, u);
+//! - [`factor`]: common factors pulled out of sums before emission;
 //! - [`emit`]: straight-line programs (CSE) and their Rust rendering;
 //! - [`print`]: the equations as readable text and as LaTeX;
 //! - [`parse`], [`lower`], [`expand`]: the `#[lagrangian]` attribute, from
@@ -16,6 +17,7 @@ pub mod diff;
 pub mod emit;
 pub mod expand;
 pub mod expr;
+pub mod factor;
 pub mod lagrange;
 pub mod lower;
 pub mod parse;

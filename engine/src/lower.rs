@@ -63,6 +63,9 @@ pub struct Lowerer<'a> {
     globals: HashMap<String, Value>,
     scopes: Vec<HashMap<String, Value>>,
     time_derivative: Tangent,
+    /// Errors that lowering went on after (unknown names), so one
+    /// declaration reports all of them.
+    recovered: Vec<syn::Error>,
 }
 
 impl<'a> Lowerer<'a> {
@@ -87,6 +90,7 @@ impl<'a> Lowerer<'a> {
             globals,
             scopes: Vec::new(),
             time_derivative,
+            recovered: Vec::new(),
         }
     }
 
@@ -130,9 +134,39 @@ impl<'a> Lowerer<'a> {
         v
     }
 
-    /// Lowers an expression that must be a scalar.
+    /// Lowers an expression that must be a scalar, with every error in it.
     pub fn scalar(&mut self, e: &Expr) -> syn::Result<Id> {
-        match self.lower(e)? {
+        self.checked(|l| l.scalar_value(e))
+    }
+
+    /// Lowers an expression, with every error in it.
+    pub fn lower(&mut self, e: &Expr) -> syn::Result<Value> {
+        self.checked(|l| l.value(e))
+    }
+
+    /// A stand-in for a value that had an error: an opaque scalar that is not
+    /// a constant, so it sets off no follow-on error (division by zero, a
+    /// non-finite constant, `dt` of a velocity).
+    pub fn placeholder(&mut self) -> Value {
+        Value::Scalar(self.g.sym(Sym::Param(u32::MAX)))
+    }
+
+    /// Runs `f`, then adds the errors it recorded and went on after.
+    fn checked<T>(&mut self, f: impl FnOnce(&mut Self) -> syn::Result<T>) -> syn::Result<T> {
+        let r = f(self);
+        let mut errors = std::mem::take(&mut self.recovered).into_iter();
+        let Some(mut all) = errors.next() else {
+            return r;
+        };
+        errors.for_each(|e| all.combine(e));
+        if let Err(e) = r {
+            all.combine(e);
+        }
+        Err(all)
+    }
+
+    fn scalar_value(&mut self, e: &Expr) -> syn::Result<Id> {
+        match self.value(e)? {
             Value::Scalar(id) => Ok(id),
             Value::Vector(v) => Err(syn::Error::new_spanned(
                 e,
@@ -145,9 +179,12 @@ impl<'a> Lowerer<'a> {
     }
 
     fn vector(&mut self, e: &Expr) -> syn::Result<Vec<Id>> {
-        match self.lower(e)? {
+        match self.value(e)? {
             Value::Vector(v) => Ok(v),
-            Value::Scalar(_) => Err(syn::Error::new_spanned(e, "expected a vector `[a, b, c]`")),
+            Value::Scalar(_) => Err(syn::Error::new_spanned(
+                e,
+                "expected a vector `[a, b, c]`, found a scalar",
+            )),
         }
     }
 
@@ -162,17 +199,16 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    /// Lowers an expression.
-    pub fn lower(&mut self, e: &Expr) -> syn::Result<Value> {
+    fn value(&mut self, e: &Expr) -> syn::Result<Value> {
         match e {
             Expr::Lit(l) => Ok(Value::Scalar(self.literal(&l.lit)?)),
-            Expr::Paren(p) => self.lower(&p.expr),
-            Expr::Group(gr) => self.lower(&gr.expr),
+            Expr::Paren(p) => self.value(&p.expr),
+            Expr::Group(gr) => self.value(&gr.expr),
             Expr::Path(p) => self.path(p),
             Expr::Array(a) => {
                 let mut v = Vec::with_capacity(a.elems.len());
                 for x in &a.elems {
-                    v.push(self.scalar(x)?);
+                    v.push(self.scalar_value(x)?);
                 }
                 if v.is_empty() {
                     return Err(syn::Error::new_spanned(e, "empty vector"));
@@ -180,7 +216,7 @@ impl<'a> Lowerer<'a> {
                 Ok(Value::Vector(v))
             }
             Expr::Unary(u) => match u.op {
-                UnOp::Neg(_) => match self.lower(&u.expr)? {
+                UnOp::Neg(_) => match self.value(&u.expr)? {
                     Value::Scalar(x) => Ok(Value::Scalar(self.g.neg(x))),
                     Value::Vector(v) => {
                         Ok(Value::Vector(v.iter().map(|&x| self.g.neg(x)).collect()))
@@ -317,7 +353,9 @@ impl<'a> Lowerer<'a> {
         if let Some(s) = suggest(&name, &self.all_names()) {
             msg.push_str(&format!(": did you mean `{s}`?"));
         }
-        Err(syn::Error::new(ident.span(), msg))
+        // Go on with a stand-in, so the other unknown names are reported too.
+        self.recovered.push(syn::Error::new(ident.span(), msg));
+        Ok(self.placeholder())
     }
 
     fn block(&mut self, b: &syn::Block) -> syn::Result<Value> {
@@ -355,7 +393,10 @@ impl<'a> Lowerer<'a> {
                             }
                         },
                         other => {
-                            return Err(syn::Error::new_spanned(other, "expected `let name = ...`"));
+                            return Err(syn::Error::new_spanned(
+                                other,
+                                "expected `let name = ...`",
+                            ));
                         }
                     };
                     let Some(init) = &local.init else {
@@ -367,7 +408,7 @@ impl<'a> Lowerer<'a> {
                             "`let ... else` is not supported",
                         ));
                     }
-                    let v = self.lower(&init.expr)?;
+                    let v = self.value(&init.expr)?;
                     self.check_fresh(ident)?;
                     self.scopes
                         .last_mut()
@@ -389,7 +430,7 @@ impl<'a> Lowerer<'a> {
             }
         }
         match last {
-            Stmt::Expr(e, None) => self.lower(e),
+            Stmt::Expr(e, None) => self.value(e),
             Stmt::Expr(e, Some(semi)) => Err(syn::Error::new_spanned(
                 semi,
                 format!(
@@ -421,8 +462,8 @@ impl<'a> Lowerer<'a> {
                 ));
             }
         };
-        let l = self.lower(&b.left)?;
-        let r = self.lower(&b.right)?;
+        let l = self.value(&b.left)?;
+        let r = self.value(&b.right)?;
         let g = &mut *self.g;
         let v = match (op_name, l, r) {
             ("+", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.add(a, c)),
@@ -505,14 +546,14 @@ impl<'a> Lowerer<'a> {
         let n = name.to_string();
         if let Some(&(_, f)) = FUNCS.iter().find(|(s, _)| *s == n) {
             Self::arity(name, args, 1, whole)?;
-            let a = self.scalar(args[0])?;
+            let a = self.scalar_value(args[0])?;
             let r = self.g.func(f, a);
             return Ok(Value::Scalar(self.finite(r, whole)?));
         }
         let r = match n.as_str() {
             "dt" => {
                 Self::arity(name, args, 1, whole)?;
-                let v = self.lower(args[0])?;
+                let v = self.value(args[0])?;
                 let ids = match &v {
                     Value::Scalar(x) => vec![*x],
                     Value::Vector(v) => v.clone(),
@@ -543,20 +584,20 @@ impl<'a> Lowerer<'a> {
             }
             "log10" | "log2" => {
                 Self::arity(name, args, 1, whole)?;
-                let a = self.scalar(args[0])?;
+                let a = self.scalar_value(args[0])?;
                 let ln = self.g.func(Func::Ln, a);
                 let base: f64 = if n == "log10" { 10.0 } else { 2.0 };
                 self.g.scale(ln, 1.0 / base.ln())
             }
             "cbrt" => {
                 Self::arity(name, args, 1, whole)?;
-                let a = self.scalar(args[0])?;
+                let a = self.scalar_value(args[0])?;
                 let third = self.g.constant(1.0 / 3.0);
                 self.g.pow(a, third)
             }
             "recip" => {
                 Self::arity(name, args, 1, whole)?;
-                let a = self.scalar(args[0])?;
+                let a = self.scalar_value(args[0])?;
                 if self.g.is_zero(a) {
                     return Err(syn::Error::new_spanned(args[0], "reciprocal of zero"));
                 }
@@ -564,7 +605,7 @@ impl<'a> Lowerer<'a> {
             }
             "powi" => {
                 Self::arity(name, args, 2, whole)?;
-                let a = self.scalar(args[0])?;
+                let a = self.scalar_value(args[0])?;
                 let k = integer_literal(args[1]).ok_or_else(|| {
                     syn::Error::new_spanned(
                         args[1],
@@ -578,20 +619,20 @@ impl<'a> Lowerer<'a> {
             }
             "powf" => {
                 Self::arity(name, args, 2, whole)?;
-                let a = self.scalar(args[0])?;
-                let b = self.scalar(args[1])?;
+                let a = self.scalar_value(args[0])?;
+                let b = self.scalar_value(args[1])?;
                 self.g.pow(a, b)
             }
             "atan2" => {
                 Self::arity(name, args, 2, whole)?;
-                let y = self.scalar(args[0])?;
-                let x = self.scalar(args[1])?;
+                let y = self.scalar_value(args[0])?;
+                let x = self.scalar_value(args[1])?;
                 self.g.atan2(y, x)
             }
             "hypot" => {
                 Self::arity(name, args, 2, whole)?;
-                let a = self.scalar(args[0])?;
-                let b = self.scalar(args[1])?;
+                let a = self.scalar_value(args[0])?;
+                let b = self.scalar_value(args[1])?;
                 let a2 = self.g.powi(a, 2);
                 let b2 = self.g.powi(b, 2);
                 let s = self.g.add(a2, b2);

@@ -81,6 +81,9 @@ impl System<1, 1> for HarmonicOscillator {
     }
 }
 
+/// Rounds of the arithmetic-geometric mean in [`Pendulum::period`].
+const AGM_ROUNDS: usize = 8;
+
 /// Simple pendulum, m l² θ̈ + m g l sin θ = τ, with τ the input torque and θ
 /// measured from the downward vertical.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,7 +107,9 @@ impl Pendulum {
     /// by the arithmetic-geometric mean).
     pub fn period(&self, amplitude: f64) -> f64 {
         let (mut a, mut b) = (1.0f64, (0.5 * amplitude).cos());
-        while (a - b).abs() > 1e-16 * a {
+        // Converges quadratically; 8 rounds reach round-off for any
+        // amplitude below π − 1e-6, and a fixed count cannot loop forever.
+        for _ in 0..AGM_ROUNDS {
             (a, b) = (0.5 * (a + b), (a * b).sqrt());
         }
         2.0 * std::f64::consts::PI / self.omega() / a

@@ -303,3 +303,35 @@ const SNAPSHOT_DOPRI5_FORCED: Stats = Stats {
     implicit_iterations: 0,
     outputs: 65,
 };
+
+// The shared pendulum's period formula against the known value: an
+// amplitude of 1 rad lengthens the period by 6.633% (series
+// 1 + θ²/16 + 11θ⁴/3072 + 173θ⁶/737280 + …, summed to 1e-6), and DOPRI5 at
+// tol 1e-10 returns to the start after one period to 1e-7.
+#[test]
+fn pendulum_period_is_exact() {
+    let pendulum = lagrangian_runtime::test_systems::Pendulum {
+        mass: 1.0,
+        length: 1.0,
+        gravity: 1.0,
+    };
+    let period = pendulum.period(1.0);
+    let series = 1.0 + 1.0 / 16.0 + 11.0 / 3072.0 + 173.0 / 737_280.0 + 22_931.0 / 1_321_205_760.0;
+    assert!(
+        (period / (2.0 * std::f64::consts::PI) - series).abs() < 2e-6,
+        "{period}"
+    );
+    let (samples, _) = Solver::builder()
+        .dopri5(1e-10, 1e-10)
+        .t_span(0.0, period)
+        .output_times(vec![period])
+        .build()
+        .unwrap()
+        .solve_collect(&pendulum, &ZeroInput, s1(1.0), s1(0.0))
+        .unwrap();
+    assert!(
+        (samples[0].q[0] - 1.0).abs() < 1e-7 && samples[0].v[0].abs() < 1e-7,
+        "{:?}",
+        samples[0]
+    );
+}

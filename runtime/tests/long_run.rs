@@ -24,7 +24,7 @@ const PENDULUM: Pendulum = Pendulum {
     gravity: 1.0,
 };
 const AMPLITUDE: f64 = 1.0;
-const PERIODS: f64 = 10.0;
+const PERIODS: f64 = 1e5;
 const DT: f64 = 0.1;
 
 /// Max |E − E0| over the first and the last 10% of the run, and the stats.
@@ -71,7 +71,7 @@ fn gauss_legendre_energy_error_stays_bounded() {
         last <= 1.1 * first,
         "energy error grew: {first:e} -> {last:e}"
     );
-    assert!(last < 1e-4, "energy error {last:e}");
+    assert!(last < 1e-6, "energy error {last:e}");
 }
 
 #[test]

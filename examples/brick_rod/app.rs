@@ -1,0 +1,1156 @@
+//! The brick-rod job: simulate thrust profiles, check the generated model
+//! against two independent ones, write CSV and plots, and summarize.
+//!
+//! [`run`] is the whole job; `main.rs` only parses the command line and prints.
+//! Tests include this file with `#[path = "../examples/brick_rod/app.rs"]`.
+//!
+//! # What one run does, per profile
+//!
+//! 1. Builds the thrust profile (for swing-free, from the modal analysis of
+//!    the generated model at rest) before any file is created, so a bad
+//!    scenario or an infeasible profile leaves nothing behind.
+//! 2. Integrates the `#[lagrangian]`-generated [`BrickRods`], streaming rows to
+//!    `{name}.csv` through the runtime's [`CsvSink`] and recording them for
+//!    the plots and the summary.
+//! 3. Integrates the [`HandWritten`] and [`NewtonEuler`] models with the same
+//!    solver (same method, tolerances and output times) and takes the largest
+//!    differences to the generated model at the output times.
+//! 4. Draws `{name}-states`, `{name}-model-error` and `{name}-energy` (PNG and
+//!    SVG), and with both default profiles a `comparison` figure.
+//!
+//! Every file is first written into a staging directory inside the output
+//! directory and moved into place only once all profiles have succeeded; on
+//! any error the staging directory is removed (and so is the output directory
+//! when this run created it), so no half-written or partial set of files is
+//! left.
+//!
+//! # Definitions used in the summary
+//!
+//! - *maneuver end*: the end of the second burn, `start + 2 burn + coast`.
+//! - *residual swing*: max over the output samples with t ≥ maneuver end of
+//!   max(|θ1|, |θ2|), in rad. Sampled every `output_dt`, so it may miss the true
+//!   peak by a factor cos(ω·output_dt/2) (≥ 0.9998 at 0.01 s).
+//! - *swing energy*: the energy left in the swing at t_end,
+//!   E − V(rest) − p_x² / (2 (mb + 2 mr)): the total energy less the kinetic
+//!   energy of the centre-of-mass motion (König). It is a constant of the
+//!   motion once the thrusters are off, and does not depend on sampling.
+//! - *drift velocity*: the time average of ẋ over t ≥ maneuver end (trapezoid
+//!   rule over the samples); beside it, the centre-of-mass velocity
+//!   p_x / (mb + 2 mr), which is exactly constant after the maneuver.
+//! - *momentum drift*: the largest change of p_x = ∂L/∂ẋ within a phase without
+//!   thrust (the coast, and after the maneuver), relative to max |p_x| over the
+//!   run.
+//! - *model error*: max over the output samples of |Δθ| = max(|Δθ1|, |Δθ2|) and
+//!   |Δx| between the generated model and each reference model.
+
+#[path = "scenario.rs"]
+pub mod scenario;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, NewtonEuler};
+use lagrangian::nalgebra::{Vector2, Vector3};
+use lagrangian::runtime::modal::{self, ModeKind};
+use lagrangian::runtime::plot::{Figure, Panel, PlotError, Series};
+use lagrangian::runtime::trajectory::Trajectory;
+use lagrangian::runtime::{
+    BangCoastBang, CsvError, CsvSink, ProfileError, Recorder, Sample, SimError, Solver, Stats,
+    SwingFree,
+};
+use scenario::{Initial, Integrator, Profile, Scenario, ScenarioError, Simulation, SwingFreeCoast};
+
+/// Thrust of each thruster in both default profiles (N).
+pub const DEFAULT_THRUST: f64 = 1.0;
+/// Rigid-body brick displacement both default profiles aim at (m).
+pub const DEFAULT_DISTANCE: f64 = 4.0;
+/// Burn of the default bang-coast-bang (s): 0.70 symmetric periods, so each
+/// pulse leaves the rods swinging.
+pub const DEFAULT_BANG_BURN: f64 = 1.0;
+/// Time at rest before the first burn in both default profiles (s).
+pub const DEFAULT_START: f64 = 0.5;
+/// End time of the default runs (s).
+pub const DEFAULT_T_END: f64 = 20.0;
+/// Relative tolerance of DOPRI5 in the default runs: its global error over
+/// 20 s is then of order 1e-12, far below the 1e-10 the model comparison
+/// must resolve.
+pub const DEFAULT_RTOL: f64 = 1e-12;
+/// Absolute tolerance of DOPRI5 in the default runs.
+pub const DEFAULT_ATOL: f64 = 1e-14;
+/// Sampling interval of the default runs' output (s).
+pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
+/// Names of the CSV columns, in order.
+pub const CSV_COLUMNS: [&str; 15] = [
+    "t",
+    "x",
+    "theta1",
+    "theta2",
+    "x_dot",
+    "theta1_dot",
+    "theta2_dot",
+    "f1",
+    "f2",
+    "kinetic",
+    "potential",
+    "energy",
+    "input_power",
+    "energy_balance",
+    "momentum_x",
+];
+
+/// What to run and where to write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// A scenario file to run instead of the two default profiles.
+    pub scenario: Option<PathBuf>,
+    /// Output directory, created if missing.
+    pub out: PathBuf,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            scenario: None,
+            out: PathBuf::from("out"),
+        }
+    }
+}
+
+/// A named scenario: `name` prefixes its output files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// File-name prefix and column title (`bang-coast-bang`, or the scenario file's stem).
+    pub name: String,
+    /// What to simulate.
+    pub scenario: Scenario,
+}
+
+/// Coast that makes a bang-coast-bang of `thrust` per thruster and `burn`
+/// move the centre of mass by `distance`:
+/// `coast = distance (mb + 2 mr) / (2 thrust burn) − burn`.
+pub fn coast_for_distance(p: &BrickRodParams, thrust: f64, burn: f64, distance: f64) -> f64 {
+    distance * (p.mb + 2.0 * p.mr) / (2.0 * thrust * burn) - burn
+}
+
+/// The two default jobs: the same thrust ([`DEFAULT_THRUST`]) and the same
+/// target displacement ([`DEFAULT_DISTANCE`]), a bang-coast-bang whose burn
+/// ([`DEFAULT_BANG_BURN`]) is not a whole number of periods, and a swing-free
+/// profile whose burn is one symmetric period.
+pub fn default_jobs() -> Vec<Job> {
+    let parameters = BrickRodParams::default();
+    let simulation = Simulation {
+        t_end: DEFAULT_T_END,
+        integrator: Integrator::Dopri5 {
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+        },
+        output_dt: DEFAULT_OUTPUT_DT,
+    };
+    let scenario = |profile| Scenario {
+        parameters,
+        initial: Initial::default(),
+        profile,
+        simulation,
+    };
+    vec![
+        Job {
+            name: "bang-coast-bang".into(),
+            scenario: scenario(Profile::BangCoastBang {
+                thrust: DEFAULT_THRUST,
+                burn: DEFAULT_BANG_BURN,
+                coast: coast_for_distance(
+                    &parameters,
+                    DEFAULT_THRUST,
+                    DEFAULT_BANG_BURN,
+                    DEFAULT_DISTANCE,
+                ),
+                start: DEFAULT_START,
+            }),
+        },
+        Job {
+            name: "swing-free".into(),
+            scenario: scenario(Profile::SwingFree {
+                thrust: DEFAULT_THRUST,
+                periods: 1,
+                coast: SwingFreeCoast::Distance(DEFAULT_DISTANCE),
+                start: DEFAULT_START,
+            }),
+        },
+    ]
+}
+
+/// The thrust profile of a scenario, as the input of every model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuiltProfile {
+    /// The profile (a swing-free one is a bang-coast-bang with a computed burn and coast).
+    pub input: BangCoastBang<2>,
+    /// `bang-coast-bang` or `swing-free`.
+    pub kind: &'static str,
+    /// For swing-free: the period of the excited (symmetric) mode (s).
+    pub period: Option<f64>,
+}
+
+/// Builds the scenario's profile; a swing-free one from the linearization of
+/// the generated model at rest. `name` is only used in the error.
+pub fn build_profile(name: &str, scenario: &Scenario) -> Result<BuiltProfile, AppError> {
+    let error = |source: ProfileError| AppError::Profile {
+        scenario: name.to_owned(),
+        field: profile_field(&source),
+        source,
+    };
+    match scenario.profile {
+        Profile::BangCoastBang {
+            thrust,
+            burn,
+            coast,
+            start,
+        } => {
+            let input = BangCoastBang::new(thrust, burn, coast)
+                .and_then(|p| p.starting_at(start))
+                .map_err(error)?;
+            Ok(BuiltProfile {
+                input,
+                kind: "bang-coast-bang",
+                period: None,
+            })
+        }
+        Profile::SwingFree {
+            thrust,
+            periods,
+            coast,
+            start,
+        } => {
+            let builder = SwingFree::builder::<3>(thrust)
+                .periods(periods)
+                .start(start);
+            let builder = match coast {
+                SwingFreeCoast::Distance(d) => builder.distance(d),
+                SwingFreeCoast::Coast(c) => builder.coast(c),
+            };
+            let system = BrickRods::from(scenario.parameters);
+            let profile = builder.build(&system).map_err(error)?;
+            Ok(BuiltProfile {
+                input: *profile.profile(),
+                kind: "swing-free",
+                period: Some(profile.period()),
+            })
+        }
+    }
+}
+
+/// The scenario field a profile error is about.
+fn profile_field(e: &ProfileError) -> String {
+    let field = match e {
+        ProfileError::InvalidTime { name, .. } | ProfileError::NonFinite { name, .. } => name,
+        ProfileError::ZeroPeriods => "periods",
+        ProfileError::DistanceTooShort { .. }
+        | ProfileError::WrongDirection { .. }
+        | ProfileError::NoAcceleration { .. }
+        | ProfileError::NoRigidMode => "distance",
+        ProfileError::NoExcitedMode { .. } => "kind",
+        ProfileError::Modal(_) => return "parameters".into(),
+    };
+    format!("profile.{field}")
+}
+
+/// The solver a scenario asks for, from t = 0 to `t_end`.
+pub fn solver(simulation: &Simulation) -> Result<Solver, SimError> {
+    let builder = Solver::builder();
+    let builder = match simulation.integrator {
+        Integrator::Dopri5 { rtol, atol } => builder.dopri5(rtol, atol),
+        Integrator::Rk4 { dt } => builder.rk4(dt),
+        Integrator::GaussLegendre { dt } => builder.gauss_legendre(dt),
+    };
+    builder
+        .t_span(0.0, simulation.t_end)
+        .output_dt(simulation.output_dt)
+        .build()
+}
+
+/// The largest differences between two models' runs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModelError {
+    /// max |Δθ1|, |Δθ2| over the output samples (rad).
+    pub theta: f64,
+    /// max |Δx| over the output samples (m).
+    pub x: f64,
+}
+
+/// Per output sample, the differences of a reference model to the generated one.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Differences {
+    /// Output times.
+    pub t: Vec<f64>,
+    /// max(|Δθ1|, |Δθ2|) at each time (rad).
+    pub theta: Vec<f64>,
+    /// |Δx| at each time (m).
+    pub x: Vec<f64>,
+}
+
+impl Differences {
+    /// Differences between `reference` and `generated`, sample by sample.
+    ///
+    /// Both runs come from the same solver, so their output times are equal.
+    pub fn between(generated: &[Sample<3>], reference: &[Sample<3>]) -> Self {
+        assert_eq!(
+            generated.len(),
+            reference.len(),
+            "runs of the same solver give the same output times"
+        );
+        let mut d = Differences::default();
+        for (g, r) in generated.iter().zip(reference) {
+            assert_eq!(
+                g.t, r.t,
+                "runs of the same solver give the same output times"
+            );
+            d.t.push(g.t);
+            d.theta
+                .push((g.q[1] - r.q[1]).abs().max((g.q[2] - r.q[2]).abs()));
+            d.x.push((g.q[0] - r.q[0]).abs());
+        }
+        d
+    }
+
+    /// The largest differences.
+    pub fn max(&self) -> ModelError {
+        let max = |v: &[f64]| v.iter().fold(0.0_f64, |m, &x| m.max(x));
+        ModelError {
+            theta: max(&self.theta),
+            x: max(&self.x),
+        }
+    }
+}
+
+/// The three models integrated the same way.
+#[derive(Debug, Clone)]
+pub struct Runs {
+    /// The generated model's trajectory.
+    pub generated: Trajectory<3, 2>,
+    /// The generated model's samples.
+    pub generated_samples: Vec<Sample<3>>,
+    /// The generated model against the hand-written one.
+    pub hand_written: Differences,
+    /// The generated model against the Newton–Euler one.
+    pub newton_euler: Differences,
+    /// Solver statistics: generated, hand-written, Newton–Euler.
+    pub stats: [Stats; 3],
+}
+
+/// Integrates the generated, hand-written and Newton–Euler models with the
+/// same solver and input. When `csv` is given, the generated model's rows
+/// are streamed to it (the file is renamed into place on success).
+pub fn simulate(
+    name: &str,
+    scenario: &Scenario,
+    input: &BangCoastBang<2>,
+    csv: Option<&Path>,
+) -> Result<Runs, AppError> {
+    let sim_error = |model: &'static str| {
+        let scenario = name.to_owned();
+        move |source| AppError::Simulation {
+            scenario,
+            model,
+            source,
+        }
+    };
+    let solver = solver(&scenario.simulation).map_err(sim_error("generated"))?;
+    let p = scenario.parameters;
+    let q0 = Vector3::from(scenario.initial.q());
+    let v0 = Vector3::from(scenario.initial.v());
+
+    let generated = BrickRods::from(p);
+    let mut recorder = Recorder::new(&generated, input);
+    let mut samples = Vec::new();
+    let mut sink = match csv {
+        Some(path) => Some(CsvSink::create(path, &generated, input, &["x"])?),
+        None => None,
+    };
+    let gen_stats = solver
+        .solve(&generated, input, q0, v0, |s: &Sample<3>| {
+            let Ok(()) = recorder.record(s);
+            samples.push(*s);
+            match sink.as_mut() {
+                Some(sink) => sink.record(s),
+                None => Ok(()),
+            }
+        })
+        .map_err(sim_error("generated"))?;
+    if let Some(sink) = sink {
+        sink.finish()?;
+    }
+
+    let (hw, hw_stats) = solver
+        .solve_collect(&HandWritten(p), input, q0, v0)
+        .map_err(sim_error("hand-written"))?;
+    let (ne, ne_stats) = solver
+        .solve_collect(&NewtonEuler(p), input, q0, v0)
+        .map_err(sim_error("Newton-Euler"))?;
+    Ok(Runs {
+        generated: recorder.finish(),
+        hand_written: Differences::between(&samples, &hw),
+        newton_euler: Differences::between(&samples, &ne),
+        generated_samples: samples,
+        stats: [gen_stats, hw_stats, ne_stats],
+    })
+}
+
+/// The figures of one profile, in the order they are summarized.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileSummary {
+    /// The job's name.
+    pub name: String,
+    /// `bang-coast-bang` or `swing-free`.
+    pub kind: &'static str,
+    /// Thrust of each thruster (N).
+    pub thrust: f64,
+    /// Duration of each burn (s).
+    pub burn: f64,
+    /// Coast between the burns (s).
+    pub coast: f64,
+    /// Start of the first burn (s).
+    pub start: f64,
+    /// End of the second burn (s).
+    pub maneuver_end: f64,
+    /// For swing-free, the period the burn is built on (s).
+    pub period: Option<f64>,
+    /// The integrator, as text.
+    pub integrator: String,
+    /// End time (s).
+    pub t_end: f64,
+    /// Brick position at t_end (m).
+    pub final_x: f64,
+    /// Residual swing: max |θ1|, |θ2| over the samples after the maneuver (rad);
+    /// `None` when the maneuver ends at or after t_end.
+    pub residual_swing: Option<f64>,
+    /// Energy left in the swing at t_end, E − V(rest) − p_x²/(2 m_total) (J),
+    /// when the maneuver has ended.
+    pub swing_energy: Option<f64>,
+    /// Mean ẋ over the time after the maneuver (m/s).
+    pub drift_velocity: Option<f64>,
+    /// Centre-of-mass velocity p_x / (mb + 2 mr) at t_end (m/s).
+    pub com_velocity: f64,
+    /// Largest |θ1|, |θ2| over the run (rad).
+    pub peak_angle: f64,
+    /// Time of the peak angle (s).
+    pub peak_angle_t: f64,
+    /// Largest |E(t) − E(0) − W(t)| over the samples (J).
+    pub max_energy_balance: f64,
+    /// Largest |E(t) − E(0)| over the samples (J): the scale of the balance.
+    pub max_energy_change: f64,
+    /// Largest change of p_x within a phase without thrust, relative to
+    /// max |p_x|; `None` when there is no such phase or p_x stays 0.
+    pub momentum_drift: Option<f64>,
+    /// Generated against hand-written.
+    pub hand_written: ModelError,
+    /// Generated against Newton–Euler.
+    pub newton_euler: ModelError,
+    /// Solver statistics: generated, hand-written, Newton–Euler.
+    pub stats: [Stats; 3],
+}
+
+impl ProfileSummary {
+    /// Computes the summary of one profile's runs.
+    pub fn new(job: &Job, profile: &BuiltProfile, runs: &Runs) -> Self {
+        let p = job.scenario.parameters;
+        let input = &profile.input;
+        let rows = &runs.generated.rows;
+        let t_end = job.scenario.simulation.t_end;
+        let maneuver_end = input.end();
+        let total_mass = p.mb + 2.0 * p.mr;
+        let angle = |r: &lagrangian::runtime::Row<3, 2>| r.q[1].abs().max(r.q[2].abs());
+
+        let after: Vec<_> = rows.iter().filter(|r| r.t >= maneuver_end).collect();
+        let ended = maneuver_end < t_end && after.len() >= 2;
+        let residual_swing = ended.then(|| after.iter().fold(0.0_f64, |m, r| m.max(angle(r))));
+        let last = rows
+            .last()
+            .expect("a run has at least its first and last sample");
+        let v_rest = BrickRods::from(p).potential_energy(0.0, &Vector3::zeros());
+        let swing_energy =
+            ended.then(|| last.energy - v_rest - last.momenta[0].powi(2) / (2.0 * total_mass));
+        let drift_velocity = ended.then(|| {
+            let integral: f64 = after
+                .windows(2)
+                .map(|w| 0.5 * (w[0].v[0] + w[1].v[0]) * (w[1].t - w[0].t))
+                .sum();
+            integral / (after[after.len() - 1].t - after[0].t)
+        });
+        let (peak_angle, peak_angle_t) = rows
+            .iter()
+            .map(|r| (angle(r), r.t))
+            .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m });
+        let e0 = rows[0].energy;
+        let max_energy_change = rows
+            .iter()
+            .fold(0.0_f64, |m, r| m.max((r.energy - e0).abs()));
+
+        let [_, coast_begin, brake, end] = input.phase_times();
+        let momentum_scale = rows.iter().fold(0.0_f64, |m, r| m.max(r.momenta[0].abs()));
+        let mut drift: Option<f64> = None;
+        for (from, to) in [(coast_begin, brake), (end, f64::INFINITY)] {
+            let window: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.t >= from && r.t <= to)
+                .map(|r| r.momenta[0])
+                .collect();
+            if to > from && window.len() >= 2 && momentum_scale > 0.0 {
+                let change = window
+                    .iter()
+                    .fold(0.0_f64, |m, &x| m.max((x - window[0]).abs()));
+                drift = Some(drift.unwrap_or(0.0).max(change / momentum_scale));
+            }
+        }
+
+        ProfileSummary {
+            name: job.name.clone(),
+            kind: profile.kind,
+            thrust: input.thrust(),
+            burn: input.burn(),
+            coast: input.coast(),
+            start: input.start(),
+            maneuver_end,
+            period: profile.period,
+            integrator: describe_integrator(&job.scenario.simulation),
+            t_end,
+            final_x: last.q[0],
+            residual_swing,
+            swing_energy,
+            drift_velocity,
+            com_velocity: last.momenta[0] / total_mass,
+            peak_angle,
+            peak_angle_t,
+            max_energy_balance: runs.generated.max_abs_energy_balance(),
+            max_energy_change,
+            momentum_drift: drift,
+            hand_written: runs.hand_written.max(),
+            newton_euler: runs.newton_euler.max(),
+            stats: runs.stats,
+        }
+    }
+}
+
+fn describe_integrator(s: &Simulation) -> String {
+    match s.integrator {
+        Integrator::Dopri5 { rtol, atol } => format!("DOPRI5 {rtol:e}/{atol:e}"),
+        Integrator::Rk4 { dt } => format!("RK4 dt {dt} s"),
+        Integrator::GaussLegendre { dt } => format!("Gauss-Legendre dt {dt} s"),
+    }
+}
+
+/// The swinging modes of the generated model at rest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Periods {
+    /// Period of the symmetric mode θ1 = θ2, coupled to the brick (s).
+    pub symmetric: f64,
+    /// Period of the antisymmetric mode θ1 = −θ2, brick still (s).
+    pub antisymmetric: f64,
+}
+
+/// The periods of the two swinging modes from the runtime's modal analysis of
+/// the generated model linearized at rest; `None` if the analysis does not
+/// find two oscillatory modes (for instance with g = 0).
+pub fn periods(p: &BrickRodParams) -> Option<Periods> {
+    let lin = modal::linearize(
+        &BrickRods::from(*p),
+        0.0,
+        &Vector3::zeros(),
+        &Vector2::zeros(),
+    );
+    let modes = lin.modes().ok()?;
+    let mut symmetric = None;
+    let mut antisymmetric = None;
+    for m in modes
+        .modes
+        .iter()
+        .filter(|m| m.kind == ModeKind::Oscillatory)
+    {
+        // Shape (x, θ1, θ2): symmetric has θ1 = θ2, antisymmetric θ1 = −θ2.
+        let (a, b) = (m.shape[1], m.shape[2]);
+        if (a - b).abs() < 1e-6 * (a.abs() + b.abs()) {
+            symmetric = m.period();
+        } else if (a + b).abs() < 1e-6 * (a.abs() + b.abs()) {
+            antisymmetric = m.period();
+        }
+    }
+    Some(Periods {
+        symmetric: symmetric?,
+        antisymmetric: antisymmetric?,
+    })
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// One per profile, in the order run.
+    pub profiles: Vec<ProfileSummary>,
+    /// Periods of the default parameters' modes, when they exist.
+    pub periods: Option<Periods>,
+    /// The files written, in the output directory.
+    pub files: Vec<PathBuf>,
+}
+
+impl Summary {
+    /// Residual swing of the first profile divided by that of the second (the
+    /// default run: bang-coast-bang over swing-free).
+    pub fn swing_ratio(&self) -> Option<f64> {
+        match self.profiles.as_slice() {
+            [a, b] => Some(a.residual_swing? / b.residual_swing?),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let width = 46;
+        let col = 22;
+        let line = |f: &mut fmt::Formatter<'_>, label: &str, cells: Vec<String>| {
+            write!(f, "{label:<width$}")?;
+            for c in cells {
+                write!(f, "{c:>col$}")?;
+            }
+            writeln!(f)
+        };
+        let each = |g: &dyn Fn(&ProfileSummary) -> String| -> Vec<String> {
+            self.profiles.iter().map(g).collect()
+        };
+        let opt = |x: Option<f64>, fmt: &dyn Fn(f64) -> String| x.map_or("-".into(), fmt);
+        let e = |x: f64| format!("{x:.3e}");
+        let d = |x: f64| format!("{x:.6}");
+
+        writeln!(
+            f,
+            "Brick-rod job: generated model vs hand-written vs Newton-Euler"
+        )?;
+        if let Some(p) = &self.periods {
+            writeln!(
+                f,
+                "modes at rest (generated model): symmetric period {:.6} s, antisymmetric {:.6} s",
+                p.symmetric, p.antisymmetric
+            )?;
+        }
+        writeln!(f)?;
+        line(f, "", each(&|s| s.name.clone()))?;
+        line(f, "profile", each(&|s| s.kind.to_string()))?;
+        line(
+            f,
+            "  thrust per thruster [N]",
+            each(&|s| format!("{}", s.thrust)),
+        )?;
+        line(f, "  burn [s]", each(&|s| d(s.burn)))?;
+        line(
+            f,
+            "  burn / symmetric period",
+            each(&|s| {
+                opt(self.periods.map(|p| s.burn / p.symmetric), &|x| {
+                    format!("{x:.4}")
+                })
+            }),
+        )?;
+        line(f, "  coast [s]", each(&|s| d(s.coast)))?;
+        line(f, "  start [s]", each(&|s| d(s.start)))?;
+        line(f, "  maneuver end [s]", each(&|s| d(s.maneuver_end)))?;
+        line(
+            f,
+            "  integrator (DOPRI5 rtol/atol)",
+            each(&|s| s.integrator.clone()),
+        )?;
+        line(f, "  t_end [s]", each(&|s| format!("{}", s.t_end)))?;
+        line(
+            f,
+            "final displacement x(t_end) [m]",
+            each(&|s| d(s.final_x)),
+        )?;
+        line(
+            f,
+            "residual swing max|theta| after end [rad]",
+            each(&|s| opt(s.residual_swing, &e)),
+        )?;
+        line(
+            f,
+            "residual swing energy at t_end [J]",
+            each(&|s| opt(s.swing_energy, &e)),
+        )?;
+        line(
+            f,
+            "drift velocity mean x_dot after end [m/s]",
+            each(&|s| opt(s.drift_velocity, &e)),
+        )?;
+        line(
+            f,
+            "centre-of-mass velocity at t_end [m/s]",
+            each(&|s| e(s.com_velocity)),
+        )?;
+        line(
+            f,
+            "peak angle max|theta| [rad]",
+            each(&|s| format!("{:.5} @ {:.2} s", s.peak_angle, s.peak_angle_t)),
+        )?;
+        line(
+            f,
+            "worst |E - E(0) - W| [J]",
+            each(&|s| e(s.max_energy_balance)),
+        )?;
+        line(
+            f,
+            "  against max |E - E(0)| [J]",
+            each(&|s| e(s.max_energy_change)),
+        )?;
+        line(
+            f,
+            "momentum_x drift without thrust (relative)",
+            each(&|s| opt(s.momentum_drift, &e)),
+        )?;
+        line(
+            f,
+            "max |dtheta| generated - hand-written [rad]",
+            each(&|s| e(s.hand_written.theta)),
+        )?;
+        line(
+            f,
+            "max |dx| generated - hand-written [m]",
+            each(&|s| e(s.hand_written.x)),
+        )?;
+        line(
+            f,
+            "max |dtheta| generated - Newton-Euler [rad]",
+            each(&|s| e(s.newton_euler.theta)),
+        )?;
+        line(
+            f,
+            "max |dx| generated - Newton-Euler [m]",
+            each(&|s| e(s.newton_euler.x)),
+        )?;
+        for (i, model) in ["generated", "hand-written", "Newton-Euler"]
+            .iter()
+            .enumerate()
+        {
+            line(
+                f,
+                &format!("steps / rejected / evaluations, {model}"),
+                each(&|s| {
+                    let st = s.stats[i];
+                    format!(
+                        "{} / {} / {}",
+                        st.steps, st.rejected_steps, st.rhs_evaluations
+                    )
+                }),
+            )?;
+        }
+        if let Some(ratio) = self.swing_ratio() {
+            writeln!(
+                f,
+                "\nresidual swing {} / {}: {ratio:.1}x",
+                self.profiles[0].name, self.profiles[1].name
+            )?;
+        }
+        writeln!(f, "\nfiles:")?;
+        for file in &self.files {
+            writeln!(f, "  {}", file.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// Why the job failed.
+#[derive(Debug)]
+pub enum AppError {
+    /// The scenario file could not be read, parsed or checked.
+    Scenario(ScenarioError),
+    /// The thrust profile could not be built (for instance a swing-free
+    /// distance too short for the thrust).
+    Profile {
+        /// The job's name.
+        scenario: String,
+        /// The scenario field at fault (`profile.distance`).
+        field: String,
+        /// What the profile builder reported.
+        source: ProfileError,
+    },
+    /// A model's integration failed.
+    Simulation {
+        /// The job's name.
+        scenario: String,
+        /// Which model.
+        model: &'static str,
+        /// The solver's error, with the time it happened.
+        source: SimError,
+    },
+    /// A CSV file could not be written.
+    Csv(CsvError),
+    /// A plot could not be drawn or written.
+    Plot(PlotError),
+    /// A directory operation failed.
+    Io {
+        /// What was being done.
+        action: &'static str,
+        /// On which path.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+impl AppError {
+    /// The dotted scenario field the error is about, if any.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            AppError::Scenario(e) => e.field(),
+            AppError::Profile { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+
+    /// The simulation time the error happened at, if it happened during a run.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            AppError::Simulation { source, .. } => source.time(),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for AppError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AppError::Scenario(e) => write!(f, "bad scenario: {e}"),
+            AppError::Profile {
+                scenario,
+                field,
+                source,
+            } => write!(
+                f,
+                "{scenario}: `{field}`: cannot build the thrust profile: {source}"
+            ),
+            AppError::Simulation {
+                scenario,
+                model,
+                source,
+            } => write!(
+                f,
+                "{scenario}: the {model} model's integration failed: {source}"
+            ),
+            AppError::Csv(e) => write!(f, "CSV output failed: {e}"),
+            AppError::Plot(e) => write!(f, "plot failed: {e}"),
+            AppError::Io {
+                action,
+                path,
+                source,
+            } => write!(f, "cannot {action} {}: {source}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for AppError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            AppError::Scenario(e) => Some(e),
+            AppError::Profile { source, .. } => Some(source),
+            AppError::Simulation { source, .. } => Some(source),
+            AppError::Csv(e) => Some(e),
+            AppError::Plot(e) => Some(e),
+            AppError::Io { source, .. } => Some(source),
+        }
+    }
+}
+
+impl From<ScenarioError> for AppError {
+    fn from(e: ScenarioError) -> Self {
+        AppError::Scenario(e)
+    }
+}
+
+impl From<CsvError> for AppError {
+    fn from(e: CsvError) -> Self {
+        AppError::Csv(e)
+    }
+}
+
+impl From<PlotError> for AppError {
+    fn from(e: PlotError) -> Self {
+        AppError::Plot(e)
+    }
+}
+
+/// Files written into a staging directory inside the output directory, moved
+/// into place by [`Staging::commit`]; dropped uncommitted, it removes the
+/// staging directory (and the output directory if it created it and it is
+/// empty).
+struct Staging {
+    out: PathBuf,
+    dir: PathBuf,
+    created_out: bool,
+    names: Vec<String>,
+    committed: bool,
+}
+
+impl Staging {
+    fn new(out: &Path) -> Result<Self, AppError> {
+        let io = |action, path: &Path| {
+            let path = path.to_path_buf();
+            move |source| AppError::Io {
+                action,
+                path,
+                source,
+            }
+        };
+        let created_out = !out.exists();
+        std::fs::create_dir_all(out).map_err(io("create the output directory", out))?;
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let dir = out.join(format!(".brick_rod-staging-{}-{nanos}", std::process::id()));
+        let staging = Staging {
+            out: out.to_path_buf(),
+            dir: dir.clone(),
+            created_out,
+            names: Vec::new(),
+            committed: false,
+        };
+        std::fs::create_dir(&dir).map_err(io("create the staging directory", &dir))?;
+        Ok(staging)
+    }
+
+    /// The staging path of the output file `name`.
+    fn file(&mut self, name: String) -> PathBuf {
+        let path = self.dir.join(&name);
+        self.names.push(name);
+        path
+    }
+
+    /// Moves every staged file into the output directory.
+    fn commit(mut self) -> Result<Vec<PathBuf>, AppError> {
+        let mut files = Vec::new();
+        for name in &self.names {
+            let (from, to) = (self.dir.join(name), self.out.join(name));
+            std::fs::rename(&from, &to).map_err(|source| AppError::Io {
+                action: "move into place",
+                path: to.clone(),
+                source,
+            })?;
+            files.push(to);
+        }
+        std::fs::remove_dir(&self.dir).map_err(|source| AppError::Io {
+            action: "remove the staging directory",
+            path: self.dir.clone(),
+            source,
+        })?;
+        self.committed = true;
+        Ok(files)
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+            if self.created_out {
+                // Only succeeds when empty: never removes anything else.
+                let _ = std::fs::remove_dir(&self.out);
+            }
+        }
+    }
+}
+
+/// Runs the job: the scenario of `options.scenario`, or both default profiles.
+pub fn run(options: &Options) -> Result<Summary, AppError> {
+    let jobs = match &options.scenario {
+        Some(path) => {
+            let scenario = Scenario::from_file(path)?;
+            let name = path
+                .file_stem()
+                .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+            vec![Job { name, scenario }]
+        }
+        None => default_jobs(),
+    };
+    // Everything that can be refused is refused before any file exists.
+    let profiles = jobs
+        .iter()
+        .map(|job| build_profile(&job.name, &job.scenario))
+        .collect::<Result<Vec<_>, _>>()?;
+    for job in &jobs {
+        solver(&job.scenario.simulation).map_err(|source| AppError::Simulation {
+            scenario: job.name.clone(),
+            model: "generated",
+            source,
+        })?;
+    }
+
+    let mut staging = Staging::new(&options.out)?;
+    let mut summaries = Vec::new();
+    let mut all_runs = Vec::new();
+    for (job, profile) in jobs.iter().zip(&profiles) {
+        let csv = staging.file(format!("{}.csv", job.name));
+        let runs = simulate(&job.name, &job.scenario, &profile.input, Some(&csv))?;
+        for (stem, figure) in figures(job, &runs) {
+            let png = staging.file(format!("{stem}.png"));
+            let svg = staging.file(format!("{stem}.svg"));
+            figure.save(png, svg)?;
+        }
+        summaries.push(ProfileSummary::new(job, profile, &runs));
+        all_runs.push(runs);
+    }
+    if options.scenario.is_none() && all_runs.len() == 2 {
+        let png = staging.file("comparison.png".into());
+        let svg = staging.file("comparison.svg".into());
+        comparison_figure(&jobs, &all_runs).save(png, svg)?;
+    }
+    let files = staging.commit()?;
+    Ok(Summary {
+        periods: periods(&jobs[0].scenario.parameters),
+        profiles: summaries,
+        files,
+    })
+}
+
+/// `columns` scaled by one power of ten that keeps tick labels short, and
+/// the factor to put in the axis label (`"×1e-13 "`, or `""` if unscaled).
+fn scaled<const K: usize>(columns: [&[f64]; K]) -> ([Vec<f64>; K], String) {
+    let max = columns
+        .iter()
+        .flat_map(|c| c.iter())
+        .filter(|x| x.is_finite())
+        .fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (scale, unit) = if max == 0.0 || (1e-2..1e4).contains(&max) {
+        (1.0, String::new())
+    } else {
+        let k = max.log10().floor() as i32;
+        (10f64.powi(-k), format!("×1e{k} "))
+    };
+    (columns.map(|c| c.iter().map(|x| x * scale).collect()), unit)
+}
+
+/// Whether two columns are equal to within `tol` everywhere.
+fn coincide(a: &[f64], b: &[f64], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+}
+
+/// A panel with two curves that are drawn as one when they coincide (the rods
+/// of a symmetric maneuver), so that neither hides the other unannounced.
+fn pair_panel(panel: Panel, t: &[f64], names: [&str; 2], a: Vec<f64>, b: Vec<f64>) -> Panel {
+    if coincide(&a, &b, 1e-9) {
+        panel.series(Series::new(
+            format!("{} = {}", names[0], names[1]),
+            t.to_vec(),
+            a,
+        ))
+    } else {
+        panel
+            .series(Series::new(names[0], t.to_vec(), a))
+            .series(Series::new(names[1], t.to_vec(), b))
+    }
+}
+
+/// The three figures of one profile: file stem and figure.
+fn figures(job: &Job, runs: &Runs) -> Vec<(String, Figure)> {
+    let tr = &runs.generated;
+    let t = tr.times();
+    let col = |f: &dyn Fn(&lagrangian::runtime::Row<3, 2>) -> f64| tr.column(f);
+    let series = |name: &str, y: Vec<f64>| Series::new(name, t.clone(), y);
+    let name = &job.name;
+
+    let states = Figure::new(format!("Brick-rod, {name}: states (generated model)"))
+        .size(1200, 300)
+        .panel(
+            Panel::new("Brick position")
+                .y_label("x [m]")
+                .series(series("x", col(&|r| r.q[0]))),
+        )
+        .panel(pair_panel(
+            Panel::new("Rod angles from the downward vertical").y_label("angle [rad]"),
+            &t,
+            ["theta1", "theta2"],
+            col(&|r| r.q[1]),
+            col(&|r| r.q[2]),
+        ))
+        .panel(
+            Panel::new("Brick velocity")
+                .y_label("x_dot [m/s]")
+                .series(series("x_dot", col(&|r| r.v[0]))),
+        )
+        .panel(pair_panel(
+            Panel::new("Rod angular velocities").y_label("angular velocity [rad/s]"),
+            &t,
+            ["theta1_dot", "theta2_dot"],
+            col(&|r| r.v[1]),
+            col(&|r| r.v[2]),
+        ))
+        .panel(
+            Panel::new("Thrust of each thruster")
+                .y_label("thrust [N]")
+                .series(series("f1 = f2", col(&|r| r.u[0]))),
+        );
+
+    let ([hw_theta], hw_theta_unit) = scaled([&runs.hand_written.theta]);
+    let ([ne_theta], ne_theta_unit) = scaled([&runs.newton_euler.theta]);
+    let ([hw_x, ne_x], x_unit) = scaled([&runs.hand_written.x, &runs.newton_euler.x]);
+    let errors = Figure::new(format!(
+        "Brick-rod, {name}: generated model against the reference models"
+    ))
+    .panel(
+        Panel::new("Angle difference max(|dtheta1|, |dtheta2|), generated - hand-written")
+            .y_label(format!("|dtheta| [{hw_theta_unit}rad]"))
+            .series(series("vs hand-written", hw_theta)),
+    )
+    .panel(
+        Panel::new("Angle difference max(|dtheta1|, |dtheta2|), generated - Newton-Euler")
+            .y_label(format!("|dtheta| [{ne_theta_unit}rad]"))
+            .series(series("vs Newton-Euler", ne_theta)),
+    )
+    .panel(
+        Panel::new("Brick position difference |dx|")
+            .y_label(format!("|dx| [{x_unit}m]"))
+            .series(series("vs hand-written", hw_x))
+            .series(series("vs Newton-Euler", ne_x)),
+    );
+
+    let e0 = tr.first().map_or(0.0, |r| r.energy);
+    let ([balance], balance_unit) = scaled([&col(&|r| r.energy_balance)]);
+    let energy = Figure::new(format!(
+        "Brick-rod, {name}: energy balance (generated model)"
+    ))
+    .panel(
+        Panel::new("Input power of the thrusters Q . q_dot")
+            .y_label("power [W]")
+            .series(series("input power", col(&|r| r.input_power))),
+    )
+    .panel(
+        Panel::new("Energy change and work done by the thrusters")
+            .y_label("energy [J]")
+            .series(series("E - E(0)", col(&|r| r.energy - e0)))
+            .series(series(
+                "W = integral of Q . q_dot (covers E - E(0))",
+                col(&|r| r.work),
+            )),
+    )
+    .panel(
+        Panel::new("Energy balance residual E - E(0) - W")
+            .y_label(format!("residual [{balance_unit}J]"))
+            .series(series("E - E(0) - W", balance)),
+    );
+
+    vec![
+        (format!("{name}-states"), states),
+        (format!("{name}-model-error"), errors),
+        (format!("{name}-energy"), energy),
+    ]
+}
+
+/// The default profiles side by side: brick position and rod angle.
+fn comparison_figure(jobs: &[Job], runs: &[Runs]) -> Figure {
+    let mut x = Panel::new("Brick position").y_label("x [m]");
+    let mut theta = Panel::new("Rod angle theta1 (theta2 is equal)").y_label("theta1 [rad]");
+    for (job, r) in jobs.iter().zip(runs) {
+        let t = r.generated.times();
+        x = x.series(Series::new(
+            &job.name,
+            t.clone(),
+            r.generated.column(|r| r.q[0]),
+        ));
+        theta = theta.series(Series::new(&job.name, t, r.generated.column(|r| r.q[1])));
+    }
+    Figure::new("Brick-rod: bang-coast-bang against swing-free, same thrust and distance")
+        .panel(x)
+        .panel(theta)
+}

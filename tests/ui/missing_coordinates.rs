@@ -1,0 +1,10 @@
+use lagrangian::lagrangian;
+
+#[lagrangian(
+    kinetic = 0.5 * m,
+)]
+pub struct Nothing {
+    pub m: f64,
+}
+
+fn main() {}

@@ -1,0 +1,13 @@
+use lagrangian::lagrangian;
+
+#[lagrangian(
+    coordinates(x),
+    kinetic = 0.5 * m * dt(x).powi(2),
+    potential = k * x.abs(),
+)]
+pub struct Vee {
+    pub m: f64,
+    pub k: f64,
+}
+
+fn main() {}

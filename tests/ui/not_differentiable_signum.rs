@@ -1,0 +1,13 @@
+use lagrangian::lagrangian;
+
+#[lagrangian(
+    coordinates(x),
+    inputs(f),
+    kinetic = 0.5 * m * dt(x).powi(2),
+    power = f * dt(x).signum(),
+)]
+pub struct Friction {
+    pub m: f64,
+}
+
+fn main() {}

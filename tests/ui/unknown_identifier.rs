@@ -1,0 +1,14 @@
+use lagrangian::lagrangian;
+
+#[lagrangian(
+    coordinates(theta),
+    kinetic = 0.5 * m * l * l * dt(theta).powi(2),
+    potential = -m * g * l * thta.cos(),
+)]
+pub struct Pendulum {
+    pub m: f64,
+    pub l: f64,
+    pub g: f64,
+}
+
+fn main() {}

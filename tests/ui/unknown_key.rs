@@ -1,0 +1,11 @@
+use lagrangian::lagrangian;
+
+#[lagrangian(
+    coordinates(x),
+    kinetc = 0.5 * m * dt(x).powi(2),
+)]
+pub struct Cart {
+    pub m: f64,
+}
+
+fn main() {}
