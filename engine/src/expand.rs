@@ -12,7 +12,6 @@ use std::collections::{HashMap, HashSet};
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-use syn::spanned::Spanned;
 
 use crate::diff::Differentiator;
 use crate::emit::{Program, Renderer};

@@ -194,6 +194,14 @@ pub enum Node {
     Atan2(Id, Id),
 }
 
+/// `x^e` for an exponent that may not fit `powi`'s `i32`.
+fn powi_wide(x: f64, e: i64) -> f64 {
+    match i32::try_from(e) {
+        Ok(e) => x.powi(e),
+        Err(_) => x.powf(e as f64),
+    }
+}
+
 /// Terms `k·A·cos²u` and `k·A·sin²u` of one sum.
 struct PythagoreanPair {
     cos_term: Id,
@@ -530,36 +538,61 @@ impl Graph {
 
     /// `Π aᵢ^eᵢ`, canonicalized; numeric factors go to the enclosing sum.
     pub fn product(&mut self, items: &[(Id, i32)]) -> Id {
-        let mut coef = 1.0f64;
-        let mut acc: BTreeMap<Id, i32> = BTreeMap::new();
-        let mut stack: Vec<(Id, i32)> = items.iter().rev().copied().collect();
+        // Numeric factors are kept as powers of each distinct number, so that
+        // `k·x / (k·x)` cancels exactly instead of leaving `k·k⁻¹ ≠ 1`.
+        let mut numbers: BTreeMap<Num, i64> = BTreeMap::new();
+        let mut acc: BTreeMap<Id, i64> = BTreeMap::new();
+        let mut stack: Vec<(Id, i64)> = items
+            .iter()
+            .rev()
+            .map(|&(i, e)| (i, i64::from(e)))
+            .collect();
         while let Some((id, e)) = stack.pop() {
             if e == 0 {
                 continue;
             }
             match self.node(id) {
-                Node::Const(c) => coef *= c.get().powi(e),
+                Node::Const(c) => *numbers.entry(*c).or_insert(0) += e,
                 Node::Mul(factors) => {
                     for &(f, fe) in factors.iter().rev() {
-                        stack.push((f, fe * e));
+                        stack.push((f, i64::from(fe).saturating_mul(e)));
                     }
                 }
                 Node::Add(c, terms) if c.get() == 0.0 && terms.len() == 1 => {
                     let (t, k) = terms[0];
-                    coef *= k.get().powi(e);
+                    *numbers.entry(k).or_insert(0) += e;
                     stack.push((t, e));
                 }
-                _ => *acc.entry(id).or_insert(0) += e,
+                _ => {
+                    let x = acc.entry(id).or_insert(0);
+                    *x = x.saturating_add(e);
+                }
             }
         }
+        let coef = numbers
+            .iter()
+            .filter(|(_, e)| **e != 0)
+            .fold(1.0f64, |c, (k, e)| c * powi_wide(k.get(), *e));
         acc.retain(|_, e| *e != 0);
-        let base = if acc.is_empty() {
+        // Exponents beyond i32 (from nested powers) become general powers.
+        let mut factors: Vec<(Id, i32)> = Vec::with_capacity(acc.len());
+        for (f, e) in acc {
+            match i32::try_from(e) {
+                Ok(e) if i64::from(e).abs() <= i64::from(i32::MAX) / 2 => factors.push((f, e)),
+                _ => {
+                    let p = self.constant(e as f64);
+                    let node = self.intern(Node::Pow(f, p));
+                    factors.push((node, 1));
+                }
+            }
+        }
+        factors.sort();
+        let base = if factors.is_empty() {
             return self.constant(coef);
-        } else if acc.len() == 1 && acc.values().all(|&e| e == 1) {
-            *acc.keys().next().expect("one factor")
+        } else if factors.len() == 1 && factors[0].1 == 1 {
+            factors[0].0
         } else {
-            let factors: Box<[(Id, i32)]> = acc.into_iter().collect();
-            self.intern(Node::Mul(factors))
+            self.intern(Node::Mul(factors.into_boxed_slice()))
         };
         if coef == 1.0 {
             base

@@ -24,9 +24,14 @@
 //! `|graph − tree| ≤ K·u·(s_tree + s_graph)` with `K = 1024`, i.e. about
 //! 1.1e-13 relative to the magnitude scale `s_tree + s_graph`. Points are
 //! skipped when the tree's value is not finite, and marked ill-conditioned (and
-//! skipped) when a non-linear operation receives an operand whose relative
-//! error bound `K·u·s/|v|` exceeds 1e-3: there the first-order bound is no
-//! longer a bound. The tests print how many points were checked and skipped,
+//! skipped) when a non-linear operation (a divisor, a power, a function or
+//! `atan2`) receives an operand whose relative error bound `K·u·s/|v|` exceeds
+//! 1e-3: there the first-order bound is no longer a bound. Products are
+//! bilinear and carry their second-order term `K·u·s_a·s_b` instead. `atan2`
+//! on its branch cut or at the origin (`y = 0`, `x ≤ 0`) is also skipped: its
+//! value there depends on the sign of a zero, which the graph does not keep
+//! (`Num` folds −0 into 0), so e.g. `atan2(−0, −1) = −π` in the tree and `π`
+//! in the graph. The tests print how many points were checked and skipped,
 //! and the worst `|graph − tree| / (u·(s_tree + s_graph))` seen.
 //!
 //! The runs use a fixed RNG seed, so they are reproducible without
@@ -143,7 +148,7 @@ fn expr(depth: u32) -> BoxedStrategy<E> {
         1 => num().prop_map(E::Num),
         2 => sym().prop_map(E::Sym),
     ];
-    leaf.prop_recursive(depth, 64, 3, |inner| {
+    leaf.prop_recursive(depth, 64, 1, |inner| {
         let b = || inner.clone();
         prop_oneof![
             3 => (b(), b()).prop_map(|(x, y)| E::Add(bx(x), bx(y))),
@@ -197,14 +202,7 @@ fn build(g: &mut Graph, e: &E) -> Id {
         }
         E::F(f, a) => {
             let a = build(g, a);
-            g.func(
-                if std::env::var("MUTATE").is_ok() && *f == Func::Cosh {
-                    Func::Sinh
-                } else {
-                    *f
-                },
-                a,
-            )
+            g.func(*f, a)
         }
         E::Atan2(y, x) => {
             let (y, x) = (build(g, y), build(g, x));
@@ -301,7 +299,11 @@ impl Bound {
 
     /// True if linearizing a non-linear operation at this operand is unsafe.
     fn too_rough(self) -> bool {
-        self.s > 0.0 && !(K * U * self.s <= NONLINEAR_LIMIT * self.v.abs())
+        // NaN counts as too rough.
+        self.s > 0.0
+            && (K * U * self.s)
+                .partial_cmp(&(NONLINEAR_LIMIT * self.v.abs()))
+                .is_none_or(std::cmp::Ordering::is_gt)
     }
 
     /// The result of a non-linear operation: `v`, with propagated error
@@ -349,14 +351,16 @@ impl Scalar for Bound {
         }
     }
     fn mul(self, o: Self) -> Self {
+        // Bilinear: the second-order term is added instead of requiring
+        // smooth operands.
         let v = self.v * o.v;
-        let prop = weighted(o.v, self.s) + weighted(self.v, o.s);
-        Bound::nonlinear(v, &[self, o], prop, 1.0)
+        let prop = weighted(o.v, self.s) + weighted(self.v, o.s) + K * U * self.s * o.s;
+        Bound::nonlinear(v, &[], prop, 1.0)
     }
     fn div(self, o: Self) -> Self {
         let v = self.v / o.v;
         let prop = weighted(1.0 / o.v, self.s) + weighted(v / o.v, o.s);
-        Bound::nonlinear(v, &[self, o], prop, 1.0)
+        Bound::nonlinear(v, &[o], prop, 1.0)
     }
     fn neg(self) -> Self {
         Bound {
@@ -386,6 +390,12 @@ impl Scalar for Bound {
         let v = self.v.atan2(x.v);
         let r2 = x.v * x.v + self.v * self.v;
         let prop = weighted(x.v / r2, self.s) + weighted(self.v / r2, x.s);
+        if self.v == 0.0 && x.v <= 0.0 {
+            // On the branch cut (and at the origin) the result depends on the
+            // sign of a zero, which canonical forms do not keep (−0 folds
+            // into 0): atan2(±0, −1) = ±π, atan2(0, ±0) = 0 or π.
+            return Bound::nonlinear(v, &[], f64::INFINITY, 0.0);
+        }
         Bound::nonlinear(v, &[self, x], prop, 2.0)
     }
 }
@@ -537,10 +547,19 @@ struct Stats {
     /// Worst |graph − tree| / (s_tree + s_graph) over all points.
     worst_rel_scale: f64,
     exact: u64,
+    /// Quotients `x/x` that folded to a constant other than exactly 1.
+    inexact_quotients: u64,
 }
 
 impl Stats {
     fn report(&self, name: &str) {
+        if self.checked == 0 {
+            eprintln!(
+                "{name}: {} cases ({} quotients x/x not exactly 1)",
+                self.cases, self.inexact_quotients
+            );
+            return;
+        }
         eprintln!(
             "{name}: {} cases, {} values checked ({} bit-exact), {} skipped (not finite), \
              {} skipped (ill-conditioned); worst error {:.3} u·scale, {:.3e} of scale, \
@@ -574,9 +593,12 @@ fn compare(
         st.ill_conditioned += 1;
         return Ok(());
     }
-    // The graph evaluator here mirrors Graph::eval_all operation by operation.
+    // The graph evaluator here mirrors Graph::eval_all operation by operation
+    // (today bit for bit); allow for a reordering within the bound.
     prop_assert!(
-        graph.v.to_bits() == graph_value.to_bits() || (graph.v.is_nan() && graph_value.is_nan()),
+        (graph.v - graph_value).abs() <= K * U * graph.s
+            || graph.v.to_bits() == graph_value.to_bits()
+            || (graph.v.is_nan() && graph_value.is_nan()),
         "{}: model of Graph::eval gives {:e}, Graph::eval {:e}",
         what(),
         graph.v,
@@ -666,7 +688,7 @@ fn bound_env(p: &Point) -> impl Fn(Sym) -> Bound + '_ {
 #[test]
 fn simplification_preserves_value() {
     let strategy = (expr(6), prop::collection::vec(point(), 4));
-    run("value", 600, strategy, |(e, points), stats| {
+    run("value", 4000, strategy, |(e, points), stats| {
         let mut g = Graph::new();
         let id = build(&mut g, &e);
         for p in &points {
@@ -690,7 +712,7 @@ fn indicator(a: Sym, b: Sym) -> f64 {
 #[test]
 fn partial_derivatives_match_duals() {
     let strategy = (expr(5), sym(), prop::collection::vec(point(), 3));
-    run("first partials", 500, strategy, |(e, s, points), stats| {
+    run("first partials", 2000, strategy, |(e, s, points), stats| {
         let mut g = Graph::new();
         let mut d = Differentiator::new();
         let id = build(&mut g, &e);
@@ -717,7 +739,7 @@ fn second_partials_match_nested_duals() {
     let strategy = (expr(4), sym(), sym(), prop::collection::vec(point(), 3));
     run(
         "second partials",
-        400,
+        1000,
         strategy,
         |(e, s1, s2, points), stats| {
             let mut g = Graph::new();
@@ -753,33 +775,38 @@ fn directional_derivatives_match_duals() {
     // A seed for each symbol, present or not; seeds are small expressions.
     let seeds = prop::collection::vec(prop::option::weighted(0.6, expr(1)), SYMS.len());
     let strategy = (expr(5), seeds, prop::collection::vec(point(), 3));
-    run("directional", 400, strategy, |(e, seeds, points), stats| {
-        let mut g = Graph::new();
-        let mut d = Differentiator::new();
-        let id = build(&mut g, &e);
-        let seed_ids: Vec<(Sym, Id)> = SYMS
-            .iter()
-            .zip(&seeds)
-            .filter_map(|(&s, t)| t.as_ref().map(|t| (s, build(&mut g, t))))
-            .collect();
-        let t = d.tangent(seed_ids);
-        let de = d.derive(&mut g, id, t);
-        for p in &points {
-            let seed_values: Vec<Bound> = seeds
+    run(
+        "directional",
+        1000,
+        strategy,
+        |(e, seeds, points), stats| {
+            let mut g = Graph::new();
+            let mut d = Differentiator::new();
+            let id = build(&mut g, &e);
+            let seed_ids: Vec<(Sym, Id)> = SYMS
                 .iter()
-                .map(|t| {
-                    t.as_ref()
-                        .map_or(Bound::exact(0.0), |t| eval(t, &bound_env(p)))
-                })
+                .zip(&seeds)
+                .filter_map(|(&s, t)| t.as_ref().map(|t| (s, build(&mut g, t))))
                 .collect();
-            let env = |x: Sym| Dual::var(Bound::exact(p[idx(x)]), seed_values[idx(x)]);
-            let tree: Dual<Bound> = eval(&e, &env);
-            let graph_value = g.eval(de, &env_at(p));
-            let graph: Bound = eval_graph(&g, de, &bound_env(p));
-            compare(stats, &|| format!("at {p:?}"), tree.d, graph_value, graph)?;
-        }
-        Ok(())
-    });
+            let t = d.tangent(seed_ids);
+            let de = d.derive(&mut g, id, t);
+            for p in &points {
+                let seed_values: Vec<Bound> = seeds
+                    .iter()
+                    .map(|t| {
+                        t.as_ref()
+                            .map_or(Bound::exact(0.0), |t| eval(t, &bound_env(p)))
+                    })
+                    .collect();
+                let env = |x: Sym| Dual::var(Bound::exact(p[idx(x)]), seed_values[idx(x)]);
+                let tree: Dual<Bound> = eval(&e, &env);
+                let graph_value = g.eval(de, &env_at(p));
+                let graph: Bound = eval_graph(&g, de, &bound_env(p));
+                compare(stats, &|| format!("at {p:?}"), tree.d, graph_value, graph)?;
+            }
+            Ok(())
+        },
+    );
 }
 
 // ---------------------------------------------------------------------------
@@ -792,7 +819,7 @@ fn program_equals_graph_eval() {
         prop::collection::vec(expr(5), 2..=4),
         prop::collection::vec(point(), 3),
     );
-    run("cse", 300, strategy, |(trees, points), stats| {
+    run("cse", 1000, strategy, |(trees, points), stats| {
         let mut g = Graph::new();
         let mut d = Differentiator::new();
         let built: Vec<Id> = trees.iter().map(|e| build(&mut g, e)).collect();
@@ -874,7 +901,7 @@ fn all_finite(g: &Graph, id: Id) -> bool {
 #[test]
 fn canonical_identities() {
     let strategy = (expr(5), expr(3), num());
-    run("identities", 500, strategy, |(e, a, k), _| {
+    run("identities", 2000, strategy, |(e, a, k), stats| {
         let mut g = Graph::new();
         let x = build(&mut g, &e);
         let len = g.len();
@@ -898,6 +925,9 @@ fn canonical_identities() {
         if g.as_const(x) != Some(0.0) {
             let q = g.div(x, x);
             let r = g.as_const(q);
+            if r != Some(1.0) {
+                stats.borrow_mut().inexact_quotients += 1;
+            }
             // x·x⁻¹ cancels symbolically; a numeric coefficient k of x leaves
             // k·k⁻¹, which rounds to within an ulp of 1.
             prop_assert!(
@@ -978,7 +1008,7 @@ fn build_sequence(trees: &[E]) -> (Graph, Vec<Id>) {
 #[test]
 fn construction_is_deterministic() {
     let strategy = prop::collection::vec(expr(5), 1..=4);
-    run("determinism", 200, strategy, |trees, _| {
+    run("determinism", 500, strategy, |trees, _| {
         let (g1, ids1) = build_sequence(&trees);
         let (g2, ids2) = build_sequence(&trees);
         prop_assert_eq!(&ids1, &ids2);
@@ -1122,7 +1152,7 @@ fn unit(k: usize, i: usize) -> f64 {
 
 #[test]
 fn lagrange_matches_nested_duals() {
-    run("lagrange", 150, system(), |sys, stats| {
+    run("lagrange", 1000, system(), |sys, stats| {
         let n = sys.n;
         let mut g = Graph::new();
         let mut d = Differentiator::new();
@@ -1223,40 +1253,44 @@ fn lagrange_matches_nested_duals() {
     });
 }
 
+// ---------------------------------------------------------------------------
+// Bugs found (minimal reproductions)
+// ---------------------------------------------------------------------------
+
+/// `(49·x)/(49·x)` used to fold the coefficients as `49 · 49⁻¹`, which rounds
+/// to 0.9999999999999999. Products now keep numeric factors as powers of
+/// each number, so they cancel exactly.
 #[test]
-fn tmp_sizes() {
-    fn size(e: &E) -> usize {
-        match e {
-            E::Num(_) | E::Sym(_) => 1,
-            E::Add(a, b) | E::Sub(a, b) | E::Mul(a, b) | E::Div(a, b) | E::Atan2(a, b) => {
-                1 + size(a) + size(b)
-            }
-            E::Neg(a) | E::Powi(a, _) | E::Powf(a, _) | E::F(_, a) => 1 + size(a),
-        }
-    }
-    let mut runner = TestRunner::new(config(1, 1));
-    let s = expr(6);
-    let mut sizes = vec![];
-    for _ in 0..500 {
-        let t = s.new_tree(&mut runner).unwrap().current();
-        sizes.push(size(&t));
-    }
-    sizes.sort();
-    eprintln!(
-        "median {} p90 {} max {}",
-        sizes[250], sizes[450], sizes[499]
-    );
+fn scaled_quotient_is_one() {
     let mut g = Graph::new();
-    let y = g.sym(Sym::Coord(0));
-    let a = g.scale(y, 49.0);
+    let x = g.sym(Sym::Coord(0));
+    let a = g.scale(x, 49.0);
     let q = g.div(a, a);
-    eprintln!("(49y)/(49y) = {:?}", g.node(q));
-    let b = g.scale(y, 1.0 / 49.0);
+    assert_eq!(g.as_const(q), Some(1.0), "{:?}", g.node(q));
+}
+
+/// `49·(x/49)` is `0.9999999999999999·x`: coefficients are `f64`, not
+/// rationals, and 1/49 is not representable. A known limitation.
+#[test]
+#[ignore = "limitation: coefficients are f64, not exact rationals"]
+fn scaled_reciprocal_coefficient_is_exact() {
+    let mut g = Graph::new();
+    let x = g.sym(Sym::Coord(0));
+    let b = g.scale(x, 1.0 / 49.0);
     let c = g.scale(b, 49.0);
-    eprintln!("49(y/49) = {:?}", g.node(c));
-    let mut x = y;
+    assert_eq!(c, x, "{:?}", g.node(c));
+}
+
+/// `powi` keeps exponents up to 64 in a product, and nesting multiplies them:
+/// `(x^64)^64…` six times is x^(2³⁶), beyond i32. It used to overflow (a
+/// panic in debug builds, the constant 1 in release); such exponents now
+/// become a general power.
+#[test]
+fn nested_powi_does_not_overflow_the_exponent() {
+    let mut g = Graph::new();
+    let mut x = g.sym(Sym::Coord(0));
     for _ in 0..6 {
         x = g.powi(x, 64);
     }
-    eprintln!("x^64^6 = {:?}", g.node(x));
+    assert_eq!(g.eval(x, &|_| 0.5), 0.0);
 }

@@ -1,0 +1,81 @@
+//! Times the expansion of an N-link pendulum declaration (written out link by
+//! link) and prints the emitted operation counts.
+use std::time::Instant;
+
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+fn declaration(n: usize) -> (TokenStream, TokenStream) {
+    let th: Vec<_> = (0..n).map(|i| format_ident!("th{}", i)).collect();
+    let m: Vec<_> = (0..n).map(|i| format_ident!("m{}", i)).collect();
+    let l: Vec<_> = (0..n).map(|i| format_ident!("l{}", i)).collect();
+    let p: Vec<_> = (0..n).map(|i| format_ident!("p{}", i)).collect();
+    let mut lets = TokenStream::new();
+    for i in 0..n {
+        let (pi, li, ti) = (&p[i], &l[i], &th[i]);
+        if i == 0 {
+            lets.extend(quote!(let #pi = [#li * #ti.sin(), -#li * #ti.cos(), 0.0],));
+        } else {
+            let prev = &p[i - 1];
+            lets.extend(quote!(let #pi = #prev + [#li * #ti.sin(), -#li * #ti.cos(), 0.0],));
+        }
+    }
+    let kin = (0..n).map(|i| {
+        let (mi, pi) = (&m[i], &p[i]);
+        quote!(0.5 * #mi * dt(#pi).norm_squared())
+    });
+    let pot = (0..n).map(|i| {
+        let (mi, pi) = (&m[i], &p[i]);
+        quote!(#mi * g * #pi[1])
+    });
+    let attr = quote! {
+        coordinates(#(#th),*),
+        #lets
+        kinetic = #(#kin)+*,
+        potential = #(#pot)+*,
+    };
+    let item = quote!(pub struct P { #(pub #m: f64,)* #(pub #l: f64,)* pub g: f64 });
+    (attr, item)
+}
+
+fn main() {
+    if std::env::args().nth(1).as_deref() == Some("show") {
+        show(3);
+        return;
+    }
+    for n in [2usize, 5, 10, 20] {
+        let (attr, item) = declaration(n);
+        let mut times = Vec::new();
+        let mut ops = 0;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
+                .ok()
+                .unwrap();
+            let toks = d.generate();
+            times.push(t.elapsed().as_secs_f64());
+            ops = d
+                .programs()
+                .iter()
+                .find(|(name, _)| *name == "mass_matrix_and_forcing")
+                .map(|(_, p)| p.op_count())
+                .unwrap();
+            std::hint::black_box(toks);
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "N = {n:2}: expansion median {:.4} s, M+f ops {ops}",
+            times[2]
+        );
+    }
+}
+
+#[allow(dead_code)]
+fn show(n: usize) {
+    let (attr, item) = declaration(n);
+    let d = lagrangian_engine::Derived::new(attr, item).ok().unwrap();
+    println!(
+        "{}",
+        d.equations_text(lagrangian_engine::print::Style::Text)
+    );
+}

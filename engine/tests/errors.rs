@@ -1,0 +1,557 @@
+//! Every kind of declaration error through `expand_checked`, without rustc:
+//! each is an `Err` (never a panic), with the expected messages and no more.
+//! The spans are checked by the trybuild cases in the root crate's `tests/ui`.
+
+use lagrangian_engine::expand::Failure;
+use lagrangian_engine::{expand, expand_checked};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// A struct with the parameters the cases use.
+fn item() -> TokenStream {
+    quote!(
+        pub struct S {
+            pub m: f64,
+            pub k: f64,
+            pub l: f64,
+            pub g: f64,
+        }
+    )
+}
+
+fn failure(attr: TokenStream, item: TokenStream) -> Failure {
+    match expand_checked(attr.clone(), item.clone()) {
+        Ok(tokens) => panic!("expected an error, got {tokens}"),
+        Err(f) => {
+            // The proc-macro entry point turns the same error into tokens.
+            let tokens = expand(attr, item).to_string();
+            assert!(tokens.contains("compile_error"), "{tokens}");
+            f
+        }
+    }
+}
+
+/// Asserts the messages, in order: each contains its expected fragment.
+fn assert_errors(attr: TokenStream, item: TokenStream, expected: &[&str]) -> Failure {
+    let f = failure(attr, item);
+    let got: Vec<String> = f.error.clone().into_iter().map(|e| e.to_string()).collect();
+    assert_eq!(got.len(), expected.len(), "messages: {got:#?}");
+    for (g, e) in got.iter().zip(expected) {
+        assert!(g.contains(e), "expected `{e}` in `{g}`");
+    }
+    f
+}
+
+fn assert_error(attr: TokenStream, expected: &str) -> Failure {
+    assert_errors(attr, item(), &[expected])
+}
+
+#[test]
+fn unknown_identifier_suggests_the_closest_name() {
+    assert_error(
+        quote!(
+            coordinates(theta),
+            kinetic = 0.5 * m * dt(theta).powi(2),
+            potential = -m * g * l * thta.cos()
+        ),
+        "unknown identifier `thta`; expected a parameter (struct field), coordinate, input, `t` \
+         or a `let` binding: did you mean `theta`?",
+    );
+}
+
+#[test]
+fn unknown_identifier_without_a_close_name_has_no_suggestion() {
+    let f = assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = zzzzz
+        ),
+        "unknown identifier `zzzzz`",
+    );
+    assert!(!f.error.to_string().contains("did you mean"));
+}
+
+#[test]
+fn unsupported_method_and_function() {
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = x.foo()
+        ),
+        "unsupported function `foo`; supported: sin, cos",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = bessel(x)
+        ),
+        "unsupported function `bessel`",
+    );
+}
+
+#[test]
+fn unsupported_operators() {
+    for (attr, op) in [
+        (
+            quote!(
+                coordinates(x),
+                kinetic = 0.5 * m * dt(x).powi(2),
+                potential = x % 2.0
+            ),
+            "%",
+        ),
+        (
+            quote!(
+                coordinates(x),
+                kinetic = 0.5 * m * dt(x).powi(2),
+                potential = x ^ 2
+            ),
+            "^",
+        ),
+        (
+            quote!(
+                coordinates(x),
+                kinetic = 0.5 * m * dt(x).powi(2),
+                potential = !x
+            ),
+            "!",
+        ),
+    ] {
+        assert_error(
+            attr,
+            &format!("unsupported operator `{op}`; expressions use + - * / and unary minus"),
+        );
+    }
+}
+
+#[test]
+fn names_declared_twice() {
+    assert_error(
+        quote!(
+            coordinates(x, y, x),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2))
+        ),
+        "`x` is declared twice: it is already a coordinate",
+    );
+    assert_error(
+        quote!(coordinates(x), inputs(x), kinetic = 0.5 * m * dt(x).powi(2)),
+        "`x` is declared twice: it is already a coordinate",
+    );
+    assert_error(
+        quote!(coordinates(m), kinetic = 0.5 * m * dt(m).powi(2)),
+        "`m` is declared twice: it is already a parameter (struct field)",
+    );
+    assert_error(
+        quote!(coordinates(t), kinetic = 0.5 * m * dt(t).powi(2)),
+        "`t` is time and cannot be used as a coordinate name",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            coordinates(y),
+            kinetic = 0.5 * m * dt(x).powi(2)
+        ),
+        "`coordinates` is declared twice",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            kinetic = 0.0
+        ),
+        "`kinetic` is declared twice",
+    );
+}
+
+#[test]
+fn let_cannot_shadow() {
+    let msg = "is already declared; every name must be unique (no shadowing)";
+    assert_error(
+        quote!(coordinates(x), let m = 2.0 * k, kinetic = 0.5 * m * dt(x).powi(2)),
+        &format!("`m` {msg}"),
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = {
+                let x = dt(x);
+                0.5 * m * x * x
+            }
+        ),
+        &format!("`x` {msg}"),
+    );
+    assert_error(
+        quote!(coordinates(x), let a = x, let a = 2.0 * x, kinetic = 0.5 * m * dt(a).powi(2)),
+        &format!("`a` {msg}"),
+    );
+}
+
+#[test]
+fn missing_kinetic_energy() {
+    let f = assert_error(
+        quote!(coordinates(x), potential = 0.5 * k * x * x),
+        "missing `kinetic = ...`: declare the kinetic energy T(q, dt(q))",
+    );
+    assert!(f.stub.is_some(), "the shape is known, so stubs are emitted");
+}
+
+#[test]
+fn no_coordinates() {
+    let f = assert_error(
+        quote!(kinetic = 0.5 * m),
+        "missing `coordinates(...)`: declare the generalized coordinates",
+    );
+    assert!(f.stub.is_none());
+    assert_error(
+        quote!(coordinates(), kinetic = 0.5 * m),
+        "no coordinates declared",
+    );
+}
+
+#[test]
+fn fields_must_be_f64() {
+    assert_errors(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2)),
+        quote!(
+            pub struct S {
+                pub m: f32,
+                pub n: Vec<f64>,
+            }
+        ),
+        &[
+            "parameter field `m` must be `f64`",
+            "parameter field `n` must be `f64`",
+        ],
+    );
+    // Spelled out, `f64` is still `f64`.
+    let ok = expand_checked(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2)),
+        quote!(
+            pub struct S {
+                pub m: ::core::primitive::f64,
+            }
+        ),
+    );
+    assert!(ok.is_ok());
+}
+
+#[test]
+fn power_not_linear_in_the_velocities() {
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(f),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = f * dt(x) * dt(x)
+        ),
+        "the power is not linear in the velocities: Q[0] = ∂P/∂x_dot still depends on the velocities",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(f),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = f
+        ),
+        "the power does not vanish when every velocity is zero",
+    );
+}
+
+#[test]
+fn not_differentiable() {
+    for f in ["abs", "signum", "floor", "round"] {
+        let f = proc_macro2::Ident::new(f, proc_macro2::Span::call_site());
+        assert_error(
+            quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = k * x.#f()),
+            &format!("`{f}` is not differentiable everywhere, so the derivation cannot use it"),
+        );
+    }
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = k * x.min(1.0)
+        ),
+        "`min` is not differentiable everywhere",
+    );
+}
+
+#[test]
+fn dt_of_a_velocity_or_an_input() {
+    assert_error(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(dt(x)).powi(2)),
+        "cannot take `dt` of an expression that depends on a velocity",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(u),
+            kinetic = 0.5 * m * dt(x * u).powi(2)
+        ),
+        "cannot take `dt` of an expression that depends on an input",
+    );
+}
+
+#[test]
+fn division_by_zero() {
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = k * x / 0.0
+        ),
+        "division by zero",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = k * x / (1.0 - 1.0)
+        ),
+        "division by zero",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = 0.0.recip()
+        ),
+        "reciprocal of zero",
+    );
+}
+
+#[test]
+fn vector_and_scalar_mismatches() {
+    assert_error(
+        quote!(coordinates(x, y), let p = [x, y], kinetic = 0.5 * m * dt(p)),
+        "expected a scalar, found a 2-vector (use `.dot(...)` or `.norm_squared()`)",
+    );
+    assert_error(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).norm_squared()),
+        "expected a vector `[a, b, c]`, found a scalar",
+    );
+    assert_error(
+        quote!(coordinates(x, y), let p = [x, y], kinetic = 0.5 * m * dt(p).norm_squared(), potential = (p + x).norm()),
+        "cannot apply `+` to a 2-vector and a scalar",
+    );
+    assert_error(
+        quote!(
+            coordinates(x, y),
+            kinetic = 0.5 * m * ([dt(x), dt(y)] + [dt(x)]).norm_squared()
+        ),
+        "cannot add a 2-vector and a 1-vector",
+    );
+    assert_error(
+        quote!(
+            coordinates(x, y),
+            kinetic = 0.5 * m * [dt(x), dt(y)].dot([dt(x)])
+        ),
+        "cannot take the dot product of a 2-vector and a 1-vector",
+    );
+}
+
+#[test]
+fn kinetic_not_quadratic() {
+    assert_error(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(4)),
+        "the kinetic energy is not quadratic in the velocities: M[0][0]",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(u),
+            kinetic = 0.5 * m * u * dt(x).powi(2)
+        ),
+        "the kinetic energy depends on an input",
+    );
+}
+
+#[test]
+fn power_and_forces_both_given() {
+    assert_errors(
+        quote!(
+            coordinates(x),
+            inputs(f),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = f * dt(x),
+            forces = [f]
+        ),
+        item(),
+        &[
+            "declare the generalized forces either as `power` or as `forces`, not both",
+            "`power` is declared here",
+        ],
+    );
+}
+
+#[test]
+fn forces_with_the_wrong_number_of_components() {
+    assert_error(
+        quote!(
+            coordinates(x, y),
+            inputs(f),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+            forces = [f, 0.0, 0.0]
+        ),
+        "`forces` has 3 components but there are 2 coordinates",
+    );
+    assert_error(
+        quote!(
+            coordinates(x, y),
+            inputs(f),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+            forces = f
+        ),
+        "`forces` must be a vector `[Q1, Q2, ...]`, one per coordinate",
+    );
+}
+
+#[test]
+fn potential_depends_on_a_velocity() {
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = k * x * dt(x)
+        ),
+        "the potential energy depends on a velocity; it may depend on t, q and parameters only",
+    );
+}
+
+#[test]
+fn struct_shapes() {
+    let attr = quote!(coordinates(x), kinetic = 0.5 * dt(x).powi(2));
+    assert_errors(
+        attr.clone(),
+        quote!(
+            pub struct S(pub f64);
+        ),
+        &["`#[lagrangian]` needs named `f64` fields (the parameters), not a tuple struct"],
+    );
+    let f = assert_errors(
+        attr.clone(),
+        quote!(
+            pub struct S<const N: usize> {
+                pub m: f64,
+            }
+        ),
+        &["`#[lagrangian]` structs cannot be generic"],
+    );
+    assert!(
+        f.stub.is_none(),
+        "a stub for a generic struct would be an error itself"
+    );
+    assert_errors(
+        attr,
+        quote!(
+            pub enum S {
+                A,
+            }
+        ),
+        &["`#[lagrangian]` applies to a struct with named `f64` fields"],
+    );
+}
+
+#[test]
+fn unknown_attribute_key() {
+    assert_error(
+        quote!(coordinates(x), kinetc = 0.5 * m * dt(x).powi(2)),
+        "expected one of: `let`, `coordinates`, `inputs`, `kinetic`, `potential`, `power`, \
+         `forces`, `dissipation`, `crate`",
+    );
+}
+
+#[test]
+fn all_errors_at_once() {
+    let f = assert_errors(
+        quote!(
+            coordinates(theta),
+            kinetic = 0.5 * ms * l * ll * dt(theta).powi(2),
+            potential = -m * g * l * thta.cos(),
+        ),
+        item(),
+        &[
+            "unknown identifier `ms`",
+            "unknown identifier `ll`",
+            "unknown identifier `thta`",
+        ],
+    );
+    assert!(f.stub.is_some());
+    // Struct and attribute errors come together too.
+    assert_errors(
+        quote!(coordinates(x, x), inputs(m)),
+        quote!(
+            pub struct S {
+                pub m: f32,
+            }
+        ),
+        &[
+            "parameter field `m` must be `f64`",
+            "`x` is declared twice",
+            "`m` is declared twice",
+            "missing `kinetic = ...`",
+        ],
+    );
+}
+
+#[test]
+fn errors_have_no_follow_on_errors() {
+    // An unknown name stands in for an opaque value: dividing by it, taking its
+    // logarithm or its `dt` sets off nothing more. Each use is reported, as
+    // rustc does.
+    assert_errors(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x * zz).powi(2) / zz,
+            potential = zz.ln()
+        ),
+        item(),
+        &["unknown identifier `zz`"; 3],
+    );
+    // Nor does a `let` with an error, wherever it is used.
+    let f = failure(
+        quote!(coordinates(x), let r = radius * 2.0, kinetic = 0.5 * m * dt(x).powi(2) / r, potential = k / r),
+        item(),
+    );
+    let got: Vec<String> = f.error.into_iter().map(|e| e.to_string()).collect();
+    assert_eq!(got.len(), 1, "{got:#?}");
+    assert!(got[0].contains("unknown identifier `radius`"));
+}
+
+#[test]
+fn other_expression_errors() {
+    let k = |potential: TokenStream| quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = #potential);
+    assert_error(
+        k(quote!(x.powi(2.5))),
+        "`powi` takes an integer literal exponent",
+    );
+    assert_error(k(quote!(x.sin(1.0))), "`sin` takes 1 argument, found 2");
+    assert_error(
+        k(quote!([x, x][2])),
+        "index 2 is out of bounds for a 2-vector",
+    );
+    assert_error(k(quote!(1.0f32 * x)), "unsupported literal suffix `f32`");
+    assert_error(k(quote!("x")), "expected a number");
+    assert_error(
+        k(quote!(if x { 1.0 } else { 2.0 })),
+        "unsupported expression",
+    );
+    assert_error(
+        k(quote!({
+            let a = x;
+            a * a;
+        })),
+        "remove this `;`",
+    );
+    assert_error(
+        k(quote!((-1.0).sqrt())),
+        "this constant expression evaluates to NaN",
+    );
+    assert_error(
+        k(quote!(std::f64::consts::PHI)),
+        "unsupported path; expected a name",
+    );
+}
