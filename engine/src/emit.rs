@@ -378,11 +378,13 @@ impl Renderer<'_> {
                 for (i, (t, k)) in terms.iter().enumerate() {
                     let negative = *k < 0.0;
                     let mag = k.abs() / common;
+                    // `k * a * b`, left to right, so `k * a` is the same
+                    // expression wherever it occurs and the compiler shares it.
                     let body = if mag == 1.0 {
                         self.expr(inline, exprs, t, Prec::Product)
                     } else {
                         let lit = number(mag);
-                        let x = self.expr(inline, exprs, t, Prec::Atom);
+                        let x = self.expr(inline, exprs, t, Prec::Product);
                         quote!(#lit * #x)
                     };
                     out.extend(match (i, negative) {

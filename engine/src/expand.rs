@@ -926,12 +926,55 @@ fn stub(m: &Model) -> TokenStream {
             ::core::unreachable!("the #[lagrangian] declaration has errors")
         })
     });
+    // The inherent methods too, so calls without the trait in scope resolve.
+    let Signatures { t, q, v, u, na, .. } = &sigs;
+    let vn = quote!(&#na::SVector<f64, #nl>);
+    let vk = quote!(&#na::SVector<f64, #kl>);
+    let vector = quote!(#na::SVector<f64, #nl>);
+    let matrix = quote!(#na::SMatrix<f64, #nl, #nl>);
+    let tq = (quote!(#t: f64, #q: #vn), quote!(#t, #q));
+    let tqv = (quote!(#t: f64, #q: #vn, #v: #vn), quote!(#t, #q, #v));
+    let tqvu = (
+        quote!(#t: f64, #q: #vn, #v: #vn, #u: #vk),
+        quote!(#t, #q, #v, #u),
+    );
+    let error = quote!(#krate::__private::MassMatrixError);
+    let methods = [
+        ("mass_matrix", &tq, matrix.clone()),
+        ("forcing", &tqvu, vector.clone()),
+        ("mass_matrix_and_forcing", &tqvu, quote!((#matrix, #vector))),
+        ("kinetic_energy", &tqv, quote!(f64)),
+        ("potential_energy", &tq, quote!(f64)),
+        ("generalized_forces", &tqvu, vector.clone()),
+        ("momenta", &tqv, vector.clone()),
+        (
+            "accelerations",
+            &tqvu,
+            quote!(::core::result::Result<#vector, #error>),
+        ),
+    ];
+    let inherent = methods.iter().map(|(method, (params, args), ret)| {
+        let method = format_ident!("{}", method);
+        quote! {
+            #[allow(missing_docs)]
+            pub fn #method(&self, #params) -> #ret {
+                <Self as #krate::__private::System<#nl, #kl>>::#method(self, #args)
+            }
+        }
+    });
     quote! {
         impl #name {
             #[allow(missing_docs)]
             pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
             #[allow(missing_docs)]
             pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+            #[allow(missing_docs)]
+            pub const EQUATIONS: &'static str = "";
+            #[allow(missing_docs)]
+            pub const EQUATIONS_LATEX: &'static str = "";
+            #[allow(missing_docs)]
+            pub const GENERATED_RUST: &'static str = "";
+            #(#inherent)*
         }
         #trait_impl
     }

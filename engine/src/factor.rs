@@ -126,6 +126,18 @@ fn factor_terms(g: &mut Graph, terms: &[(Id, f64)]) -> Option<Id> {
             .collect();
         rest.push((g.product(&items), k));
     }
+    // A magnitude shared by every coefficient goes outside too, as the
+    // coefficient of the product: `½·l·(f − m g sin θ)`, so `½·l` is one
+    // subexpression wherever it occurs.
+    let m = rest[0].1.abs();
+    let scale = if rest.iter().all(|(_, k)| k.abs() == m) {
+        m
+    } else {
+        1.0
+    };
+    if scale != 1.0 {
+        rest.iter_mut().for_each(|(_, k)| *k /= scale);
+    }
     let inner = g.sum(&rest);
     // The inner sum may itself share factors now (e.g. after Pythagoras).
     let inner = match g.node(inner).clone() {
@@ -143,7 +155,8 @@ fn factor_terms(g: &mut Graph, terms: &[(Id, f64)]) -> Option<Id> {
     let mut items: Vec<(Id, i32)> = common.into_iter().collect();
     items.push((inner, 1));
     let p = g.product(&items);
-    Some(if negative { g.neg(p) } else { p })
+    let sign = if negative { -1.0 } else { 1.0 };
+    Some(g.scale(p, sign * scale))
 }
 
 #[cfg(test)]
@@ -162,9 +175,10 @@ mod tests {
         let ls = g.mul(l, s);
         let e = g.sum(&[(lf, 0.5), (ls, -0.5)]);
         let r = factor(&mut g, &[e])[0];
-        // l·(½f − ½ sin θ)
-        let inner = g.sum(&[(f, 0.5), (s, -0.5)]);
-        assert_eq!(r, g.mul(l, inner));
+        // ½·l·(f − sin θ)
+        let inner = g.sub(f, s);
+        let li = g.mul(l, inner);
+        assert_eq!(r, g.scale(li, 0.5));
         let env = |x: Sym| match x {
             Sym::Param(_) => 1.3,
             Sym::Input(_) => -0.7,

@@ -93,7 +93,7 @@ fn the_derivation_reads_like_the_hand_written_equations() {
         "M[1][1] = mr*(1/4*r^2 + 1/3*l^2)",
         "M[1][2] = 0",
         "Q[1] = 1/2*l*f1",
-        "f[1] = l*(1/2*f1 - 1/2*mr*g*sin(theta1))",
+        "f[1] = 1/2*l*(f1 - mr*g*sin(theta1))",
     ] {
         assert!(
             text.lines().any(|l| l == line),

@@ -555,3 +555,37 @@ fn other_expression_errors() {
         "unsupported path; expected a name",
     );
 }
+
+#[test]
+fn stubs_are_items() {
+    // The stubs must parse, carry every generated method and constant, and
+    // exist whenever the shape of the system is known.
+    let f = failure(
+        quote!(
+            coordinates(x, y),
+            inputs(u),
+            kinetic = 0.5 * m * dt(x).powi(4)
+        ),
+        item(),
+    );
+    let stub = f.stub.expect("a stub");
+    let file: syn::File = syn::parse2(stub).expect("stub items");
+    let text = quote!(#file).to_string();
+    for name in [
+        "COORDINATES",
+        "INPUTS",
+        "EQUATIONS",
+        "EQUATIONS_LATEX",
+        "GENERATED_RUST",
+        "fn mass_matrix",
+        "fn forcing",
+        "fn mass_matrix_and_forcing",
+        "fn kinetic_energy",
+        "fn potential_energy",
+        "fn generalized_forces",
+        "fn momenta",
+        "fn accelerations",
+    ] {
+        assert!(text.contains(name), "no `{name}` in the stub");
+    }
+}

@@ -61,9 +61,16 @@ use lagrangian::runtime::{
 use scenario::{Initial, Integrator, Profile, Scenario, ScenarioError, Simulation, SwingFreeCoast};
 
 /// Thrust of each thruster in both default profiles (N).
-pub const DEFAULT_THRUST: f64 = 1.0;
+///
+/// Small enough that the rods stay near the linear regime (peak ≈ 0.07 rad):
+/// the swing a swing-free pulse leaves comes from the amplitude dependence of
+/// the period and grows as thrust³ (≈ 2.6e-4 rad per pulse at 0.25 N,
+/// 2.1e-3 at 0.5 N, 1.7e-2 at 1 N), while a bang-coast-bang's grows as the
+/// thrust, so at 0.25 N swing-free is better by more than 100× whatever the
+/// coast, and at 1 N only by 10× to 60× depending on it.
+pub const DEFAULT_THRUST: f64 = 0.25;
 /// Rigid-body brick displacement both default profiles aim at (m).
-pub const DEFAULT_DISTANCE: f64 = 4.0;
+pub const DEFAULT_DISTANCE: f64 = 2.0;
 /// Burn of the default bang-coast-bang (s): 0.70 symmetric periods, so each
 /// pulse leaves the rods swinging.
 pub const DEFAULT_BANG_BURN: f64 = 1.0;
@@ -121,6 +128,8 @@ impl Default for Options {
 pub struct Job {
     /// File-name prefix and column title (`bang-coast-bang`, or the scenario file's stem).
     pub name: String,
+    /// How errors name the job: the scenario file, or `default profile NAME`.
+    pub label: String,
     /// What to simulate.
     pub scenario: Scenario,
 }
@@ -132,11 +141,16 @@ pub fn coast_for_distance(p: &BrickRodParams, thrust: f64, burn: f64, distance: 
     distance * (p.mb + 2.0 * p.mr) / (2.0 * thrust * burn) - burn
 }
 
-/// The two default jobs: the same thrust ([`DEFAULT_THRUST`]) and the same
-/// target displacement ([`DEFAULT_DISTANCE`]), a bang-coast-bang whose burn
-/// ([`DEFAULT_BANG_BURN`]) is not a whole number of periods, and a swing-free
-/// profile whose burn is one symmetric period.
+/// The two default jobs: [`jobs_with`] the default thrust and distance.
 pub fn default_jobs() -> Vec<Job> {
+    jobs_with(DEFAULT_THRUST, DEFAULT_DISTANCE, "")
+}
+
+/// A bang-coast-bang whose burn ([`DEFAULT_BANG_BURN`]) is not a whole number
+/// of periods and a swing-free profile whose burn is one symmetric period,
+/// with the same `thrust` per thruster and the same rigid-body `distance`,
+/// the default parameters and integration; `suffix` is appended to the names.
+pub fn jobs_with(thrust: f64, distance: f64, suffix: &str) -> Vec<Job> {
     let parameters = BrickRodParams::default();
     let simulation = Simulation {
         t_end: DEFAULT_T_END,
@@ -154,25 +168,22 @@ pub fn default_jobs() -> Vec<Job> {
     };
     vec![
         Job {
-            name: "bang-coast-bang".into(),
+            name: format!("bang-coast-bang{suffix}"),
+            label: format!("default profile bang-coast-bang{suffix}"),
             scenario: scenario(Profile::BangCoastBang {
-                thrust: DEFAULT_THRUST,
+                thrust,
                 burn: DEFAULT_BANG_BURN,
-                coast: coast_for_distance(
-                    &parameters,
-                    DEFAULT_THRUST,
-                    DEFAULT_BANG_BURN,
-                    DEFAULT_DISTANCE,
-                ),
+                coast: coast_for_distance(&parameters, thrust, DEFAULT_BANG_BURN, distance),
                 start: DEFAULT_START,
             }),
         },
         Job {
-            name: "swing-free".into(),
+            name: format!("swing-free{suffix}"),
+            label: format!("default profile swing-free{suffix}"),
             scenario: scenario(Profile::SwingFree {
-                thrust: DEFAULT_THRUST,
+                thrust,
                 periods: 1,
-                coast: SwingFreeCoast::Distance(DEFAULT_DISTANCE),
+                coast: SwingFreeCoast::Distance(distance),
                 start: DEFAULT_START,
             }),
         },
@@ -191,7 +202,7 @@ pub struct BuiltProfile {
 }
 
 /// Builds the scenario's profile; a swing-free one from the linearization of
-/// the generated model at rest. `name` is only used in the error.
+/// the generated model at rest. `name` (the job's label) only names it in the error.
 pub fn build_profile(name: &str, scenario: &Scenario) -> Result<BuiltProfile, AppError> {
     let error = |source: ProfileError| AppError::Profile {
         scenario: name.to_owned(),
@@ -338,7 +349,8 @@ pub struct Runs {
 
 /// Integrates the generated, hand-written and Newton–Euler models with the
 /// same solver and input. When `csv` is given, the generated model's rows
-/// are streamed to it (the file is renamed into place on success).
+/// are streamed to it (the file is renamed into place on success). `name`
+/// (the job's label) only names it in errors.
 pub fn simulate(
     name: &str,
     scenario: &Scenario,
@@ -760,7 +772,7 @@ pub enum AppError {
     /// The thrust profile could not be built (for instance a swing-free
     /// distance too short for the thrust).
     Profile {
-        /// The job's name.
+        /// The job's label (the scenario file).
         scenario: String,
         /// The scenario field at fault (`profile.distance`).
         field: String,
@@ -769,7 +781,7 @@ pub enum AppError {
     },
     /// A model's integration failed.
     Simulation {
-        /// The job's name.
+        /// The job's label (the scenario file).
         scenario: String,
         /// Which model.
         model: &'static str,
@@ -960,18 +972,22 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
             let name = path
                 .file_stem()
                 .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
-            vec![Job { name, scenario }]
+            vec![Job {
+                name,
+                label: path.display().to_string(),
+                scenario,
+            }]
         }
         None => default_jobs(),
     };
     // Everything that can be refused is refused before any file exists.
     let profiles = jobs
         .iter()
-        .map(|job| build_profile(&job.name, &job.scenario))
+        .map(|job| build_profile(&job.label, &job.scenario))
         .collect::<Result<Vec<_>, _>>()?;
     for job in &jobs {
         solver(&job.scenario.simulation).map_err(|source| AppError::Simulation {
-            scenario: job.name.clone(),
+            scenario: job.label.clone(),
             model: "generated",
             source,
         })?;
@@ -982,7 +998,7 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
     let mut all_runs = Vec::new();
     for (job, profile) in jobs.iter().zip(&profiles) {
         let csv = staging.file(format!("{}.csv", job.name));
-        let runs = simulate(&job.name, &job.scenario, &profile.input, Some(&csv))?;
+        let runs = simulate(&job.label, &job.scenario, &profile.input, Some(&csv))?;
         for (stem, figure) in figures(job, &runs) {
             let png = staging.file(format!("{stem}.png"));
             let svg = staging.file(format!("{stem}.svg"));

@@ -1,7 +1,9 @@
+use lagrangian::System;
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector1};
-use lagrangian::System;
 
+// The declaration has an error; the code below, which uses the struct through
+// the `System` trait, must not add any.
 #[lagrangian(
     coordinates(x),
     inputs(f),
@@ -27,5 +29,6 @@ fn main() {
     let s = Spring { m: 1.0, k: 2.0 };
     assert_eq!(<Spring as System<1, 1>>::COORDINATES, ["x"]);
     assert_eq!(Spring::INPUTS, ["f"]);
-    println!("{:?} {}", simulate(&s), s.kinetic_energy(0.0, &Vector1::zeros(), &Vector1::zeros()));
+    let energy = s.kinetic_energy(0.0, &Vector1::zeros(), &Vector1::zeros());
+    println!("{:?} {energy}", simulate(&s));
 }

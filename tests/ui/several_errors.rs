@@ -2,7 +2,7 @@ use lagrangian::lagrangian;
 
 #[lagrangian(
     coordinates(theta),
-    kinetic = 0.5 * ms * ll * ll * dt(theta).powi(2),
+    kinetic = 0.5 * ms * l * ll * dt(theta).powi(2),
     potential = -m * g * l * thta.cos(),
 )]
 pub struct Pendulum {

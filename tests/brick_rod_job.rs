@@ -1,0 +1,291 @@
+//! The brick-rod job end to end through `app::run`: the files it writes, the
+//! CSV's exact shape, the summary's figures, and every kind of bad scenario
+//! refused with the field named and nothing left in the output directory.
+
+#[allow(dead_code)]
+#[path = "../examples/brick_rod/app.rs"]
+mod app;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use app::{AppError, Options};
+
+/// A fresh, not yet existing path under the system temp dir.
+fn temp_path(tag: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("brick_rod_job-{}-{tag}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&path);
+    path
+}
+
+/// Removes a temp dir when the test ends, pass or fail.
+struct Cleanup(Vec<PathBuf>);
+
+impl Drop for Cleanup {
+    fn drop(&mut self) {
+        for p in &self.0 {
+            let _ = std::fs::remove_dir_all(p);
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// Writes `text` to a scenario file named `name` in a fresh directory.
+fn scenario_file(name: &str, text: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_path("scenario");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    (dir, file)
+}
+
+/// Names in a directory, sorted, including hidden ones.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Reads a CSV: the header and the rows as numbers.
+fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_owned();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn default_run_writes_both_profiles_and_summarizes_them() {
+    let out = temp_path("default");
+    let _cleanup = Cleanup(vec![out.clone()]);
+    let summary = app::run(&Options {
+        scenario: None,
+        out: out.clone(),
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let text = summary.to_string();
+    eprintln!("{text}");
+
+    let mut expected: Vec<String> = vec!["comparison.png".into(), "comparison.svg".into()];
+    for profile in ["bang-coast-bang", "swing-free"] {
+        expected.push(format!("{profile}.csv"));
+        for figure in ["states", "model-error", "energy"] {
+            for ext in ["png", "svg"] {
+                expected.push(format!("{profile}-{figure}.{ext}"));
+            }
+        }
+    }
+    expected.sort();
+    assert_eq!(
+        listing(&out),
+        expected,
+        "no temporary or staging file is left"
+    );
+    assert_eq!(summary.files.len(), expected.len());
+    for file in &summary.files {
+        assert!(
+            std::fs::metadata(file).unwrap().len() > 1000,
+            "{}",
+            file.display()
+        );
+    }
+
+    for name in ["bang-coast-bang", "swing-free"] {
+        let (header, rows) = read_csv(&out.join(format!("{name}.csv")));
+        assert_eq!(header, app::CSV_COLUMNS.join(","));
+        assert_eq!(rows.len(), 2001, "20 s / 0.01 s + 1 rows");
+        assert_eq!(rows.last().unwrap()[0], 20.0);
+    }
+
+    let [bang, free] = [&summary.profiles[0], &summary.profiles[1]];
+    assert_eq!((bang.kind, free.kind), ("bang-coast-bang", "swing-free"));
+    for s in [bang, free] {
+        assert!(
+            s.hand_written.theta <= 1e-10 && s.hand_written.x <= 1e-10,
+            "{s:?}"
+        );
+        assert!(
+            s.newton_euler.theta <= 1e-10 && s.newton_euler.x <= 1e-10,
+            "{s:?}"
+        );
+        assert!(s.max_energy_balance <= 1e-9, "{s:?}");
+        assert!(s.momentum_drift.unwrap() <= 1e-10, "{s:?}");
+        // The same rigid-body distance, 4 m, within the residual motion.
+        assert!((s.final_x - app::DEFAULT_DISTANCE).abs() < 0.3, "{s:?}");
+        assert!(s.stats[0].steps > 0 && s.stats[0].rhs_evaluations > 0);
+    }
+    assert!(summary.swing_ratio().unwrap() >= 50.0, "{text}");
+    let periods = summary.periods.unwrap();
+    assert!((periods.symmetric - 1.419).abs() < 5e-4);
+    assert!((free.burn - periods.symmetric).abs() < 1e-12);
+    for label in [
+        "final displacement",
+        "residual swing",
+        "drift velocity",
+        "peak angle",
+        "energy",
+        "Newton-Euler",
+        "steps / rejected / evaluations",
+    ] {
+        assert!(text.contains(label), "summary lacks `{label}`:\n{text}");
+    }
+}
+
+#[test]
+fn scenario_csv_has_the_exact_header_and_one_row_per_output_time() {
+    let (dir, file) = scenario_file(
+        "short.toml",
+        "[profile]\nkind = \"bang-coast-bang\"\nthrust = 0.5\nburn = 0.7\ncoast = 0.4\nstart = 0.2\n\
+         [simulation]\nt_end = 3.0\noutput_dt = 0.01\n",
+    );
+    let out = temp_path("short");
+    let _cleanup = Cleanup(vec![dir, out.clone()]);
+    let summary = app::run(&Options {
+        scenario: Some(file),
+        out: out.clone(),
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.profiles.len(), 1);
+    assert_eq!(summary.profiles[0].name, "short");
+
+    let text = std::fs::read_to_string(out.join("short.csv")).unwrap();
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "t,x,theta1,theta2,x_dot,theta1_dot,theta2_dot,f1,f2,kinetic,potential,energy,\
+         input_power,energy_balance,momentum_x"
+    );
+    let (_, rows) = read_csv(&out.join("short.csv"));
+    assert_eq!(rows.len(), 301, "t_end / output_dt + 1 = 3 / 0.01 + 1");
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), 15);
+        assert!(
+            (row[0] - k as f64 * 0.01).abs() < 1e-12,
+            "row {k}: t = {}",
+            row[0]
+        );
+    }
+    assert_eq!(rows.last().unwrap()[0], 3.0);
+    // f1 = f2 = thrust during the first burn.
+    let burning = rows.iter().find(|r| r[0] == 0.5).unwrap();
+    assert_eq!((burning[7], burning[8]), (0.5, 0.5));
+    assert!(listing(&out).iter().all(|n| !n.starts_with('.')));
+}
+
+/// A bad scenario gives an error naming `field`, and the output directory is
+/// left as it was (absent, or empty).
+fn assert_refused(text: &str, field: &str, contains: &str) {
+    let (dir, file) = scenario_file("bad.toml", text);
+    let missing_out = temp_path("bad-missing");
+    let empty_out = temp_path("bad-empty");
+    std::fs::create_dir_all(&empty_out).unwrap();
+    let _cleanup = Cleanup(vec![dir, missing_out.clone(), empty_out.clone()]);
+    for out in [&missing_out, &empty_out] {
+        let e = app::run(&Options {
+            scenario: Some(file.clone()),
+            out: out.clone(),
+        })
+        .expect_err(text);
+        let message = e.to_string();
+        eprintln!("{message}");
+        assert_eq!(e.field(), Some(field), "{message}");
+        assert!(message.contains(field), "{message}");
+        assert!(message.contains(contains), "{message}");
+        assert!(message.contains("bad.toml"), "{message}");
+    }
+    assert!(!missing_out.exists(), "the output directory was created");
+    assert_eq!(listing(&empty_out), Vec::<String>::new());
+}
+
+#[test]
+fn unknown_key_is_refused() {
+    assert_refused(
+        "[parameters]\nmass = 2.0\n[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n",
+        "parameters.mass",
+        "unknown field",
+    );
+}
+
+#[test]
+fn wrong_type_is_refused() {
+    assert_refused(
+        "[profile]\nkind = \"swing-free\"\nthrust = \"one\"\ncoast = 1.0\n",
+        "profile.thrust",
+        "invalid type",
+    );
+}
+
+#[test]
+fn missing_field_is_refused() {
+    assert_refused(
+        "[profile]\nkind = \"bang-coast-bang\"\nburn = 1.0\ncoast = 1.0\n",
+        "profile.thrust",
+        "missing field",
+    );
+}
+
+#[test]
+fn negative_mass_is_refused() {
+    assert_refused(
+        "[parameters]\nmr = -0.5\n[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n",
+        "parameters.mr",
+        "must be positive",
+    );
+}
+
+#[test]
+fn swing_free_distance_too_short_for_the_thrust_is_refused() {
+    // a = 2 thrust / (mb + 2 mr) = 2/3 m/s², burn ≈ 1.419 s: the burns alone
+    // cover a burn² ≈ 1.34 m, so 0.5 m would need a negative coast.
+    assert_refused(
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ndistance = 0.5\n",
+        "profile.distance",
+        "too short",
+    );
+}
+
+#[test]
+fn missing_scenario_file_is_refused() {
+    let out = temp_path("no-file");
+    let e = app::run(&Options {
+        scenario: Some(PathBuf::from("no/such/scenario.toml")),
+        out: out.clone(),
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("no/such/scenario.toml"), "{e}");
+    assert!(!out.exists());
+}
+
+/// An integration that blows up mid-run (RK4 far outside its stability
+/// region) fails with the time, and removes the CSV it was streaming.
+#[test]
+fn failed_integration_names_the_time_and_leaves_no_file() {
+    let (dir, file) = scenario_file(
+        "unstable.toml",
+        "[profile]\nkind = \"bang-coast-bang\"\nthrust = 1.0\nburn = 1.0\ncoast = 1.0\n\
+         [simulation]\nt_end = 1000.0\nintegrator = \"rk4\"\ndt = 2.0\noutput_dt = 2.0\n",
+    );
+    let out = temp_path("unstable");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "not ours").unwrap();
+    let _cleanup = Cleanup(vec![dir, out.clone()]);
+    let e = app::run(&Options {
+        scenario: Some(file),
+        out: out.clone(),
+    })
+    .unwrap_err();
+    let message = e.to_string();
+    eprintln!("{message}");
+    assert!(matches!(e, AppError::Simulation { .. }), "{message}");
+    let t = e.time().unwrap();
+    assert!(t > 0.0 && t <= 1000.0, "{message}");
+    assert!(message.contains("t = "), "{message}");
+    assert_eq!(listing(&out), vec!["keep.txt".to_string()]);
+}
