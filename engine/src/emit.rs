@@ -257,14 +257,36 @@ fn common_magnitude(c: f64, terms: &[(Operand, f64)]) -> f64 {
     }
 }
 
+/// Longest chain of `+`/`-` or `*` rendered flat; longer ones are split into
+/// parenthesized chunks (in a balanced tree), because syn, prettyplease and
+/// rustc recurse once per operator of a chain.
+const MAX_CHAIN: usize = 16;
+
 /// `a * b * c`.
 fn join_product(factors: Vec<TokenStream>) -> TokenStream {
+    join_sum(factors.into_iter().map(|f| (false, f)).collect(), quote!(*))
+}
+
+/// `a + b - c ...` from signed terms (`op` is `+`, or `*` with no negative
+/// terms), chunked after [`MAX_CHAIN`] operands.
+fn join_sum(mut terms: Vec<(bool, TokenStream)>, op: TokenStream) -> TokenStream {
+    while terms.len() > MAX_CHAIN {
+        terms = terms
+            .chunks(MAX_CHAIN)
+            .map(|c| {
+                let inner = join_sum(c.to_vec(), op.clone());
+                (false, quote!((#inner)))
+            })
+            .collect();
+    }
     let mut out = TokenStream::new();
-    for (i, f) in factors.into_iter().enumerate() {
-        if i > 0 {
-            out.extend(quote!(*));
-        }
-        out.extend(f);
+    for (i, (negative, t)) in terms.into_iter().enumerate() {
+        out.extend(match (i, negative) {
+            (0, false) => t,
+            (0, true) => quote!(-#t),
+            (_, false) => quote!(#op #t),
+            (_, true) => quote!(- #t),
+        });
     }
     out
 }
@@ -285,6 +307,9 @@ enum Prec {
     Atom,
 }
 
+/// Deepest nesting of inlined locals in one rendered expression.
+const MAX_INLINE_DEPTH: usize = 32;
+
 impl Renderer<'_> {
     fn local_ident(&self, l: usize) -> Ident {
         let mut id = format_ident!("{}{}", self.prefix, l);
@@ -295,12 +320,94 @@ impl Renderer<'_> {
     /// Renders the program: the `let` statements and the output expressions.
     /// Locals read exactly once are inlined where they are read.
     pub fn render(&self, p: &Program) -> (TokenStream, Vec<TokenStream>) {
-        let inline: Vec<bool> = (0..p.locals)
+        self.render_with_bindings(p, None)
+    }
+
+    /// Like [`Renderer::render`], with the statements that bind each symbol
+    /// (`bind(s)`) placed where they cost least: the function calls
+    /// (`sin_cos`, `cos`, `powf`, ...) and what they need come first, and
+    /// every other value, parameters included, is computed after them. Each
+    /// f64 live across a call is a spill to the stack (all vector registers
+    /// are caller-saved), so this is what a careful hand-written version does.
+    pub fn render_with_bindings(
+        &self,
+        p: &Program,
+        bind: Option<&dyn Fn(Sym) -> TokenStream>,
+    ) -> (TokenStream, Vec<TokenStream>) {
+        let is_call = |op: &Op| {
+            matches!(
+                op,
+                Op::Func(..) | Op::SinCos(_) | Op::Pow(..) | Op::Atan2(..)
+            )
+        };
+        let mut inline: Vec<bool> = (0..p.locals)
             .map(|l| p.uses[l] == 1 && !self.is_sin_cos_target(p, l))
             .collect();
-        let mut exprs: Vec<Option<(TokenStream, Prec)>> = vec![None; p.locals];
+        // Calls stay `let`s, so they happen up front, not inside an expression.
+        let mut defined_by = vec![0usize; p.locals];
+        for (i, l) in p.lets.iter().enumerate() {
+            for &t in &l.targets {
+                defined_by[t] = i;
+                if is_call(&l.op) {
+                    inline[t] = false;
+                }
+            }
+        }
+        // Early: the calls and everything they depend on.
+        let mut early = vec![false; p.lets.len()];
+        for i in (0..p.lets.len()).rev() {
+            if is_call(&p.lets[i].op) {
+                early[i] = true;
+            }
+            if early[i] {
+                p.lets[i].op.for_each_operand(&mut |o| {
+                    if let Operand::Local(x) = o {
+                        early[defined_by[*x]] = true;
+                    }
+                });
+            }
+        }
+        let mut early_syms: Vec<Sym> = Vec::new();
+        for (i, l) in p.lets.iter().enumerate() {
+            if early[i] {
+                l.op.for_each_operand(&mut |o| {
+                    if let Operand::Sym(s) = o {
+                        early_syms.push(*s);
+                    }
+                });
+            }
+        }
         let mut stmts = TokenStream::new();
-        for l in &p.lets {
+        let mut bound: Vec<Sym> = Vec::new();
+        let mut bind_syms = |stmts: &mut TokenStream, pick: &dyn Fn(Sym) -> bool| {
+            if let Some(bind) = bind {
+                for &s in &p.symbols {
+                    if pick(s) && !bound.contains(&s) {
+                        bound.push(s);
+                        stmts.extend(bind(s));
+                    }
+                }
+            }
+        };
+        // State and inputs, then the parameters the calls need.
+        bind_syms(&mut stmts, &|s| !matches!(s, Sym::Param(_)));
+        bind_syms(&mut stmts, &|s| early_syms.contains(&s));
+        let order: Vec<usize> = (0..p.lets.len())
+            .filter(|&i| early[i])
+            .chain((0..p.lets.len()).filter(|&i| !early[i]))
+            .collect();
+        let mut params_bound = false;
+        // How deep each inlined expression nests; past `MAX_INLINE_DEPTH` a
+        // local gets its own `let`, so no generated expression nests deeper
+        // than the parsers (syn, prettyplease, rustc) comfortably recurse.
+        let mut depth = vec![0usize; p.locals];
+        let mut exprs: Vec<Option<(TokenStream, Prec)>> = vec![None; p.locals];
+        for i in order {
+            let l = &p.lets[i];
+            if !early[i] && !params_bound {
+                params_bound = true;
+                bind_syms(&mut stmts, &|_| true);
+            }
             if let Op::SinCos(a) = &l.op {
                 let a = self.atom(&inline, &mut exprs, a);
                 let s = self.local_ident(l.targets[0]);
@@ -308,14 +415,29 @@ impl Renderer<'_> {
                 stmts.extend(quote!(let (#s, #c) = #a.sin_cos();));
                 continue;
             }
-            let (e, prec) = self.op(&inline, &mut exprs, &l.op);
+            let mut d = 0;
+            l.op.for_each_operand(&mut |o| {
+                if let Operand::Local(x) = o
+                    && inline[*x]
+                {
+                    d = d.max(depth[*x]);
+                }
+            });
             let t = l.targets[0];
+            if d + 1 > MAX_INLINE_DEPTH {
+                inline[t] = false;
+            }
+            depth[t] = d + 1;
+            let (e, prec) = self.op(&inline, &mut exprs, &l.op);
             if inline[t] {
                 exprs[t] = Some((e, prec));
             } else {
                 let name = self.local_ident(t);
                 stmts.extend(quote!(let #name: f64 = #e;));
             }
+        }
+        if !params_bound {
+            bind_syms(&mut stmts, &|_| true);
         }
         let outputs = p
             .outputs
@@ -374,8 +496,8 @@ impl Renderer<'_> {
             Op::Sum(c, terms) => {
                 // `k·a − k·b` renders as `k * (a - b)`: one multiplication.
                 let common = common_magnitude(*c, terms);
-                let mut out = TokenStream::new();
-                for (i, (t, k)) in terms.iter().enumerate() {
+                let mut parts = Vec::with_capacity(terms.len() + 1);
+                for (t, k) in terms {
                     let negative = *k < 0.0;
                     let mag = k.abs() / common;
                     // `k * a * b`, left to right, so `k * a` is the same
@@ -387,21 +509,12 @@ impl Renderer<'_> {
                         let x = self.expr(inline, exprs, t, Prec::Product);
                         quote!(#lit * #x)
                     };
-                    out.extend(match (i, negative) {
-                        (0, false) => body,
-                        (0, true) => quote!(-#body),
-                        (_, false) => quote!(+ #body),
-                        (_, true) => quote!(- #body),
-                    });
+                    parts.push((negative, body));
                 }
                 if *c != 0.0 {
-                    let lit = number(c.abs());
-                    out.extend(if *c < 0.0 {
-                        quote!(- #lit)
-                    } else {
-                        quote!(+ #lit)
-                    });
+                    parts.push((*c < 0.0, number(c.abs())));
                 }
+                let out = join_sum(parts, quote!(+));
                 if common != 1.0 {
                     let lit = number(common);
                     return (quote!(#lit * (#out)), Prec::Product);

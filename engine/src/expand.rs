@@ -16,7 +16,7 @@ use quote::{format_ident, quote};
 use crate::diff::Differentiator;
 use crate::emit::{Program, Renderer};
 use crate::expr::{Graph, Id, Sym};
-use crate::lagrange::{self, Declaration, DeriveError, Equations, Forces};
+use crate::lagrange::{self, Declaration, DeriveError, Equations, Forces, Jacobians};
 use crate::lower::{Lowerer, Value};
 use crate::parse::{Attr, Decl};
 use crate::print::{self, Names, Style};
@@ -205,11 +205,16 @@ pub struct Derived {
     pub graph: Graph,
     /// M, f and the rest.
     pub equations: Equations,
+    /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
+    pub jacobians: Jacobians,
 }
 
 impl Derived {
     /// Parses, checks, lowers and derives.
     pub fn new(attr: TokenStream, item: TokenStream) -> Result<Derived, Failure> {
+        // Before syn, whose parser recurses once or more per level.
+        crate::parse::check_depth(&item)?;
+        crate::parse::check_depth(&attr)?;
         let item: syn::ItemStruct = syn::parse2(item).map_err(|e| {
             syn::Error::new(
                 e.span(),
@@ -233,6 +238,8 @@ impl Derived {
         let stub_of = |m: &Model| Some(stub(m));
 
         let mut graph = Graph::new();
+        let node_budget = attr.node_budget.unwrap_or(Graph::DEFAULT_NODE_BUDGET);
+        graph.set_node_budget(node_budget);
         let mut d = Differentiator::new();
         let mut globals = HashMap::new();
         for (i, p) in model.params.iter().enumerate() {
@@ -254,7 +261,8 @@ impl Derived {
             );
         }
         globals.insert("t".into(), Value::Scalar(graph.sym(Sym::Time)));
-        let mut low = Lowerer::new(&mut graph, &mut d, globals, model.coords.len());
+        let mut low = Lowerer::new(&mut graph, &mut d, globals, model.coords.len())
+            .with_node_budget(node_budget);
         for l in &attr.lets {
             let v = match low.lower(&l.expr) {
                 Ok(v) => v,
@@ -336,7 +344,7 @@ impl Derived {
                 Some(d) => syn::Error::new_spanned(&d.expr, msg),
                 None => syn::Error::new(Span::call_site(), msg),
             };
-            let (which, msg) = derive_error_message(&e, &model);
+            let (which, msg) = derive_error_message(&e, &model, node_budget);
             let error = match which {
                 Which::Kinetic => at(&attr.kinetic, msg),
                 Which::Potential => at(&attr.potential, msg),
@@ -350,11 +358,23 @@ impl Derived {
                 stub: stub_of(&model),
             }
         })?;
+        let jacobians = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
         let equations = factored(&mut graph, equations);
+        let jacobians = factored_jacobians(&mut graph, jacobians);
+        if graph.over_budget() {
+            return Err(Failure {
+                error: syn::Error::new(
+                    Span::call_site(),
+                    crate::lower::over_budget_message(node_budget),
+                ),
+                stub: stub_of(&model),
+            });
+        }
         Ok(Derived {
             model,
             graph,
             equations,
+            jacobians,
         })
     }
 
@@ -552,6 +572,31 @@ impl Derived {
             Ret::Vector,
             Args::Velocities,
         );
+        // Jacobians, each matrix in column-major order.
+        let jac = &self.jacobians;
+        let col_major = |m: &[Vec<Id>], cols: usize| -> Vec<Id> {
+            (0..cols)
+                .flat_map(|c| m.iter().map(move |row| row[c]))
+                .collect()
+        };
+        let mut jac_roots = col_major(&jac.forcing_q, n);
+        jac_roots.extend(col_major(&jac.forcing_v, n));
+        jac_roots.extend(col_major(&jac.forcing_u, k));
+        let forcing_jacobians = gen_fn(
+            "forcing_jacobians",
+            "The Jacobians (∂f/∂q, ∂f/∂q̇, ∂f/∂u) of the right-hand side, derived symbolically.",
+            &jac_roots,
+            Ret::Jacobians,
+            Args::Inputs,
+        );
+        let dm_roots: Vec<Id> = jac.mass_q.iter().flat_map(|m| col_major(m, n)).collect();
+        let mass_derivatives = gen_fn(
+            "mass_matrix_derivatives",
+            "The derivatives ∂M/∂q_k of the mass matrix, one matrix per coordinate, derived symbolically.",
+            &dm_roots,
+            Ret::MatrixArray,
+            Args::Positions,
+        );
         let sigs = Signatures::new(&na, n, k);
         let Signatures { t, q, v, u, .. } = &sigs;
         let trait_impl = sigs.trait_impl(name, krate, |method, call| quote!(Self::#method(#call)));
@@ -568,6 +613,25 @@ impl Derived {
                 #potential
                 #forces
                 #momenta
+                #forcing_jacobians
+                #mass_derivatives
+                /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k together, derived symbolically.
+                #[inline]
+                pub fn jacobians(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #krate::__private::Jacobians<#nl, #kl> {
+                    let (forcing_q, forcing_v, forcing_u) = self.forcing_jacobians(#t, #q, #v, #u);
+                    #krate::__private::Jacobians {
+                        forcing_q,
+                        forcing_v,
+                        forcing_u,
+                        mass_q: self.mass_matrix_derivatives(#t, #q),
+                    }
+                }
                 /// The accelerations q̈ = M⁻¹ f by Cholesky factorization; an error,
                 /// never NaN, when M is not positive definite or not finite.
                 #[inline]
@@ -597,11 +661,10 @@ impl Derived {
         let used: HashSet<Sym> = program.symbols.iter().copied().collect();
         let sigs = Signatures::new(&na, n, k);
         let vel_names = velocity_names(m);
-        let mut bind = TokenStream::new();
         let Signatures { t, q, v, u, .. } = &sigs;
-        for &s in &program.symbols {
-            bind.extend(match s {
-                Sym::Time => continue,
+        let bind = |s: Sym| -> TokenStream {
+            match s {
+                Sym::Time => TokenStream::new(),
                 Sym::Param(i) => {
                     let p = &m.params[i as usize];
                     quote!(let #p: f64 = self.#p;)
@@ -621,8 +684,8 @@ impl Derived {
                     let il = lit(i as usize);
                     quote!(let #c: f64 = #u[#il];)
                 }
-            });
-        }
+            }
+        };
         let symbol = |s: Sym| -> TokenStream {
             match s {
                 Sym::Time => quote!(#t),
@@ -648,7 +711,7 @@ impl Derived {
             symbol: &symbol,
             prefix: "tmp",
         };
-        let (stmts, outs) = renderer.render(&program);
+        let (stmts, outs) = renderer.render_with_bindings(&program, Some(&bind));
         let uses_arg = |pred: fn(&Sym) -> bool| used.iter().any(pred);
         let arg = |id: &Ident, used: bool| {
             if used {
@@ -692,6 +755,29 @@ impl Derived {
                     quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s)),
                 )
             }
+            Ret::Jacobians => {
+                let (qo, rest) = outs.split_at(n * n);
+                let (vo, uo) = rest.split_at(n * n);
+                let (qs, vs, us) = (columns(qo, n), columns(vo, n), columns(uo, n));
+                (
+                    quote!((#na::SMatrix<f64, #nl, #nl>, #na::SMatrix<f64, #nl, #nl>, #na::SMatrix<f64, #nl, #kl>)),
+                    quote!((
+                        #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#qs),
+                        #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#vs),
+                        #na::SMatrix::<f64, #nl, #kl>::from_array_storage(#us),
+                    )),
+                )
+            }
+            Ret::MatrixArray => {
+                let ms = outs.chunks(n * n).map(|c| {
+                    let s = columns(c, n);
+                    quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
+                });
+                (
+                    quote!([#na::SMatrix<f64, #nl, #nl>; #nl]),
+                    quote!([#(#ms),*]),
+                )
+            }
             Ret::MatrixVector => {
                 let (mo, fo) = outs.split_at(n * n);
                 let ms = columns(mo, n);
@@ -711,7 +797,6 @@ impl Derived {
             #[inline]
             #[allow(clippy::all)]
             pub fn #fname(&self, #params) -> #ret_ty {
-                #bind
                 #stmts
                 #value
             }
@@ -725,6 +810,10 @@ enum Ret {
     Vector,
     Matrix,
     MatrixVector,
+    /// `(∂f/∂q, ∂f/∂q̇, ∂f/∂u)`
+    Jacobians,
+    /// `[∂M/∂q_k; N]`
+    MatrixArray,
 }
 
 #[derive(Clone, Copy)]
@@ -762,6 +851,34 @@ fn factored(g: &mut Graph, eq: Equations) -> Equations {
         forces,
         kinetic: rest[0],
         potential: rest[1],
+    }
+}
+
+/// The Jacobians with common factors pulled out of every sum, as emitted.
+fn factored_jacobians(g: &mut Graph, j: Jacobians) -> Jacobians {
+    let mut roots: Vec<Id> = Vec::new();
+    for m in [&j.forcing_q, &j.forcing_v, &j.forcing_u] {
+        roots.extend(m.iter().flatten());
+    }
+    for m in &j.mass_q {
+        roots.extend(m.iter().flatten());
+    }
+    let f = crate::factor::factor(g, &roots);
+    let mut it = f.into_iter();
+    let mut like = |m: &Vec<Vec<Id>>| -> Vec<Vec<Id>> {
+        m.iter()
+            .map(|row| it.by_ref().take(row.len()).collect())
+            .collect()
+    };
+    let forcing_q = like(&j.forcing_q);
+    let forcing_v = like(&j.forcing_v);
+    let forcing_u = like(&j.forcing_u);
+    let mass_q = j.mass_q.iter().map(&mut like).collect();
+    Jacobians {
+        forcing_q,
+        forcing_v,
+        forcing_u,
+        mass_q,
     }
 }
 
@@ -843,6 +960,7 @@ impl Signatures {
         let b_q = body(m("generalized_forces"), quote!(self, #t, #q, #v, #u));
         let b_p = body(m("momenta"), quote!(self, #t, #q, #v));
         let b_a = body(m("accelerations"), quote!(self, #t, #q, #v, #u));
+        let b_j = body(m("jacobians"), quote!(self, #t, #q, #v, #u));
         quote! {
             #[automatically_derived]
             impl #krate::__private::System<#nl, #kl> for #name {
@@ -904,6 +1022,16 @@ impl Signatures {
                 ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
                     #b_a
                 }
+                #[inline]
+                fn jacobians(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #krate::__private::Jacobians<#nl, #kl> {
+                    #b_j
+                }
             }
         }
     }
@@ -952,6 +1080,11 @@ fn stub(m: &Model) -> TokenStream {
             &tqvu,
             quote!(::core::result::Result<#vector, #error>),
         ),
+        (
+            "jacobians",
+            &tqvu,
+            quote!(#krate::__private::Jacobians<#nl, #kl>),
+        ),
     ];
     let inherent = methods.iter().map(|(method, (params, args), ret)| {
         let method = format_ident!("{}", method);
@@ -997,7 +1130,7 @@ enum Which {
     Whole,
 }
 
-fn derive_error_message(e: &DeriveError, m: &Model) -> (Which, String) {
+fn derive_error_message(e: &DeriveError, m: &Model, node_budget: usize) -> (Which, String) {
     let c = |i: usize| m.coords[i].to_string();
     match e {
         DeriveError::KineticDependsOnInput => (
@@ -1042,13 +1175,6 @@ fn derive_error_message(e: &DeriveError, m: &Model) -> (Which, String) {
             Which::Dissipation,
             "the dissipation function depends on an input".into(),
         ),
-        DeriveError::OverBudget => (
-            Which::Whole,
-            format!(
-                "the derivation exceeded the node budget of {} nodes; simplify the declaration \
-                 (share subexpressions with `let`) or split the system",
-                Graph::DEFAULT_NODE_BUDGET
-            ),
-        ),
+        DeriveError::OverBudget => (Which::Whole, crate::lower::over_budget_message(node_budget)),
     }
 }

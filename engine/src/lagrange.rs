@@ -214,3 +214,65 @@ fn generalized_forces(
     }
     Ok(q)
 }
+
+/// Symbolic Jacobians of the equations of motion, for linearization.
+#[derive(Debug, Clone)]
+pub struct Jacobians {
+    /// ∂fᵢ/∂q_k at `[i][k]`.
+    pub forcing_q: Vec<Vec<Id>>,
+    /// ∂fᵢ/∂q̇_k at `[i][k]`.
+    pub forcing_v: Vec<Vec<Id>>,
+    /// ∂fᵢ/∂u_k at `[i][k]`.
+    pub forcing_u: Vec<Vec<Id>>,
+    /// ∂M[i][j]/∂q_k at `[k][i][j]` (symmetric in i, j: same ids).
+    pub mass_q: Vec<Vec<Vec<Id>>>,
+}
+
+/// Differentiates f and M of `eq` with respect to the coordinates, the
+/// velocities and the `inputs` inputs. Partial derivatives share the
+/// differentiator's memo with the derivation, so subterms already
+/// differentiated are reused.
+pub fn jacobians(
+    g: &mut Graph,
+    d: &mut Differentiator,
+    eq: &Equations,
+    inputs: usize,
+) -> Jacobians {
+    let n = eq.forcing.len();
+    let mut partials = |of: &[Id], s: &dyn Fn(usize) -> Sym, count: usize| -> Vec<Vec<Id>> {
+        of.iter()
+            .map(|&e| (0..count).map(|k| d.partial(g, e, s(k))).collect())
+            .collect()
+    };
+    let forcing_q = partials(&eq.forcing, &|k| Sym::Coord(k as u32), n);
+    let forcing_v = partials(&eq.forcing, &|k| Sym::Vel(k as u32), n);
+    let forcing_u = partials(&eq.forcing, &|k| Sym::Input(k as u32), inputs);
+    let mass_q = (0..n)
+        .map(|k| {
+            let mut upper: Vec<Vec<Id>> = Vec::with_capacity(n);
+            for i in 0..n {
+                upper.push(
+                    (i..n)
+                        .map(|j| d.partial(g, eq.mass[i][j], Sym::Coord(k as u32)))
+                        .collect(),
+                );
+            }
+            (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| {
+                            let (a, b) = if i <= j { (i, j) } else { (j, i) };
+                            upper[a][b - a]
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    Jacobians {
+        forcing_q,
+        forcing_v,
+        forcing_u,
+        mass_q,
+    }
+}

@@ -8,6 +8,7 @@ use syn::{BinOp, Expr, Lit, Pat, Stmt, UnOp};
 
 use crate::diff::{Differentiator, Tangent};
 use crate::expr::{Func, Graph, Id, Kinds, Sym};
+use crate::parse::{MAX_DEPTH, too_deep};
 
 /// A lowered value: a scalar or a vector of scalars.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,6 +67,10 @@ pub struct Lowerer<'a> {
     /// Errors that lowering went on after (unknown names), so one
     /// declaration reports all of them.
     recovered: Vec<syn::Error>,
+    /// Nesting of the expression being lowered; see [`MAX_DEPTH`].
+    depth: usize,
+    /// The graph's node budget, for the error once it is exceeded.
+    node_budget: usize,
 }
 
 impl<'a> Lowerer<'a> {
@@ -91,7 +96,15 @@ impl<'a> Lowerer<'a> {
             scopes: Vec::new(),
             time_derivative,
             recovered: Vec::new(),
+            depth: 0,
+            node_budget: Graph::DEFAULT_NODE_BUDGET,
         }
+    }
+
+    /// Sets the node budget the graph was given, for the error message.
+    pub fn with_node_budget(mut self, budget: usize) -> Self {
+        self.node_budget = budget;
+        self
     }
 
     /// True if `name` is bound anywhere in scope.
@@ -200,10 +213,28 @@ impl<'a> Lowerer<'a> {
     }
 
     fn value(&mut self, e: &Expr) -> syn::Result<Value> {
+        // Parentheses and invisible groups are transparent, and not a level.
+        let mut e = e;
+        while let Expr::Paren(syn::ExprParen { expr, .. })
+        | Expr::Group(syn::ExprGroup { expr, .. }) = e
+        {
+            e = expr;
+        }
+        if self.depth >= MAX_DEPTH {
+            return Err(too_deep(first_span(e)));
+        }
+        if self.g.over_budget() {
+            return Err(over_budget(first_span(e), self.node_budget));
+        }
+        self.depth += 1;
+        let r = self.value_inner(e);
+        self.depth -= 1;
+        r
+    }
+
+    fn value_inner(&mut self, e: &Expr) -> syn::Result<Value> {
         match e {
             Expr::Lit(l) => Ok(Value::Scalar(self.literal(&l.lit)?)),
-            Expr::Paren(p) => self.value(&p.expr),
-            Expr::Group(gr) => self.value(&gr.expr),
             Expr::Path(p) => self.path(p),
             Expr::Array(a) => {
                 let mut v = Vec::with_capacity(a.elems.len());
@@ -445,7 +476,23 @@ impl<'a> Lowerer<'a> {
         }
     }
 
+    /// A chain `a + b - c * d ...` along its left spine, without recursion
+    /// on the spine, so a long sum is not "deep".
     fn binary(&mut self, b: &syn::ExprBinary) -> syn::Result<Value> {
+        let mut spine = vec![b];
+        while let Expr::Binary(l) = &*spine.last().expect("nonempty").left {
+            spine.push(l);
+        }
+        let first = spine.last().expect("nonempty");
+        let mut acc = self.value(&first.left)?;
+        for b in spine.into_iter().rev() {
+            acc = self.binary_step(b, acc)?;
+        }
+        Ok(acc)
+    }
+
+    /// `l op b.right`, with `l` already lowered.
+    fn binary_step(&mut self, b: &syn::ExprBinary, l: Value) -> syn::Result<Value> {
         let op_name = match b.op {
             BinOp::Add(_) => "+",
             BinOp::Sub(_) => "-",
@@ -462,7 +509,6 @@ impl<'a> Lowerer<'a> {
                 ));
             }
         };
-        let l = self.value(&b.left)?;
         let r = self.value(&b.right)?;
         let g = &mut *self.g;
         let v = match (op_name, l, r) {
@@ -576,7 +622,13 @@ impl<'a> Lowerer<'a> {
                     }
                 }
                 let t = self.time_derivative;
-                let out: Vec<Id> = ids.iter().map(|&x| self.d.derive(self.g, x, t)).collect();
+                let mut out = Vec::with_capacity(ids.len());
+                for &x in &ids {
+                    out.push(self.d.derive(self.g, x, t));
+                    if self.g.over_budget() {
+                        return Err(over_budget(name.span(), self.node_budget));
+                    }
+                }
                 return Ok(match v {
                     Value::Scalar(_) => Value::Scalar(out[0]),
                     Value::Vector(_) => Value::Vector(out),
@@ -749,6 +801,38 @@ fn levenshtein(a: &str, b: &str) -> usize {
         prev = cur;
     }
     prev[b.len()]
+}
+
+/// The error once the graph has more nodes than its budget, at `span`.
+pub fn over_budget(span: Span, budget: usize) -> syn::Error {
+    syn::Error::new(span, over_budget_message(budget))
+}
+
+/// What to do when the derivation outgrows its node budget.
+pub fn over_budget_message(budget: usize) -> String {
+    format!(
+        "the derivation exceeded the node budget of {budget} expression nodes; simplify the \
+         declaration (share subexpressions with `let`, avoid `dt` of `dt` and high powers of \
+         sums), split the system, or raise the limit with `node_budget = <integer>` in \
+         `#[lagrangian(...)]`"
+    )
+}
+
+/// The span of an expression's first token, cheaply (no token copy).
+fn first_span(e: &Expr) -> Span {
+    match e {
+        Expr::MethodCall(m) => m.method.span(),
+        Expr::Call(c) => c.paren_token.span.open(),
+        Expr::Index(ix) => ix.bracket_token.span.open(),
+        Expr::Field(f) => f.dot_token.span,
+        Expr::Array(a) => a.bracket_token.span.open(),
+        Expr::Block(b) => b.block.brace_token.span.open(),
+        Expr::Binary(b) => syn::spanned::Spanned::span(&b.op),
+        Expr::Unary(u) => syn::spanned::Spanned::span(&u.op),
+        Expr::Lit(l) => l.lit.span(),
+        Expr::Path(p) => syn::spanned::Spanned::span(p),
+        _ => syn::spanned::Spanned::span(e),
+    }
 }
 
 /// A span for errors about a whole declaration when no token fits better.

@@ -10,12 +10,78 @@
 //! power = <expr> | forces = [<expr>, ...],
 //! dissipation = <expr>,          // Rayleigh function D(q, q̇)
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
+//! node_budget = 5000000,         // most expression nodes the derivation may create
 //! ```
+//!
+//! At the edges: a literal too large for `f64` is an error; `powi` takes an
+//! integer literal, and exponents beyond ±64 become `powf`; a division by a
+//! constant zero, and a constant that evaluates to NaN or infinity (such as
+//! `(-1.0).sqrt()` or `ln(0.0)`), are errors at their tokens; nesting deeper
+//! than [`MAX_DEPTH`] is an error; a derivation that creates more nodes than
+//! the budget stops with an error that names `node_budget`.
 
-use proc_macro2::Span;
+use proc_macro2::{Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{Expr, Ident, Token};
+
+/// Deepest nesting accepted in a declaration: groups `( [ {`, prefix
+/// operators and, in lowering, calls and method calls. syn's parser and the
+/// lowering recurse once or more per level, so a limit is what keeps a
+/// pathological declaration from overflowing the compiler's stack. syn
+/// survives about 110 nested blocks in a 2 MiB thread in a debug build.
+pub const MAX_DEPTH: usize = 64;
+
+/// The error for nesting past [`MAX_DEPTH`], at `span`.
+pub fn too_deep(span: Span) -> syn::Error {
+    syn::Error::new(
+        span,
+        format!(
+            "expression nested more than {MAX_DEPTH} levels deep; bind inner parts with `let` \
+             to flatten it"
+        ),
+    )
+}
+
+/// Checks, without recursion and before syn parses anything, that no group
+/// or run of prefix operators nests more than [`MAX_DEPTH`] levels.
+pub fn check_depth(tokens: &TokenStream) -> syn::Result<()> {
+    // Per open group: its tokens and the depth inside it.
+    let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
+    // Per open group: prefix operators just before the current token, and
+    // whether the last token was punctuation (so the next one is a prefix).
+    let mut runs = vec![(0usize, true)];
+    while let Some((iter, base)) = stack.last_mut() {
+        let base = *base;
+        let Some(tt) = iter.next() else {
+            stack.pop();
+            runs.pop();
+            continue;
+        };
+        let (run, after_punct) = runs.last_mut().expect("one run per group");
+        match tt {
+            TokenTree::Punct(p) => {
+                // `a - -b`: the first `-` is binary, the second a prefix.
+                *run = if *after_punct { *run + 1 } else { 0 };
+                *after_punct = true;
+                if base + *run > MAX_DEPTH {
+                    return Err(too_deep(p.span()));
+                }
+            }
+            TokenTree::Group(g) => {
+                let depth = base + *run + 1;
+                (*run, *after_punct) = (0, false);
+                if depth > MAX_DEPTH {
+                    return Err(too_deep(g.span_open()));
+                }
+                stack.push((g.stream().into_iter(), depth));
+                runs.push((0, true));
+            }
+            _ => (*run, *after_punct) = (0, false),
+        }
+    }
+    Ok(())
+}
 
 mod kw {
     syn::custom_keyword!(coordinates);
@@ -25,6 +91,7 @@ mod kw {
     syn::custom_keyword!(power);
     syn::custom_keyword!(forces);
     syn::custom_keyword!(dissipation);
+    syn::custom_keyword!(node_budget);
 }
 
 /// A `let name = expr` at the top level of the attribute.
@@ -66,6 +133,9 @@ pub struct Attr {
     pub dissipation: Option<Decl>,
     /// `crate = path`.
     pub krate: Option<syn::Path>,
+    /// `node_budget = <integer>`: the most expression nodes the derivation
+    /// may create, instead of [`crate::expr::Graph::DEFAULT_NODE_BUDGET`].
+    pub node_budget: Option<usize>,
 }
 
 fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
@@ -139,6 +209,14 @@ impl Parse for Attr {
                 input.parse::<Token![=]>()?;
                 let path = syn::Path::parse_mod_style(input)?;
                 set_once(&mut attr.krate, path, k.span, "crate")?;
+            } else if look.peek(kw::node_budget) {
+                let k: kw::node_budget = input.parse()?;
+                input.parse::<Token![=]>()?;
+                let n: syn::LitInt = input.parse()?;
+                let budget = n.base10_parse::<usize>().map_err(|_| {
+                    syn::Error::new(n.span(), "`node_budget` must be a non-negative integer")
+                })?;
+                set_once(&mut attr.node_budget, budget, k.span, "node_budget")?;
             } else {
                 return Err(look.error());
             }

@@ -460,7 +460,7 @@ fn unknown_attribute_key() {
     assert_error(
         quote!(coordinates(x), kinetc = 0.5 * m * dt(x).powi(2)),
         "expected one of: `let`, `coordinates`, `inputs`, `kinetic`, `potential`, `power`, \
-         `forces`, `dissipation`, `crate`",
+         `forces`, `dissipation`, `crate`, `node_budget`",
     );
 }
 

@@ -83,6 +83,41 @@ pub trait System<const N: usize, const M: usize> {
         let (m, f) = self.mass_matrix_and_forcing(t, q, v, u);
         solve_spd(m, f)
     }
+
+    /// The Jacobians ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k at (t, q, q̇, u).
+    ///
+    /// The default takes central finite differences
+    /// ([`crate::linearize::finite_difference_jacobians`]); `#[lagrangian]`
+    /// systems override it with symbolically derived Jacobians.
+    fn jacobians(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        u: &SVector<f64, M>,
+    ) -> Jacobians<N, M> {
+        crate::linearize::finite_difference_jacobians(
+            self,
+            t,
+            q,
+            v,
+            u,
+            crate::modal::DEFAULT_RELATIVE_STEP,
+        )
+    }
+}
+
+/// The Jacobians of M(t, q) q̈ = f(t, q, q̇, u) at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jacobians<const N: usize, const M: usize> {
+    /// ∂f/∂q: entry (i, k) is ∂fᵢ/∂q_k.
+    pub forcing_q: SMatrix<f64, N, N>,
+    /// ∂f/∂q̇: entry (i, k) is ∂fᵢ/∂q̇_k.
+    pub forcing_v: SMatrix<f64, N, N>,
+    /// ∂f/∂u: entry (i, k) is ∂fᵢ/∂u_k.
+    pub forcing_u: SMatrix<f64, N, M>,
+    /// ∂M/∂q_k for k = 0..N.
+    pub mass_q: [SMatrix<f64, N, N>; N],
 }
 
 /// Solves M a = f for a symmetric positive definite M.

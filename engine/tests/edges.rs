@@ -1,0 +1,304 @@
+//! Defined behaviour at the edges of the declaration language, through the
+//! macro's entry point without rustc: deep nesting, huge literals and
+//! exponents, constant singularities and derivations that outgrow the node
+//! budget. Each ends in generated code or a `syn::Error` that says what to do.
+
+use std::time::{Duration, Instant};
+
+use lagrangian_engine::expand_checked;
+use lagrangian_engine::parse::MAX_DEPTH;
+use proc_macro2::TokenStream;
+
+fn item() -> TokenStream {
+    "pub struct S { pub m: f64, pub k: f64 }".parse().unwrap()
+}
+
+/// Expands `attr` in a thread with a 2 MiB stack (rustc gives a proc-macro
+/// more), returning the error messages, or `None` for generated code.
+fn expand(attr: String) -> Option<Vec<String>> {
+    std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            let attr: TokenStream = attr.parse().expect("attribute tokens");
+            match expand_checked(attr, item()) {
+                Ok(tokens) => {
+                    syn::parse2::<syn::File>(tokens).expect("generated code is a Rust file");
+                    None
+                }
+                Err(f) => Some(f.error.into_iter().map(|e| e.to_string()).collect()),
+            }
+        })
+        .unwrap()
+        .join()
+        .expect("no panic")
+}
+
+fn with_potential(v: &str) -> String {
+    format!("coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = {v}")
+}
+
+fn assert_error(attr: String, expected: &str) -> Vec<String> {
+    let errors = expand(attr).expect("an error");
+    assert!(
+        errors.iter().any(|e| e.contains(expected)),
+        "expected `{expected}` in {errors:#?}"
+    );
+    errors
+}
+
+/// `n` levels of each kind of nesting around `x`.
+fn nested(kind: &str, n: usize) -> String {
+    match kind {
+        "parens" => format!("{}x{}", "(".repeat(n), ")".repeat(n)),
+        "minus" => format!("{}x", "-".repeat(n)),
+        "spaced minus" => format!("{}x", "- ".repeat(n)),
+        "sums" => format!("{}x{}", "(x + ".repeat(n), ")".repeat(n)),
+        "blocks" => format!("{}x{}", "{".repeat(n), "}".repeat(n)),
+        "lets" => {
+            let mut s = String::new();
+            for i in 0..n {
+                s.push_str(&format!("{{ let a{i} = x; "));
+            }
+            s.push('x');
+            s.push_str(&" }".repeat(n));
+            s
+        }
+        "calls" => format!("{}x{}", "sin(".repeat(n), ")".repeat(n)),
+        "methods" => format!("x{}", ".sin()".repeat(n)),
+        "dt" => format!("{}x{}", "dt(".repeat(n), ")".repeat(n)),
+        "indexes" => format!("[x]{}", "[0]".repeat(n)),
+        "fields" => format!("x{}", ".a".repeat(n)),
+        "vectors" => format!("{}x{}.norm()", "[".repeat(n), "]".repeat(n)),
+        _ => unreachable!(),
+    }
+}
+
+const KINDS: &[&str] = &[
+    "parens",
+    "minus",
+    "spaced minus",
+    "sums",
+    "blocks",
+    "lets",
+    "calls",
+    "methods",
+    "dt",
+    "indexes",
+    "fields",
+    "vectors",
+];
+
+#[test]
+fn nesting_1000_levels_deep_is_an_error_not_a_stack_overflow() {
+    for kind in KINDS {
+        let start = Instant::now();
+        let errors = expand(with_potential(&nested(kind, 1000))).expect("an error");
+        let took = start.elapsed();
+        assert!(took < Duration::from_secs(2), "{kind}: {took:?}");
+        if !matches!(*kind, "indexes" | "fields") {
+            let msg = format!("expression nested more than {MAX_DEPTH} levels deep");
+            assert!(
+                errors.iter().any(|e| e.contains(&msg)),
+                "{kind}: {errors:#?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn nesting_up_to_the_limit_is_fine() {
+    // Every level within the limit, with the declaration around it.
+    for kind in ["parens", "sums", "blocks", "lets", "calls", "methods"] {
+        let n = MAX_DEPTH - 4;
+        assert_eq!(expand(with_potential(&nested(kind, n))), None, "{kind}");
+    }
+}
+
+#[test]
+fn long_sums_and_products_are_not_deep() {
+    for op in ["+", "*", "-"] {
+        let e = format!("x{}", format!(" {op} x").repeat(5000));
+        assert_eq!(expand(with_potential(&e)), None, "{op}");
+    }
+}
+
+#[test]
+fn deep_struct_is_an_error() {
+    let e = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(|| {
+            let attr: TokenStream = "coordinates(x), kinetic = dt(x).powi(2)".parse().unwrap();
+            let item = format!(
+                "struct S {{ a: {}f64{} }}",
+                "(".repeat(1000),
+                ")".repeat(1000)
+            );
+            let item: TokenStream = item.parse().unwrap();
+            expand_checked(attr, item)
+                .err()
+                .map(|f| f.error.to_string())
+        })
+        .unwrap()
+        .join()
+        .unwrap()
+        .expect("an error");
+    assert!(e.contains("nested more than"), "{e}");
+}
+
+#[test]
+fn huge_literals_are_too_large_for_f64() {
+    for lit in [
+        "1e309",
+        "1e400",
+        &"9".repeat(400),
+        &format!("{}.0", "9".repeat(400)),
+    ] {
+        assert_error(
+            with_potential(&format!("k * x * {lit}")),
+            "too large for f64",
+        );
+    }
+    // Large but finite, and subnormal, are fine.
+    for lit in [
+        "1e308",
+        "1.7976931348623157e308",
+        "1e-320",
+        "-0.0",
+        "18446744073709551616",
+    ] {
+        assert_eq!(
+            expand(with_potential(&format!("k * x * {lit}"))),
+            None,
+            "{lit}"
+        );
+    }
+}
+
+#[test]
+fn huge_integer_exponents_become_powf() {
+    // Documented in `Graph::powi`: exponents beyond ±64 become `powf`.
+    for k in [
+        "65",
+        "-65",
+        "2147483647",
+        "-2147483648",
+        "9223372036854775807",
+    ] {
+        let e = format!("k * (x * x + 1.0).powi({k})");
+        assert_eq!(expand(with_potential(&e)), None, "powi({k})");
+    }
+    // Beyond i64 the exponent is no integer literal `powi` can take.
+    assert_error(
+        with_potential("x.powi(99999999999999999999)"),
+        "`powi` takes an integer literal exponent",
+    );
+    // A constant raised that far overflows, and says so.
+    assert_error(
+        with_potential("(2.0).powi(2147483647) * x"),
+        "evaluates to inf",
+    );
+}
+
+#[test]
+fn division_by_a_literal_zero_is_an_error() {
+    for e in [
+        "x / 0.0",
+        "x / 0",
+        "x / -0.0",
+        "x / (1.0 - 1.0)",
+        "[x, x][0] / 0.0",
+        "x.recip() / (0.0 * k)",
+    ] {
+        assert_error(with_potential(e), "division by zero");
+    }
+    assert_error(with_potential("(0.0).recip() * x"), "reciprocal of zero");
+    assert_error(
+        with_potential("(0.0).powi(-1) * x"),
+        "negative power of zero",
+    );
+}
+
+#[test]
+fn nan_constants_are_errors() {
+    for e in [
+        "(-1.0).sqrt() * x",
+        "ln(0.0) * x",
+        "(-1.0).ln() * x",
+        "(2.0).acos() * x",
+        "(0.0).powf(-1.0) * x",
+        "(1e308).exp() * x",
+        "(1e308 * 10.0) * x",
+    ] {
+        let errors = expand(with_potential(e)).expect("an error");
+        assert!(
+            errors
+                .iter()
+                .any(|m| m.contains("this constant expression evaluates to")),
+            "{e}: {errors:#?}"
+        );
+    }
+    assert_error(with_potential("(-1.0).sqrt() * x"), "evaluates to NaN");
+}
+
+/// Declarations whose derivation outgrows a budget of 20000 nodes. (At the
+/// default budget the same growth takes seconds to reach it, too slow for a
+/// unit test; see the fuzz example's `attr` mode.)
+fn explosive() -> Vec<String> {
+    // The same product built through `let`s, one factor at a time.
+    let mut lets = String::from("let a0 = 1.0, ");
+    for i in 1..40 {
+        let prev = i - 1;
+        lets.push_str(&format!(
+            "let a{i} = a{prev} * (x + {i}.0 * y + z / {i}.0).sin(), "
+        ));
+    }
+    let mut product = String::from("1.0");
+    for i in 1..40 {
+        product.push_str(&format!(" * (x + {i}.0 * y + z / {i}.0).sin()"));
+    }
+    vec![
+        format!(
+            "coordinates(x, y, z), node_budget = 20000, {lets} \
+             kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2) + dt(z).powi(2)) * a39, \
+             potential = k * a39"
+        ),
+        format!(
+            "coordinates(x, y, z), node_budget = 20000, \
+             kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2) + dt(z).powi(2)) * {product}, \
+             potential = k * {product}"
+        ),
+    ]
+}
+
+#[test]
+fn over_budget_is_a_quick_error_that_says_what_to_do() {
+    for attr in explosive() {
+        let start = Instant::now();
+        let errors = assert_error(attr.clone(), "exceeded the node budget");
+        let took = start.elapsed();
+        assert!(
+            errors.iter().any(|e| e.contains("node_budget = <integer>")),
+            "{errors:#?}"
+        );
+        assert!(took < Duration::from_secs(20), "{took:?} for {attr}");
+        eprintln!("over budget in {took:?}");
+    }
+}
+
+#[test]
+fn node_budget_option_lowers_and_raises_the_budget() {
+    let small = "coordinates(x), node_budget = 10, kinetic = 0.5 * m * dt(x).powi(2), \
+                 potential = k * x.sin() * x.cos()";
+    let errors = assert_error(small.into(), "node budget of 10 expression nodes");
+    assert!(errors[0].contains("node_budget"), "{errors:#?}");
+    let big = small.replace("= 10,", "= 100000,");
+    assert_eq!(expand(big), None);
+    assert_error(
+        "coordinates(x), node_budget = 99999999999999999999999, kinetic = dt(x)".into(),
+        "`node_budget` must be a non-negative integer",
+    );
+    assert_error(
+        "coordinates(x), node_budget = 10, node_budget = 20, kinetic = dt(x)".into(),
+        "`node_budget` is declared twice",
+    );
+}
