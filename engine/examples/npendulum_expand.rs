@@ -1,5 +1,8 @@
-//! Times the expansion of an N-link pendulum declaration (written out link by
-//! link) and prints the emitted operation counts.
+//! Times the expansion of an N-link pendulum declaration, written out link by
+//! link and with the indexed syntax (`coordinates(theta[N])`, `scan`, `sum`),
+//! and prints the emitted operation counts of both, which must agree.
+//!
+//! `cargo run --release -p lagrangian-engine --example npendulum_expand`
 use std::time::Instant;
 
 use proc_macro2::TokenStream;
@@ -38,6 +41,51 @@ fn declaration(n: usize) -> (TokenStream, TokenStream) {
     (attr, item)
 }
 
+/// The same system in the indexed syntax.
+fn indexed_declaration(n: usize) -> (TokenStream, TokenStream) {
+    let n = proc_macro2::Literal::usize_unsuffixed(n);
+    let attr = quote! {
+        const N = #n,
+        coordinates(theta[N]),
+        let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
+            prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
+        }),
+        kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
+        potential = sum(0..N, |i| m[i] * g * p[i][1]),
+    };
+    let item = quote!(
+        pub struct P {
+            pub m: [f64; N],
+            pub l: [f64; N],
+            pub g: f64,
+        }
+    );
+    (attr, item)
+}
+
+/// Median expansion time over five runs, and the M+f op count.
+fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize) {
+    let mut times = Vec::new();
+    let mut ops = 0;
+    for _ in 0..5 {
+        let t = Instant::now();
+        let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
+            .ok()
+            .unwrap();
+        let toks = d.generate();
+        times.push(t.elapsed().as_secs_f64());
+        ops = d
+            .programs()
+            .iter()
+            .find(|(name, _)| *name == "mass_matrix_and_forcing")
+            .map(|(_, p)| p.op_count())
+            .unwrap();
+        std::hint::black_box(toks);
+    }
+    times.sort_by(f64::total_cmp);
+    (times[2], ops)
+}
+
 fn main() {
     if std::env::args().nth(1).as_deref() == Some("show") {
         show(3);
@@ -45,28 +93,14 @@ fn main() {
     }
     for n in [2usize, 5, 10, 20] {
         let (attr, item) = declaration(n);
-        let mut times = Vec::new();
-        let mut ops = 0;
-        for _ in 0..5 {
-            let t = Instant::now();
-            let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
-                .ok()
-                .unwrap();
-            let toks = d.generate();
-            times.push(t.elapsed().as_secs_f64());
-            ops = d
-                .programs()
-                .iter()
-                .find(|(name, _)| *name == "mass_matrix_and_forcing")
-                .map(|(_, p)| p.op_count())
-                .unwrap();
-            std::hint::black_box(toks);
-        }
-        times.sort_by(f64::total_cmp);
+        let (time, ops) = measure(&attr, &item);
+        let (iattr, iitem) = indexed_declaration(n);
+        let (itime, iops) = measure(&iattr, &iitem);
         println!(
-            "N = {n:2}: expansion median {:.4} s, M+f ops {ops}",
-            times[2]
+            "N = {n:2}: expansion median {time:.4} s, M+f ops {ops}; \
+             indexed syntax: {itime:.4} s, M+f ops {iops}"
         );
+        assert_eq!(ops, iops, "the two declarations differ");
     }
 }
 

@@ -340,10 +340,9 @@ impl Renderer<'_> {
                 Op::Func(..) | Op::SinCos(_) | Op::Pow(..) | Op::Atan2(..)
             )
         };
-        let mut inline: Vec<bool> = (0..p.locals)
-            .map(|l| p.uses[l] == 1 && !self.is_sin_cos_target(p, l))
-            .collect();
-        // Calls stay `let`s, so they happen up front, not inside an expression.
+        let mut inline: Vec<bool> = (0..p.locals).map(|l| p.uses[l] == 1).collect();
+        // Calls (`sin_cos` included) stay `let`s, so they happen up front, not
+        // inside an expression.
         let mut defined_by = vec![0usize; p.locals];
         for (i, l) in p.lets.iter().enumerate() {
             for &t in &l.targets {
@@ -389,8 +388,8 @@ impl Renderer<'_> {
                 }
             }
         };
-        // State and inputs, then the parameters the calls need.
-        bind_syms(&mut stmts, &|s| !matches!(s, Sym::Param(_)));
+        // Only what the calls need comes before them; every other symbol
+        // (velocities, inputs, parameters) is read after the last call.
         bind_syms(&mut stmts, &|s| early_syms.contains(&s));
         let order: Vec<usize> = (0..p.lets.len())
             .filter(|&i| early[i])
@@ -445,12 +444,6 @@ impl Renderer<'_> {
             .map(|o| self.expr(&inline, &mut exprs, o, Prec::Sum))
             .collect();
         (stmts, outputs)
-    }
-
-    fn is_sin_cos_target(&self, p: &Program, l: usize) -> bool {
-        p.lets
-            .iter()
-            .any(|x| matches!(x.op, Op::SinCos(_)) && x.targets.contains(&l))
     }
 
     /// An operand rendered so it can take a method call or a factor position.

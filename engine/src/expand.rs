@@ -18,7 +18,7 @@ use crate::emit::{Program, Renderer};
 use crate::expr::{Graph, Id, Sym};
 use crate::lagrange::{self, Declaration, DeriveError, Equations, Forces, Jacobians};
 use crate::lower::{Lowerer, Value};
-use crate::parse::{Attr, Decl};
+use crate::parse::{Attr, ConstDecl, Decl, NameDecl, Size};
 use crate::print::{self, Names, Style};
 
 /// Expands `#[lagrangian(attr)] item`: the entry point of the proc-macro.
@@ -59,14 +59,125 @@ pub fn expand_checked(attr: TokenStream, item: TokenStream) -> Result<TokenStrea
 pub struct Model {
     /// The struct.
     pub name: Ident,
-    /// Parameter fields, in order.
-    pub params: Vec<Ident>,
-    /// Coordinates, in order.
-    pub coords: Vec<Ident>,
+    /// Parameters, in field order; an array field `m: [f64; N]` gives
+    /// `m[0]` .. `m[N - 1]`.
+    pub params: Vec<Elem>,
+    /// Coordinates, in order; `theta[N]` gives `theta[0]` .. `theta[N - 1]`.
+    pub coords: Vec<Elem>,
     /// Inputs, in order.
-    pub inputs: Vec<Ident>,
+    pub inputs: Vec<Elem>,
+    /// Rust constants that array fields name as their length, with the
+    /// value the attribute gives them, checked at compile time.
+    pub const_checks: Vec<(Ident, i64)>,
     /// Path of the facade crate.
     pub krate: TokenStream,
+}
+
+/// One scalar of the system: a parameter, coordinate or input, or one
+/// element `theta[k]` of an indexed one.
+#[derive(Debug, Clone)]
+pub struct Elem {
+    /// The declared name: the field, or the family `theta`.
+    pub base: Ident,
+    /// The element's index in its family, if indexed.
+    pub index: Option<usize>,
+    /// The local the generated code binds it to: `theta`, or `theta_0`
+    /// for `theta[0]`.
+    pub local: Ident,
+}
+
+impl Elem {
+    fn plain(base: &Ident) -> Elem {
+        Elem {
+            base: base.clone(),
+            index: None,
+            local: base.clone(),
+        }
+    }
+
+    fn indexed(base: &Ident, k: usize) -> Elem {
+        Elem {
+            base: base.clone(),
+            index: Some(k),
+            local: format_ident!("{}_{}", base, k),
+        }
+    }
+
+    /// The name users see, in `COORDINATES` and `EQUATIONS`: `theta` or
+    /// `theta[0]`.
+    pub fn name(&self) -> String {
+        match self.index {
+            None => self.base.to_string(),
+            Some(k) => format!("{}[{k}]", self.base),
+        }
+    }
+
+    /// How generated code reads a parameter: `self.m` or `self.m[0]`.
+    fn field(&self) -> TokenStream {
+        let base = &self.base;
+        match self.index {
+            None => quote!(self.#base),
+            Some(k) => {
+                let k = lit(k);
+                quote!(self.#base[#k])
+            }
+        }
+    }
+}
+
+/// The most elements an indexed name may have.
+pub const MAX_INDEXED: usize = 10_000;
+
+/// Expands declared names into elements, resolving lengths; false if a
+/// length was in error.
+fn elements(list: &[NameDecl], consts: &[ConstDecl], errors: &mut Errors) -> (Vec<Elem>, bool) {
+    let mut out = Vec::new();
+    let mut ok = true;
+    for d in list {
+        match &d.size {
+            None => out.push(Elem::plain(&d.ident)),
+            Some(size) => match resolve_size(size, consts, errors) {
+                Some(n) => out.extend((0..n).map(|k| Elem::indexed(&d.ident, k))),
+                None => ok = false,
+            },
+        }
+    }
+    (out, ok)
+}
+
+fn resolve_size(size: &Size, consts: &[ConstDecl], errors: &mut Errors) -> Option<usize> {
+    let (n, span) = match size {
+        Size::Literal(l) => match l.base10_parse::<usize>() {
+            Ok(n) if matches!(l.suffix(), "" | "usize") => (n, l.span()),
+            _ => {
+                errors.push(syn::Error::new(
+                    l.span(),
+                    "a length is a non-negative integer (`usize`)",
+                ));
+                return None;
+            }
+        },
+        Size::Const(id) => match consts.iter().rev().find(|c| c.name == *id) {
+            Some(c) => (usize::try_from(c.value).unwrap_or(usize::MAX), id.span()),
+            None => {
+                errors.push(syn::Error::new(
+                    id.span(),
+                    format!(
+                        "unknown constant `{id}`; declare it in the attribute: `const {id} = 5`"
+                    ),
+                ));
+                return None;
+            }
+        },
+    };
+    if n > MAX_INDEXED {
+        errors.push(syn::Error::new(
+            span,
+            format!("an indexed name has at most {MAX_INDEXED} elements"),
+        ));
+        return None;
+    }
+    Some(n)
 }
 
 impl Model {
@@ -82,11 +193,27 @@ impl Model {
             ));
         }
         let mut params = Vec::new();
+        let mut const_checks = Vec::new();
+        let mut fields = Vec::new();
         match &item.fields {
             syn::Fields::Named(named) => {
                 for f in &named.named {
                     let ident = f.ident.clone().expect("named field");
-                    if !is_f64(&f.ty) {
+                    fields.push(ident.clone());
+                    if is_f64(&f.ty) {
+                        params.push(Elem::plain(&ident));
+                    } else if let Some(len) = f64_array(&f.ty) {
+                        let size = match len {
+                            Ok(l) => Size::Literal(l),
+                            Err(id) => Size::Const(id),
+                        };
+                        if let Some(n) = resolve_size(&size, &attr.consts, errors) {
+                            if let Size::Const(id) = &size {
+                                const_checks.push((id.clone(), n as i64));
+                            }
+                            params.extend((0..n).map(|k| Elem::indexed(&ident, k)));
+                        }
+                    } else {
                         errors.push(syn::Error::new_spanned(
                             &f.ty,
                             format!(
@@ -94,8 +221,8 @@ impl Model {
                                  system's physical parameters"
                             ),
                         ));
+                        params.push(Elem::plain(&ident));
                     }
-                    params.push(ident);
                 }
             }
             syn::Fields::Unit => {}
@@ -113,19 +240,33 @@ impl Model {
                 ));
                 Vec::new()
             }
-            Some((span, c)) if c.is_empty() => {
-                errors.push(syn::Error::new(*span, "no coordinates declared"));
-                Vec::new()
+            Some((span, c)) => {
+                let (c, ok) = elements(c, &attr.consts, errors);
+                if c.is_empty() && ok {
+                    errors.push(syn::Error::new(*span, "no coordinates declared"));
+                }
+                c
             }
-            Some((_, c)) => c.clone(),
         };
-        // Every name once: parameters, coordinates, inputs, `t`.
+        let (inputs, _) = elements(&attr.inputs, &attr.consts, errors);
+        // Every name once: parameters, consts, coordinates, inputs, `t`.
         let mut seen: HashMap<String, &'static str> = HashMap::new();
         seen.insert("t".into(), "time");
-        for p in &params {
+        for p in &fields {
             seen.insert(p.to_string(), "a parameter (struct field)");
         }
-        for (list, what) in [(&coords, "a coordinate"), (&attr.inputs, "an input")] {
+        let declared = |list: &[NameDecl]| list.iter().map(|d| d.ident.clone()).collect::<Vec<_>>();
+        let consts: Vec<Ident> = attr.consts.iter().map(|c| c.name.clone()).collect();
+        let coord_names = attr
+            .coordinates
+            .as_ref()
+            .map(|(_, c)| declared(c))
+            .unwrap_or_default();
+        for (list, what) in [
+            (&consts, "a `const`"),
+            (&coord_names, "a coordinate"),
+            (&declared(&attr.inputs), "an input"),
+        ] {
             for id in list {
                 let s = id.to_string();
                 match seen.get(s.as_str()) {
@@ -143,6 +284,24 @@ impl Model {
                 }
             }
         }
+        // The generated locals too: `theta[0]` is bound as `theta_0`.
+        let mut locals: HashMap<String, String> = HashMap::new();
+        for e in params.iter().chain(&coords).chain(&inputs) {
+            if let Some(prev) = locals.insert(e.local.to_string(), e.name()) {
+                // Equal names are reported above, as declared twice.
+                if prev != e.name() {
+                    errors.push(syn::Error::new(
+                        e.base.span(),
+                        format!(
+                            "`{prev}` and `{}` are both bound as `{}` in the generated code; \
+                             rename one of them",
+                            e.name(),
+                            e.local
+                        ),
+                    ));
+                }
+            }
+        }
         if attr.kinetic.is_none() {
             errors.push(syn::Error::new(
                 Span::call_site(),
@@ -153,13 +312,56 @@ impl Model {
             name: item.ident.clone(),
             params,
             coords,
-            inputs: attr.inputs.clone(),
+            inputs,
+            const_checks,
             krate,
         })
     }
 
-    fn strings(v: &[Ident]) -> Vec<String> {
-        v.iter().map(|i| i.to_string()).collect()
+    fn strings(v: &[Elem]) -> Vec<String> {
+        v.iter().map(Elem::name).collect()
+    }
+
+    /// The lowering's global names: `x` a scalar, `theta` the vector of
+    /// its elements.
+    fn globals(v: &[Elem], mut sym: impl FnMut(usize) -> Id) -> Vec<(String, Value)> {
+        let mut out: Vec<(String, Value)> = Vec::new();
+        for (i, e) in v.iter().enumerate() {
+            let id = sym(i);
+            match (e.index, out.last_mut()) {
+                (Some(k), Some((name, Value::Vector(ids)))) if k > 0 && e.base == name.as_str() => {
+                    ids.push(id)
+                }
+                (Some(_), _) => out.push((e.base.to_string(), Value::Vector(vec![id]))),
+                (None, _) => out.push((e.base.to_string(), Value::Scalar(id))),
+            }
+        }
+        out
+    }
+}
+
+/// The length of an `[f64; LEN]` field: a literal, or a constant's name.
+fn f64_array(ty: &syn::Type) -> Option<Result<syn::LitInt, Ident>> {
+    match ty {
+        syn::Type::Array(a) if is_f64(&a.elem) => {
+            let mut len = &a.len;
+            while let syn::Expr::Paren(syn::ExprParen { expr, .. })
+            | syn::Expr::Group(syn::ExprGroup { expr, .. }) = len
+            {
+                len = expr;
+            }
+            match len {
+                syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Int(l),
+                    ..
+                }) => Some(Ok(l.clone())),
+                syn::Expr::Path(p) if p.qself.is_none() => p.path.get_ident().cloned().map(Err),
+                _ => None,
+            }
+        }
+        syn::Type::Group(g) => f64_array(&g.elem),
+        syn::Type::Paren(p) => f64_array(&p.elem),
+        _ => None,
     }
 }
 
@@ -242,27 +444,24 @@ impl Derived {
         graph.set_node_budget(node_budget);
         let mut d = Differentiator::new();
         let mut globals = HashMap::new();
-        for (i, p) in model.params.iter().enumerate() {
-            globals.insert(
-                p.to_string(),
-                Value::Scalar(graph.sym(Sym::Param(i as u32))),
-            );
-        }
-        for (i, c) in model.coords.iter().enumerate() {
-            globals.insert(
-                c.to_string(),
-                Value::Scalar(graph.sym(Sym::Coord(i as u32))),
-            );
-        }
-        for (i, u) in model.inputs.iter().enumerate() {
-            globals.insert(
-                u.to_string(),
-                Value::Scalar(graph.sym(Sym::Input(i as u32))),
-            );
+        let syms = [
+            (&model.params, Sym::Param as fn(u32) -> Sym),
+            (&model.coords, Sym::Coord),
+            (&model.inputs, Sym::Input),
+        ];
+        for (list, sym) in syms {
+            for (name, v) in Model::globals(list, |i| graph.sym(sym(i as u32))) {
+                globals.insert(name, v);
+            }
         }
         globals.insert("t".into(), Value::Scalar(graph.sym(Sym::Time)));
         let mut low = Lowerer::new(&mut graph, &mut d, globals, model.coords.len())
             .with_node_budget(node_budget);
+        for c in &attr.consts {
+            if let Err(e) = low.bind_const(&c.name, c.value) {
+                errors.push(e);
+            }
+        }
         for l in &attr.lets {
             let v = match low.lower(&l.expr) {
                 Ok(v) => v,
@@ -306,7 +505,7 @@ impl Derived {
                     None
                 }
                 Ok(Value::Scalar(s)) if model.coords.len() == 1 => Some(vec![s]),
-                Ok(Value::Scalar(_)) => {
+                Ok(Value::Scalar(_) | Value::Array(_)) => {
                     errors.push(syn::Error::new_spanned(
                         &decl.expr,
                         "`forces` must be a vector `[Q1, Q2, ...]`, one per coordinate",
@@ -474,8 +673,19 @@ impl Derived {
         let name = &self.model.name;
         let text = self.equations_text(Style::Text);
         let latex = self.equations_text(Style::Latex);
+        // An array field's length names a Rust constant: it must agree with
+        // the attribute's `const`, or the model would silently differ.
+        let mut checked = HashSet::new();
+        let checks = self.model.const_checks.iter().filter(|(id, _)| checked.insert(id.to_string())).map(|(id, n)| {
+            let msg = format!(
+                "the Rust constant `{id}` differs from `const {id} = {n}` in `#[lagrangian(...)]`"
+            );
+            let n = Literal::i64_unsuffixed(*n);
+            quote::quote_spanned!(id.span()=> const _: () = ::core::assert!(#id == #n, #msg);)
+        });
         quote! {
             #body
+            #(#checks)*
             impl #name {
                 /// The derived equations as text: T, V, Q, the upper triangle of M, and f.
                 pub const EQUATIONS: &'static str = #text;
@@ -667,10 +877,11 @@ impl Derived {
                 Sym::Time => TokenStream::new(),
                 Sym::Param(i) => {
                     let p = &m.params[i as usize];
-                    quote!(let #p: f64 = self.#p;)
+                    let (local, field) = (&p.local, p.field());
+                    quote!(let #local: f64 = #field;)
                 }
                 Sym::Coord(i) => {
-                    let c = &m.coords[i as usize];
+                    let c = &m.coords[i as usize].local;
                     let il = lit(i as usize);
                     quote!(let #c: f64 = #q[#il];)
                 }
@@ -680,7 +891,7 @@ impl Derived {
                     quote!(let #c: f64 = #v[#il];)
                 }
                 Sym::Input(i) => {
-                    let c = &m.inputs[i as usize];
+                    let c = &m.inputs[i as usize].local;
                     let il = lit(i as usize);
                     quote!(let #c: f64 = #u[#il];)
                 }
@@ -690,11 +901,11 @@ impl Derived {
             match s {
                 Sym::Time => quote!(#t),
                 Sym::Param(i) => {
-                    let p = &m.params[i as usize];
+                    let p = &m.params[i as usize].local;
                     quote!(#p)
                 }
                 Sym::Coord(i) => {
-                    let c = &m.coords[i as usize];
+                    let c = &m.coords[i as usize].local;
                     quote!(#c)
                 }
                 Sym::Vel(i) => {
@@ -702,7 +913,7 @@ impl Derived {
                     quote!(#c)
                 }
                 Sym::Input(i) => {
-                    let c = &m.inputs[i as usize];
+                    let c = &m.inputs[i as usize].local;
                     quote!(#c)
                 }
             }
@@ -894,10 +1105,11 @@ fn velocity_names(m: &Model) -> Vec<Ident> {
         .iter()
         .chain(&m.coords)
         .chain(&m.inputs)
-        .map(|i| i.to_string())
+        .map(|e| e.local.to_string())
         .collect();
     m.coords
         .iter()
+        .map(|c| &c.local)
         .map(|c| {
             let mut name = format!("{c}_dot");
             while taken.contains(&name) {
@@ -1131,7 +1343,7 @@ enum Which {
 }
 
 fn derive_error_message(e: &DeriveError, m: &Model, node_budget: usize) -> (Which, String) {
-    let c = |i: usize| m.coords[i].to_string();
+    let c = |i: usize| m.coords[i].name();
     match e {
         DeriveError::KineticDependsOnInput => (
             Which::Kinetic,

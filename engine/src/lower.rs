@@ -17,7 +17,25 @@ pub enum Value {
     Scalar(Id),
     /// A vector, element by element.
     Vector(Vec<Id>),
+    /// An indexed list of vectors, such as the positions from `scan`;
+    /// `p[i]` is one of them.
+    Array(Vec<Value>),
 }
+
+impl Value {
+    /// What the value is, for error messages: `scalar`, `3-vector`, ...
+    pub fn kind(&self) -> String {
+        match self {
+            Value::Scalar(_) => "scalar".into(),
+            Value::Vector(v) => format!("{}-vector", v.len()),
+            Value::Array(a) => format!("list of {} vectors", a.len()),
+        }
+    }
+}
+
+/// The most iterations all `sum`s and `scan`s of one declaration may take
+/// together, so a huge range is an error, not a hung build.
+pub const MAX_ITERATIONS: usize = 1_000_000;
 
 /// Functions that are rejected because they are not differentiable everywhere.
 const NOT_SMOOTH: &[&str] = &[
@@ -53,7 +71,7 @@ const FUNCS: &[(&str, Func)] = &[
 
 /// The supported functions, for error messages.
 const SUPPORTED: &str = "sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, log10, log2, \
-    sqrt, cbrt, recip, powi, powf, atan2, hypot, dt, dot, cross, norm, norm_squared";
+    sqrt, cbrt, recip, powi, powf, atan2, hypot, dt, dot, cross, norm, norm_squared, sum, scan";
 
 /// Name resolution and lowering state.
 pub struct Lowerer<'a> {
@@ -63,6 +81,11 @@ pub struct Lowerer<'a> {
     pub d: &'a mut Differentiator,
     globals: HashMap<String, Value>,
     scopes: Vec<HashMap<String, Value>>,
+    /// Integer names, innermost last: the attribute's `const`s, then the
+    /// loop variables of the `sum`s and `scan`s being lowered.
+    ints: Vec<(String, i64)>,
+    /// Iterations taken by `sum` and `scan`; see [`MAX_ITERATIONS`].
+    iterations: usize,
     time_derivative: Tangent,
     /// Errors that lowering went on after (unknown names), so one
     /// declaration reports all of them.
@@ -94,6 +117,8 @@ impl<'a> Lowerer<'a> {
             d,
             globals,
             scopes: Vec::new(),
+            ints: Vec::new(),
+            iterations: 0,
             time_derivative,
             recovered: Vec::new(),
             depth: 0,
@@ -109,7 +134,25 @@ impl<'a> Lowerer<'a> {
 
     /// True if `name` is bound anywhere in scope.
     pub fn is_bound(&self, name: &str) -> bool {
-        self.globals.contains_key(name) || self.scopes.iter().any(|s| s.contains_key(name))
+        self.globals.contains_key(name)
+            || self.scopes.iter().any(|s| s.contains_key(name))
+            || self.ints.iter().any(|(n, _)| n == name)
+    }
+
+    /// Binds an attribute-level `const N = 5`: an integer for indices and
+    /// ranges, and the number 5.0 in expressions.
+    pub fn bind_const(&mut self, name: &syn::Ident, value: i64) -> syn::Result<()> {
+        self.check_fresh(name)?;
+        self.ints.push((name.to_string(), value));
+        Ok(())
+    }
+
+    fn int(&self, name: &str) -> Option<i64> {
+        self.ints
+            .iter()
+            .rev()
+            .find(|(n, _)| n == name)
+            .map(|&(_, v)| v)
     }
 
     /// Binds a top-level `let`, shared by the declarations after it.
@@ -143,6 +186,7 @@ impl<'a> Lowerer<'a> {
         for s in &self.scopes {
             v.extend(s.keys().cloned());
         }
+        v.extend(self.ints.iter().map(|(n, _)| n.clone()));
         v.sort();
         v
     }
@@ -188,6 +232,10 @@ impl<'a> Lowerer<'a> {
                     v.len()
                 ),
             )),
+            a @ Value::Array(_) => Err(syn::Error::new_spanned(
+                e,
+                format!("expected a scalar, found a {} (index it: `p[i]`)", a.kind()),
+            )),
         }
     }
 
@@ -197,6 +245,10 @@ impl<'a> Lowerer<'a> {
             Value::Scalar(_) => Err(syn::Error::new_spanned(
                 e,
                 "expected a vector `[a, b, c]`, found a scalar",
+            )),
+            a @ Value::Array(_) => Err(syn::Error::new_spanned(
+                e,
+                format!("expected a vector, found a {} (index it: `p[i]`)", a.kind()),
             )),
         }
     }
@@ -252,6 +304,10 @@ impl<'a> Lowerer<'a> {
                     Value::Vector(v) => {
                         Ok(Value::Vector(v.iter().map(|&x| self.g.neg(x)).collect()))
                     }
+                    a @ Value::Array(_) => Err(syn::Error::new_spanned(
+                        &u.expr,
+                        format!("cannot negate a {}; index it first: `p[i]`", a.kind()),
+                    )),
                 },
                 _ => {
                     let op = &u.op;
@@ -284,30 +340,12 @@ impl<'a> Lowerer<'a> {
                 let args: Vec<&Expr> = c.args.iter().collect();
                 self.call(name, &args, e)
             }
-            Expr::Index(ix) => {
-                let v = self.vector(&ix.expr)?;
-                let i = match &*ix.index {
-                    Expr::Lit(syn::ExprLit {
-                        lit: Lit::Int(i), ..
-                    }) => i.base10_parse::<usize>()?,
-                    other => {
-                        return Err(syn::Error::new_spanned(
-                            other,
-                            "a vector index must be an integer literal",
-                        ));
-                    }
-                };
-                v.get(i).map(|&x| Value::Scalar(x)).ok_or_else(|| {
-                    syn::Error::new_spanned(
-                        &ix.index,
-                        format!("index {i} is out of bounds for a {}-vector", v.len()),
-                    )
-                })
-            }
+            Expr::Index(ix) => self.index(ix),
             other => Err(syn::Error::new_spanned(
                 other,
                 "unsupported expression; declarations are arithmetic on numbers, names, \
-                 vectors `[a, b, c]`, function calls and `{ let ...; ... }` blocks",
+                 vectors `[a, b, c]`, function calls, `sum(0..N, |i| ...)`, \
+                 `scan(0..N, init, |prev, i| ...)` and `{ let ...; ... }` blocks",
             )),
         }
     }
@@ -369,6 +407,9 @@ impl<'a> Lowerer<'a> {
             ));
         };
         let name = ident.to_string();
+        if let Some(k) = self.int(&name) {
+            return Ok(Value::Scalar(self.g.constant(k as f64)));
+        }
         if let Some(v) = self.lookup(&name) {
             return Ok(v.clone());
         }
@@ -552,16 +593,12 @@ impl<'a> Lowerer<'a> {
                 Value::Vector(v.iter().map(|&x| g.div(x, k)).collect())
             }
             (op, l, r) => {
-                let kind = |v: &Value| match v {
-                    Value::Scalar(_) => "scalar".to_string(),
-                    Value::Vector(v) => format!("{}-vector", v.len()),
-                };
                 return Err(syn::Error::new_spanned(
                     b,
                     format!(
                         "cannot apply `{op}` to a {} and a {} (use `.dot(...)` for a dot product)",
-                        kind(&l),
-                        kind(&r)
+                        l.kind(),
+                        r.kind()
                     ),
                 ));
             }
@@ -603,6 +640,12 @@ impl<'a> Lowerer<'a> {
                 let ids = match &v {
                     Value::Scalar(x) => vec![*x],
                     Value::Vector(v) => v.clone(),
+                    a @ Value::Array(_) => {
+                        return Err(syn::Error::new_spanned(
+                            args[0],
+                            format!("`dt` takes a scalar or a vector, found a {}", a.kind()),
+                        ));
+                    }
                 };
                 for &x in &ids {
                     let k = self.g.kinds(x);
@@ -631,8 +674,16 @@ impl<'a> Lowerer<'a> {
                 }
                 return Ok(match v {
                     Value::Scalar(_) => Value::Scalar(out[0]),
-                    Value::Vector(_) => Value::Vector(out),
+                    _ => Value::Vector(out),
                 });
+            }
+            "sum" => {
+                Self::arity(name, args, 2, whole)?;
+                return self.sum(args[0], args[1]);
+            }
+            "scan" => {
+                Self::arity(name, args, 3, whole)?;
+                return self.scan(args[0], args[1], args[2]);
             }
             "log10" | "log2" => {
                 Self::arity(name, args, 1, whole)?;
@@ -745,6 +796,314 @@ impl<'a> Lowerer<'a> {
         Ok(Value::Scalar(self.finite(r, whole)?))
     }
 
+    /// `v[i]`: an element of a vector (a scalar) or of a list (a vector),
+    /// at an integer index.
+    fn index(&mut self, ix: &syn::ExprIndex) -> syn::Result<Value> {
+        let base = self.value(&ix.expr)?;
+        if base == self.placeholder() {
+            // An unknown name, already reported.
+            return Ok(base);
+        }
+        let len = match &base {
+            Value::Scalar(_) => {
+                return Err(syn::Error::new_spanned(
+                    &ix.expr,
+                    "expected a vector `[a, b, c]`, found a scalar",
+                ));
+            }
+            Value::Vector(v) => v.len(),
+            Value::Array(a) => a.len(),
+        };
+        let i = self.int_expr(&ix.index)?;
+        let Some(k) = usize::try_from(i).ok().filter(|&k| k < len) else {
+            let mut msg = format!("index {i} is out of bounds for a {}", base.kind());
+            if let Expr::Path(p) = &*ix.expr
+                && let Some(name) = p.path.get_ident()
+            {
+                msg.push_str(&format!(": `{name}` has indices 0 to {}", len - 1));
+            }
+            return Err(syn::Error::new_spanned(&ix.index, msg));
+        };
+        Ok(match base {
+            Value::Vector(v) => Value::Scalar(v[k]),
+            Value::Array(mut a) => a.swap_remove(k),
+            Value::Scalar(_) => unreachable!("rejected above"),
+        })
+    }
+
+    /// An integer expression: literals, `const`s and loop variables with
+    /// `+ - *` and unary minus, for indices and range bounds.
+    fn int_expr(&mut self, e: &Expr) -> syn::Result<i64> {
+        let mut e = e;
+        while let Expr::Paren(syn::ExprParen { expr, .. })
+        | Expr::Group(syn::ExprGroup { expr, .. }) = e
+        {
+            e = expr;
+        }
+        if self.depth >= MAX_DEPTH {
+            return Err(too_deep(first_span(e)));
+        }
+        self.depth += 1;
+        let r = self.int_inner(e);
+        self.depth -= 1;
+        r
+    }
+
+    fn int_inner(&mut self, e: &Expr) -> syn::Result<i64> {
+        match e {
+            Expr::Lit(syn::ExprLit {
+                lit: Lit::Int(i), ..
+            }) => {
+                if !matches!(i.suffix(), "" | "usize" | "i64" | "i32" | "u32" | "isize") {
+                    return Err(syn::Error::new_spanned(
+                        i,
+                        format!("unsupported suffix `{}` on an index", i.suffix()),
+                    ));
+                }
+                i.base10_parse::<i64>()
+                    .map_err(|_| syn::Error::new_spanned(i, "index is too large"))
+            }
+            Expr::Path(p) if p.qself.is_none() && p.path.get_ident().is_some() => {
+                let ident = p.path.get_ident().expect("checked");
+                let name = ident.to_string();
+                if let Some(k) = self.int(&name) {
+                    return Ok(k);
+                }
+                let msg = if self.is_bound(&name) {
+                    format!(
+                        "`{name}` is not an integer; an index is built from integer literals, \
+                         `const`s and loop variables"
+                    )
+                } else {
+                    let mut msg = format!(
+                        "unknown integer `{name}`; expected a `const` or a loop variable \
+                         (`sum(0..N, |{name}| ...)`)"
+                    );
+                    if let Some(s) = suggest(&name, &self.all_names()) {
+                        msg.push_str(&format!(": did you mean `{s}`?"));
+                    }
+                    msg
+                };
+                Err(syn::Error::new(ident.span(), msg))
+            }
+            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => {
+                let k = self.int_expr(&u.expr)?;
+                k.checked_neg()
+                    .ok_or_else(|| syn::Error::new_spanned(e, "integer overflow"))
+            }
+            Expr::Binary(b) => {
+                // Along the left spine without recursion, as in `binary`.
+                let mut spine = vec![b];
+                while let Expr::Binary(l) = &*spine.last().expect("nonempty").left {
+                    spine.push(l);
+                }
+                let first = spine.last().expect("nonempty");
+                let mut acc = self.int_expr(&first.left)?;
+                for b in spine.into_iter().rev() {
+                    let r = self.int_expr(&b.right)?;
+                    let v = match b.op {
+                        BinOp::Add(_) => acc.checked_add(r),
+                        BinOp::Sub(_) => acc.checked_sub(r),
+                        BinOp::Mul(_) => acc.checked_mul(r),
+                        _ => {
+                            return Err(syn::Error::new_spanned(
+                                b.op,
+                                "integer expressions use `+ - *` only",
+                            ));
+                        }
+                    };
+                    acc = v.ok_or_else(|| syn::Error::new_spanned(b, "integer overflow"))?;
+                }
+                Ok(acc)
+            }
+            other => Err(syn::Error::new_spanned(
+                other,
+                "an index or a range bound must be an integer: a literal, a `const`, a loop \
+                 variable, or `+ - *` of them",
+            )),
+        }
+    }
+
+    /// `a..b` or `a..=b` of integers, as the half-open `[a, b)`.
+    fn range(&mut self, e: &Expr) -> syn::Result<(i64, i64)> {
+        let mut e = e;
+        while let Expr::Paren(syn::ExprParen { expr, .. })
+        | Expr::Group(syn::ExprGroup { expr, .. }) = e
+        {
+            e = expr;
+        }
+        let Expr::Range(r) = e else {
+            return Err(syn::Error::new_spanned(
+                e,
+                "expected a range of integers: `0..N`, `i..N` or `0..=i`",
+            ));
+        };
+        let (Some(a), Some(b)) = (&r.start, &r.end) else {
+            return Err(syn::Error::new_spanned(
+                e,
+                "a range needs both bounds: `0..N`",
+            ));
+        };
+        let a = self.int_expr(a)?;
+        let b = self.int_expr(b)?;
+        let b = match r.limits {
+            syn::RangeLimits::HalfOpen(_) => b,
+            syn::RangeLimits::Closed(_) => b
+                .checked_add(1)
+                .ok_or_else(|| syn::Error::new_spanned(e, "integer overflow"))?,
+        };
+        Ok((a, b))
+    }
+
+    /// Counts one iteration of a `sum` or `scan`, against [`MAX_ITERATIONS`].
+    fn step(&mut self, range: &Expr) -> syn::Result<()> {
+        self.iterations += 1;
+        if self.iterations > MAX_ITERATIONS {
+            return Err(syn::Error::new_spanned(
+                range,
+                format!(
+                    "the `sum`s and `scan`s of this declaration take more than {MAX_ITERATIONS} \
+                     iterations; use a smaller range"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `sum(a..b, |i| body)`: the sum of `body` over the range, scalars or
+    /// vectors of one length; 0 over an empty range.
+    fn sum(&mut self, range: &Expr, f: &Expr) -> syn::Result<Value> {
+        let (a, b) = self.range(range)?;
+        let (vars, body) = closure(f, 1)?;
+        self.check_fresh(vars[0])?;
+        let name = vars[0].to_string();
+        let recovered = self.recovered.len();
+        let mut terms: Vec<Vec<Id>> = Vec::new();
+        let mut first: Option<Value> = None;
+        for k in a..b {
+            self.step(range)?;
+            self.ints.push((name.clone(), k));
+            let v = self.value(body);
+            self.ints.pop();
+            let v = v?;
+            if self.recovered.len() > recovered {
+                // An unknown name: reported once, not once per iteration.
+                return Ok(self.placeholder());
+            }
+            let ids = match (&first, &v) {
+                (None | Some(Value::Scalar(_)), Value::Scalar(x)) => vec![*x],
+                (None, Value::Vector(w)) => w.clone(),
+                (Some(Value::Vector(f)), Value::Vector(w)) if f.len() == w.len() => w.clone(),
+                (_, v) => {
+                    let expected = first
+                        .as_ref()
+                        .map_or("scalar or vector".into(), Value::kind);
+                    return Err(syn::Error::new_spanned(
+                        body,
+                        format!(
+                            "the terms of a sum must all be scalars or all vectors of one length: \
+                             the term for {name} = {k} is a {}, the first a {expected}",
+                            v.kind()
+                        ),
+                    ));
+                }
+            };
+            first.get_or_insert(v);
+            terms.push(ids);
+        }
+        let Some(first) = first else {
+            return Ok(Value::Scalar(self.g.constant(0.0)));
+        };
+        let width = terms[0].len();
+        let total: Vec<Id> = (0..width)
+            .map(|c| {
+                let column: Vec<(Id, f64)> = terms.iter().map(|t| (t[c], 1.0)).collect();
+                self.g.sum(&column)
+            })
+            .collect();
+        Ok(match first {
+            Value::Scalar(_) => Value::Scalar(total[0]),
+            _ => Value::Vector(total),
+        })
+    }
+
+    /// `scan(a..b, init, |prev, i| body)`: the list of `body` for each `i`,
+    /// with `prev` the previous element (`init` before the first): a
+    /// vector of scalars, or a list of vectors.
+    fn scan(&mut self, range: &Expr, init: &Expr, f: &Expr) -> syn::Result<Value> {
+        let (a, b) = self.range(range)?;
+        let (vars, body) = closure(f, 2)?;
+        let (prev, var) = (vars[0], vars[1]);
+        self.check_fresh(prev)?;
+        self.check_fresh(var)?;
+        if prev == var {
+            return Err(syn::Error::new(
+                var.span(),
+                format!("`{var}` is already declared; every name must be unique (no shadowing)"),
+            ));
+        }
+        if a >= b {
+            return Err(syn::Error::new_spanned(
+                range,
+                "`scan` over an empty range has no elements",
+            ));
+        }
+        let mut acc = self.value(init)?;
+        if let Value::Array(_) = acc {
+            return Err(syn::Error::new_spanned(
+                init,
+                format!(
+                    "`scan` starts from a scalar or a vector, found a {}",
+                    acc.kind()
+                ),
+            ));
+        }
+        let recovered = self.recovered.len();
+        let mut out = Vec::new();
+        for k in a..b {
+            self.step(range)?;
+            self.scopes
+                .push(HashMap::from([(prev.to_string(), acc.clone())]));
+            self.ints.push((var.to_string(), k));
+            let v = self.value(body);
+            self.ints.pop();
+            self.scopes.pop();
+            let v = v?;
+            if self.recovered.len() > recovered {
+                return Ok(self.placeholder());
+            }
+            let same = match (&acc, &v) {
+                (Value::Scalar(_), Value::Scalar(_)) => true,
+                (Value::Vector(x), Value::Vector(y)) => x.len() == y.len(),
+                _ => false,
+            };
+            if !same {
+                return Err(syn::Error::new_spanned(
+                    body,
+                    format!(
+                        "each element of a `scan` has the shape of the start value, a {}; \
+                         for {var} = {k} this is a {}",
+                        acc.kind(),
+                        v.kind()
+                    ),
+                ));
+            }
+            out.push(v.clone());
+            acc = v;
+        }
+        Ok(match acc {
+            Value::Scalar(_) => Value::Vector(
+                out.into_iter()
+                    .map(|v| match v {
+                        Value::Scalar(x) => x,
+                        _ => unreachable!("checked to be scalars"),
+                    })
+                    .collect(),
+            ),
+            _ => Value::Array(out),
+        })
+    }
+
     fn dot(&mut self, a: &[Id], b: &[Id], whole: &Expr) -> syn::Result<Id> {
         if a.len() != b.len() {
             return Err(syn::Error::new_spanned(
@@ -763,6 +1122,43 @@ impl<'a> Lowerer<'a> {
             .collect();
         Ok(self.g.sum(&terms))
     }
+}
+
+/// A closure `|a, b| body` with `n` plain names, for `sum` and `scan`.
+fn closure(e: &Expr, n: usize) -> syn::Result<(Vec<&syn::Ident>, &Expr)> {
+    let shape = if n == 1 { "|i| ..." } else { "|prev, i| ..." };
+    let Expr::Closure(c) = e else {
+        return Err(syn::Error::new_spanned(
+            e,
+            format!("expected a closure `{shape}`"),
+        ));
+    };
+    if c.inputs.len() != n {
+        return Err(syn::Error::new_spanned(
+            &c.inputs,
+            format!(
+                "expected {n} closure parameter{}: `{shape}`",
+                if n == 1 { "" } else { "s" }
+            ),
+        ));
+    }
+    let mut names = Vec::with_capacity(n);
+    for p in &c.inputs {
+        match p {
+            Pat::Ident(pi)
+                if pi.by_ref.is_none() && pi.mutability.is_none() && pi.subpat.is_none() =>
+            {
+                names.push(&pi.ident)
+            }
+            other => {
+                return Err(syn::Error::new_spanned(
+                    other,
+                    "expected a plain name as closure parameter",
+                ));
+            }
+        }
+    }
+    Ok((names, &c.body))
 }
 
 /// An integer literal, possibly negated.

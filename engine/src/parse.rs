@@ -2,8 +2,9 @@
 //! original tokens, so later stages can point errors at them.
 //!
 //! ```text
-//! coordinates(x, theta1, theta2),
-//! inputs(f1, f2),
+//! const N = 5,                  // an integer constant (also `const N: usize = 5`)
+//! coordinates(x, theta1, theta2) | coordinates(x, theta[N]),
+//! inputs(f1, f2) | inputs(tau[N]),
 //! let rod1 = [ ... ],            // shared by every declaration below it
 //! kinetic = <expr>,              // required
 //! potential = <expr>,            // default 0
@@ -92,6 +93,61 @@ mod kw {
     syn::custom_keyword!(forces);
     syn::custom_keyword!(dissipation);
     syn::custom_keyword!(node_budget);
+    syn::custom_keyword!(usize);
+}
+
+/// The length of an indexed name: `theta[5]` or `theta[N]`.
+#[derive(Debug, Clone)]
+pub enum Size {
+    /// An integer literal.
+    Literal(syn::LitInt),
+    /// A `const` declared in the attribute.
+    Const(Ident),
+}
+
+/// A name in `coordinates(...)` or `inputs(...)`: `x`, or `theta[N]` for
+/// the indexed family `theta[0]` .. `theta[N - 1]`.
+#[derive(Debug, Clone)]
+pub struct NameDecl {
+    /// The name.
+    pub ident: Ident,
+    /// The length, for an indexed family.
+    pub size: Option<Size>,
+}
+
+impl Parse for NameDecl {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let ident: Ident = input.parse()?;
+        if !input.peek(syn::token::Bracket) {
+            return Ok(NameDecl { ident, size: None });
+        }
+        let content;
+        syn::bracketed!(content in input);
+        let look = content.lookahead1();
+        let size = if look.peek(syn::LitInt) {
+            Size::Literal(content.parse()?)
+        } else if look.peek(Ident) {
+            Size::Const(content.parse()?)
+        } else {
+            return Err(look.error());
+        };
+        if !content.is_empty() {
+            return Err(content.error("expected `]`: a length is an integer or a `const` name"));
+        }
+        Ok(NameDecl {
+            ident,
+            size: Some(size),
+        })
+    }
+}
+
+/// A `const N = 5` (or `const N: usize = 5`) in the attribute.
+#[derive(Debug, Clone)]
+pub struct ConstDecl {
+    /// The name.
+    pub name: Ident,
+    /// The value.
+    pub value: i64,
 }
 
 /// A `let name = expr` at the top level of the attribute.
@@ -115,10 +171,12 @@ pub struct Decl {
 /// The parsed attribute.
 #[derive(Debug, Clone, Default)]
 pub struct Attr {
+    /// `const N = 5` items, in order.
+    pub consts: Vec<ConstDecl>,
     /// `coordinates(...)`: keyword span and names.
-    pub coordinates: Option<(Span, Vec<Ident>)>,
+    pub coordinates: Option<(Span, Vec<NameDecl>)>,
     /// `inputs(...)`.
-    pub inputs: Vec<Ident>,
+    pub inputs: Vec<NameDecl>,
     /// Top-level `let`s in order.
     pub lets: Vec<LetDecl>,
     /// `kinetic = ...`.
@@ -138,10 +196,10 @@ pub struct Attr {
     pub node_budget: Option<usize>,
 }
 
-fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
+fn names(input: ParseStream) -> syn::Result<Vec<NameDecl>> {
     let content;
     syn::parenthesized!(content in input);
-    let list = Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+    let list = Punctuated::<NameDecl, Token![,]>::parse_terminated(&content)?;
     Ok(list.into_iter().collect())
 }
 
@@ -173,6 +231,23 @@ impl Parse for Attr {
                 input.parse::<Token![=]>()?;
                 let expr: Expr = input.parse()?;
                 attr.lets.push(LetDecl { name, expr });
+            } else if look.peek(Token![const]) {
+                input.parse::<Token![const]>()?;
+                let name: Ident = input.parse()?;
+                if input.peek(Token![:]) {
+                    input.parse::<Token![:]>()?;
+                    input.parse::<kw::usize>()?;
+                }
+                input.parse::<Token![=]>()?;
+                let n: syn::LitInt = input.parse()?;
+                let value = n
+                    .base10_parse::<i64>()
+                    .ok()
+                    .filter(|v| *v >= 0 && matches!(n.suffix(), "" | "usize"))
+                    .ok_or_else(|| {
+                        syn::Error::new(n.span(), "a `const` is a non-negative integer (`usize`)")
+                    })?;
+                attr.consts.push(ConstDecl { name, value });
             } else if look.peek(kw::coordinates) {
                 let k: kw::coordinates = input.parse()?;
                 let list = names(input)?;

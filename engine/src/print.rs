@@ -82,8 +82,18 @@ const GREEK: &[&str] = &[
     "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
 ];
 
-/// `theta1` → `\theta_{1}`, `mb` → `m_{b}`, `x` → `x`, `f_left` → `f_{left}`.
+/// `theta1` → `\theta_{1}`, `mb` → `m_{b}`, `x` → `x`, `f_left` → `f_{left}`,
+/// `theta[3]` → `\theta_{3}`.
 pub fn latex_name(name: &str) -> String {
+    // An element of an indexed name: `theta[3]` → `\theta_{3}`.
+    if let Some(base) = name.strip_suffix(']').and_then(|n| n.split_once('[')) {
+        let (base, index) = base;
+        let l = latex_name(base);
+        return match l.find('_') {
+            Some(_) => format!("{{{l}}}_{{{index}}}"),
+            None => format!("{l}_{{{index}}}"),
+        };
+    }
     let (base, sub) = match name.find(|c: char| c == '_' || c.is_ascii_digit()) {
         Some(i) if i > 0 => {
             let rest = &name[i..];
@@ -133,6 +143,9 @@ impl Printer<'_> {
                         Some(k) => format!("\\dot{{{}}}{}", &l[..k], &l[k..]),
                         None => format!("\\dot{{{l}}}"),
                     }
+                } else if let Some((base, index)) = n.split_once('[') {
+                    // `theta[0]` → `theta_dot[0]`.
+                    format!("{base}_dot[{index}")
                 } else {
                     format!("{n}_dot")
                 }

@@ -459,8 +459,8 @@ fn struct_shapes() {
 fn unknown_attribute_key() {
     assert_error(
         quote!(coordinates(x), kinetc = 0.5 * m * dt(x).powi(2)),
-        "expected one of: `let`, `coordinates`, `inputs`, `kinetic`, `potential`, `power`, \
-         `forces`, `dissipation`, `crate`, `node_budget`",
+        "expected one of: `let`, `const`, `coordinates`, `inputs`, `kinetic`, `potential`, \
+         `power`, `forces`, `dissipation`, `crate`, `node_budget`",
     );
 }
 

@@ -10,11 +10,17 @@
 //!    the generated model at rest) before any file is created, so a bad
 //!    scenario or an infeasible profile leaves nothing behind.
 //! 2. Integrates the `#[lagrangian]`-generated [`BrickRods`], streaming rows to
-//!    `{name}.csv` through the runtime's [`CsvSink`] and recording them for
-//!    the plots and the summary.
-//! 3. Integrates the [`HandWritten`] and [`NewtonEuler`] models with the same
-//!    solver (same method, tolerances and output times) and takes the largest
-//!    differences to the generated model at the output times.
+//!    `{name}.csv` through the runtime's [`CsvWriter`], and accumulating the
+//!    summary's figures row by row.
+//! 3. Integrates the [`HandWritten`] and [`NewtonEuler`] models alongside, on
+//!    their own threads with the same solver (same method, tolerances and
+//!    output times), and takes the largest differences to the generated model
+//!    at each output time as the samples arrive.
+//!
+//! Memory does not grow with the length of the run: no step keeps every
+//! sample. The plots keep at most [`MAX_PLOT_ROWS`] rows (every k-th sample of
+//! a longer run, the model-error curves the largest difference of each k),
+//! the CSV has every row.
 //! 4. Draws `{name}-states`, `{name}-model-error` and `{name}-energy` (PNG and
 //!    SVG), and with both default profiles a `comparison` figure.
 //!
@@ -51,12 +57,13 @@ use std::path::{Path, PathBuf};
 
 use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, NewtonEuler};
 use lagrangian::nalgebra::{Vector2, Vector3};
+use lagrangian::runtime::error::{RunError, SinkError};
 use lagrangian::runtime::modal::{self, ModeKind};
 use lagrangian::runtime::plot::{Figure, Panel, PlotError, Series};
 use lagrangian::runtime::trajectory::Trajectory;
 use lagrangian::runtime::{
-    BangCoastBang, CsvError, CsvSink, ProfileError, Recorder, Sample, SimError, Solver, Stats,
-    SwingFree,
+    BangCoastBang, CsvError, CsvWriter, ProfileError, Row, RowBuilder, Sample, SimError, Solver,
+    Stats, SwingFree,
 };
 use scenario::{Initial, Integrator, Profile, Scenario, ScenarioError, Simulation, SwingFreeCoast};
 
@@ -159,6 +166,7 @@ pub fn jobs_with(thrust: f64, distance: f64, suffix: &str) -> Vec<Job> {
             atol: DEFAULT_ATOL,
         },
         output_dt: DEFAULT_OUTPUT_DT,
+        max_steps: scenario::DEFAULT_MAX_STEPS,
     };
     let scenario = |profile| Scenario {
         parameters,
@@ -275,8 +283,20 @@ pub fn solver(simulation: &Simulation) -> Result<Solver, SimError> {
     builder
         .t_span(0.0, simulation.t_end)
         .output_dt(simulation.output_dt)
+        .max_steps(simulation.max_steps)
         .build()
 }
+
+/// The most rows kept per run for the plots. A run with more output samples
+/// keeps every k-th one (and the last), k = ⌈samples / MAX_PLOT_ROWS⌉, and its
+/// model-error curves keep the largest difference of each k samples, so that
+/// memory does not grow with the run: the CSV still has every row and the
+/// summary is computed from every row as they stream past.
+pub const MAX_PLOT_ROWS: u64 = 20_000;
+
+/// Capacity of the channels that carry the reference models' samples to the
+/// generated model's run (samples buffered ahead at most).
+const REFERENCE_BUFFER: usize = 1024;
 
 /// The largest differences between two models' runs.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -287,122 +307,293 @@ pub struct ModelError {
     pub x: f64,
 }
 
-/// Per output sample, the differences of a reference model to the generated one.
+impl ModelError {
+    /// The differences of one sample of `reference` to one of `generated`.
+    pub fn between(generated: &Sample<3>, reference: &Sample<3>) -> Self {
+        let (g, r) = (&generated.q, &reference.q);
+        ModelError {
+            theta: (g[1] - r[1]).abs().max((g[2] - r[2]).abs()),
+            x: (g[0] - r[0]).abs(),
+        }
+    }
+
+    /// The larger of both, component by component.
+    pub fn max(self, other: Self) -> Self {
+        ModelError {
+            theta: self.theta.max(other.theta),
+            x: self.x.max(other.x),
+        }
+    }
+}
+
+/// The differences of a reference model to the generated one at the kept
+/// rows of [`Runs::generated`]: at each, the largest since the previous kept
+/// row (every sample, unless the run has more than [`MAX_PLOT_ROWS`]).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Differences {
-    /// Output times.
-    pub t: Vec<f64>,
-    /// max(|Δθ1|, |Δθ2|) at each time (rad).
+    /// max(|Δθ1|, |Δθ2|) at each kept row (rad).
     pub theta: Vec<f64>,
-    /// |Δx| at each time (m).
+    /// |Δx| at each kept row (m).
     pub x: Vec<f64>,
+    /// The largest over every sample of the run.
+    pub max: ModelError,
 }
 
 impl Differences {
-    /// Differences between `reference` and `generated`, sample by sample.
-    ///
-    /// Both runs come from the same solver, so their output times are equal.
-    pub fn between(generated: &[Sample<3>], reference: &[Sample<3>]) -> Self {
-        assert_eq!(
-            generated.len(),
-            reference.len(),
-            "runs of the same solver give the same output times"
-        );
-        let mut d = Differences::default();
-        for (g, r) in generated.iter().zip(reference) {
-            assert_eq!(
-                g.t, r.t,
-                "runs of the same solver give the same output times"
-            );
-            d.t.push(g.t);
-            d.theta
-                .push((g.q[1] - r.q[1]).abs().max((g.q[2] - r.q[2]).abs()));
-            d.x.push((g.q[0] - r.q[0]).abs());
-        }
-        d
+    /// The largest differences over the whole run.
+    pub fn max(&self) -> ModelError {
+        self.max
     }
 
-    /// The largest differences.
-    pub fn max(&self) -> ModelError {
-        let max = |v: &[f64]| v.iter().fold(0.0_f64, |m, &x| m.max(x));
-        ModelError {
-            theta: max(&self.theta),
-            x: max(&self.x),
+    fn push(&mut self, e: ModelError) {
+        self.theta.push(e.theta);
+        self.x.push(e.x);
+    }
+}
+
+/// The summary's figures of the generated model's run, accumulated row by row
+/// (see the module documentation for their definitions).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RowStats {
+    maneuver_end: f64,
+    /// (coast begin, brake) and (end, ∞): the phases without thrust.
+    quiet: [(f64, f64); 2],
+    first: Option<Row<3, 2>>,
+    last: Option<Row<3, 2>>,
+    /// Samples at t ≥ maneuver end, their largest angle, the trapezoid
+    /// integral of ẋ over them, and the first one's time.
+    after: u64,
+    after_swing: f64,
+    after_x_dot_integral: f64,
+    after_t0: f64,
+    peak_angle: (f64, f64),
+    max_energy_change: f64,
+    max_energy_balance: f64,
+    momentum_scale: f64,
+    /// Per quiet phase: samples, the first p_x, the largest change from it.
+    quiet_momentum: [(u64, f64, f64); 2],
+}
+
+impl RowStats {
+    fn new(input: &BangCoastBang<2>) -> Self {
+        let [_, coast_begin, brake, end] = input.phase_times();
+        RowStats {
+            maneuver_end: input.end(),
+            quiet: [(coast_begin, brake), (end, f64::INFINITY)],
+            first: None,
+            last: None,
+            after: 0,
+            after_swing: 0.0,
+            after_x_dot_integral: 0.0,
+            after_t0: 0.0,
+            peak_angle: (0.0, 0.0),
+            max_energy_change: 0.0,
+            max_energy_balance: 0.0,
+            momentum_scale: 0.0,
+            quiet_momentum: [(0, 0.0, 0.0); 2],
         }
+    }
+
+    fn angle(r: &Row<3, 2>) -> f64 {
+        r.q[1].abs().max(r.q[2].abs())
+    }
+
+    fn push(&mut self, r: &Row<3, 2>) {
+        let e0 = self.first.get_or_insert(*r).energy;
+        if r.t >= self.maneuver_end {
+            match (self.after, &self.last) {
+                (0, _) => self.after_t0 = r.t,
+                (_, Some(prev)) => {
+                    self.after_x_dot_integral += 0.5 * (prev.v[0] + r.v[0]) * (r.t - prev.t);
+                }
+                (_, None) => {}
+            }
+            self.after += 1;
+            self.after_swing = self.after_swing.max(Self::angle(r));
+        }
+        let angle = Self::angle(r);
+        if angle > self.peak_angle.0 {
+            self.peak_angle = (angle, r.t);
+        }
+        self.max_energy_change = self.max_energy_change.max((r.energy - e0).abs());
+        self.max_energy_balance = self.max_energy_balance.max(r.energy_balance.abs());
+        self.momentum_scale = self.momentum_scale.max(r.momenta[0].abs());
+        for (&(from, to), (n, p0, change)) in self.quiet.iter().zip(&mut self.quiet_momentum) {
+            if r.t >= from && r.t <= to {
+                if *n == 0 {
+                    *p0 = r.momenta[0];
+                }
+                *n += 1;
+                *change = change.max((r.momenta[0] - *p0).abs());
+            }
+        }
+        self.last = Some(*r);
     }
 }
 
 /// The three models integrated the same way.
 #[derive(Debug, Clone)]
 pub struct Runs {
-    /// The generated model's trajectory.
+    /// The generated model's trajectory at the kept rows (every output sample
+    /// unless the run has more than [`MAX_PLOT_ROWS`]), for the plots.
     pub generated: Trajectory<3, 2>,
-    /// The generated model's samples.
-    pub generated_samples: Vec<Sample<3>>,
     /// The generated model against the hand-written one.
     pub hand_written: Differences,
     /// The generated model against the Newton–Euler one.
     pub newton_euler: Differences,
+    /// Output samples of the run (the CSV's rows).
+    pub samples: u64,
     /// Solver statistics: generated, hand-written, Newton–Euler.
     pub stats: [Stats; 3],
+    row_stats: RowStats,
 }
 
+/// What the generated model's sink reports when a reference model's run
+/// stopped early: that run's own error is then the one to report.
+#[derive(Debug)]
+struct ReferenceStopped;
+
+impl fmt::Display for ReferenceStopped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a reference model's run stopped early")
+    }
+}
+
+impl std::error::Error for ReferenceStopped {}
+
 /// Integrates the generated, hand-written and Newton–Euler models with the
-/// same solver and input. When `csv` is given, the generated model's rows
-/// are streamed to it (the file is renamed into place on success). `name`
-/// (the job's label) only names it in errors.
+/// same solver and input, the references on their own threads, each sample
+/// handed over a bounded channel and compared as it arrives: memory does not
+/// grow with the length of the run. When `csv` is given, the generated
+/// model's rows are streamed to it (the file is renamed into place on
+/// success). `name` (the job's label) only names it in errors.
 pub fn simulate(
     name: &str,
     scenario: &Scenario,
     input: &BangCoastBang<2>,
     csv: Option<&Path>,
 ) -> Result<Runs, AppError> {
-    let sim_error = |model: &'static str| {
-        let scenario = name.to_owned();
-        move |source| AppError::Simulation {
-            scenario,
-            model,
-            source,
-        }
+    let sim_error = |model: &'static str, e: RunError| AppError::Simulation {
+        scenario: name.to_owned(),
+        model,
+        source: e.error,
+        stats: Some(Box::new(e.stats)),
     };
-    let solver = solver(&scenario.simulation).map_err(sim_error("generated"))?;
+    let simulation = &scenario.simulation;
+    let solver = solver(simulation).map_err(|source| AppError::Simulation {
+        scenario: name.to_owned(),
+        model: "generated",
+        source,
+        stats: None,
+    })?;
     let p = scenario.parameters;
     let q0 = Vector3::from(scenario.initial.q());
     let v0 = Vector3::from(scenario.initial.v());
+    let expected_samples = (simulation.t_end / simulation.output_dt).ceil() as u64 + 1;
+    let stride = expected_samples.div_ceil(MAX_PLOT_ROWS).max(1);
 
     let generated = BrickRods::from(p);
-    let mut recorder = Recorder::new(&generated, input);
-    let mut samples = Vec::new();
-    let mut sink = match csv {
-        Some(path) => Some(CsvSink::create(path, &generated, input, &["x"])?),
+    let mut rows = RowBuilder::new(&generated, input);
+    let mut writer = match csv {
+        Some(path) => Some(CsvWriter::<3, 2>::for_system::<BrickRods>(path, &["x"])?),
         None => None,
     };
-    let gen_stats = solver
-        .solve(&generated, input, q0, v0, |s: &Sample<3>| {
-            let Ok(()) = recorder.record(s);
-            samples.push(*s);
-            match sink.as_mut() {
-                Some(sink) => sink.record(s),
-                None => Ok(()),
-            }
-        })
-        .map_err(sim_error("generated"))?;
-    if let Some(sink) = sink {
-        sink.finish()?;
-    }
+    let mut trajectory = Trajectory::new();
+    let mut row_stats = RowStats::new(input);
+    let mut hand_written = Differences::default();
+    let mut newton_euler = Differences::default();
+    let mut window = [ModelError::default(); 2];
+    let mut pending: Option<Row<3, 2>> = None;
+    let mut samples = 0u64;
 
-    let (hw, hw_stats) = solver
-        .solve_collect(&HandWritten(p), input, q0, v0)
-        .map_err(sim_error("hand-written"))?;
-    let (ne, ne_stats) = solver
-        .solve_collect(&NewtonEuler(p), input, q0, v0)
-        .map_err(sim_error("Newton-Euler"))?;
+    let (gen_result, hw_result, ne_result) = std::thread::scope(|scope| {
+        let reference = |system: &'static str| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Sample<3>>(REFERENCE_BUFFER);
+            let solver = &solver;
+            let handle = scope.spawn(move || {
+                let send =
+                    |s: &Sample<3>| tx.send(*s).map_err(|_| "the generated model's run ended");
+                if system == "hand-written" {
+                    solver.solve_with_stats(&HandWritten(p), input, q0, v0, send)
+                } else {
+                    solver.solve_with_stats(&NewtonEuler(p), input, q0, v0, send)
+                }
+            });
+            (rx, handle)
+        };
+        let (hw_rx, hw_handle) = reference("hand-written");
+        let (ne_rx, ne_handle) = reference("Newton-Euler");
+        let gen_result = solver.solve_with_stats(&generated, input, q0, v0, |s: &Sample<3>| {
+            let (Ok(hw), Ok(ne)) = (hw_rx.recv(), ne_rx.recv()) else {
+                return Err(SinkError::from(ReferenceStopped));
+            };
+            debug_assert!(hw.t == s.t && ne.t == s.t, "same solver, same output times");
+            window[0] = window[0].max(ModelError::between(s, &hw));
+            window[1] = window[1].max(ModelError::between(s, &ne));
+            let row = rows.row(s);
+            row_stats.push(&row);
+            if let Some(w) = writer.as_mut() {
+                w.write_row(&row)?;
+            }
+            if samples.is_multiple_of(stride) {
+                trajectory.push(row);
+                hand_written.push(window[0]);
+                newton_euler.push(window[1]);
+                window = [ModelError::default(); 2];
+                pending = None;
+            } else {
+                pending = Some(row);
+            }
+            samples += 1;
+            Ok(())
+        });
+        // Unblocks a reference still sending when the generated run failed.
+        drop((hw_rx, ne_rx));
+        let join = |h: std::thread::ScopedJoinHandle<'_, Result<Stats, RunError>>| {
+            h.join().expect("a reference model's run does not panic")
+        };
+        (gen_result, join(hw_handle), join(ne_handle))
+    });
+    let stopped_by_reference = |e: &RunError| match &e.error {
+        SimError::Sink { source, .. } => source.is::<ReferenceStopped>(),
+        _ => false,
+    };
+    let own_failure = |e: &RunError| !matches!(e.error, SimError::Sink { .. });
+    let gen_stats = match gen_result {
+        Err(e) if stopped_by_reference(&e) => {
+            return Err(match (hw_result, ne_result) {
+                (Err(hw), _) if own_failure(&hw) => sim_error("hand-written", hw),
+                (_, Err(ne)) if own_failure(&ne) => sim_error("Newton-Euler", ne),
+                _ => sim_error("generated", e),
+            });
+        }
+        Err(e) => return Err(sim_error("generated", e)),
+        Ok(stats) => stats,
+    };
+    let hw_stats = hw_result.map_err(|e| sim_error("hand-written", e))?;
+    let ne_stats = ne_result.map_err(|e| sim_error("Newton-Euler", e))?;
+    if let Some(row) = pending {
+        trajectory.push(row);
+        hand_written.push(window[0]);
+        newton_euler.push(window[1]);
+    }
+    if let Some(w) = writer {
+        w.finish()?;
+    }
+    let max = |v: &[f64]| v.iter().fold(0.0_f64, |m, &x| m.max(x));
+    for d in [&mut hand_written, &mut newton_euler] {
+        d.max = ModelError {
+            theta: max(&d.theta),
+            x: max(&d.x),
+        };
+    }
     Ok(Runs {
-        generated: recorder.finish(),
-        hand_written: Differences::between(&samples, &hw),
-        newton_euler: Differences::between(&samples, &ne),
-        generated_samples: samples,
+        generated: trajectory,
+        hand_written,
+        newton_euler,
+        samples,
         stats: [gen_stats, hw_stats, ne_stats],
+        row_stats,
     })
 }
 
@@ -461,55 +652,29 @@ pub struct ProfileSummary {
 }
 
 impl ProfileSummary {
-    /// Computes the summary of one profile's runs.
+    /// The summary of one profile's runs, from the figures accumulated over
+    /// every output sample.
     pub fn new(job: &Job, profile: &BuiltProfile, runs: &Runs) -> Self {
         let p = job.scenario.parameters;
         let input = &profile.input;
-        let rows = &runs.generated.rows;
+        let s = &runs.row_stats;
         let t_end = job.scenario.simulation.t_end;
         let maneuver_end = input.end();
         let total_mass = p.mb + 2.0 * p.mr;
-        let angle = |r: &lagrangian::runtime::Row<3, 2>| r.q[1].abs().max(r.q[2].abs());
-
-        let after: Vec<_> = rows.iter().filter(|r| r.t >= maneuver_end).collect();
-        let ended = maneuver_end < t_end && after.len() >= 2;
-        let residual_swing = ended.then(|| after.iter().fold(0.0_f64, |m, r| m.max(angle(r))));
-        let last = rows
-            .last()
+        let last = s
+            .last
             .expect("a run has at least its first and last sample");
+
+        let ended = maneuver_end < t_end && s.after >= 2;
+        let residual_swing = ended.then_some(s.after_swing);
         let v_rest = BrickRods::from(p).potential_energy(0.0, &Vector3::zeros());
         let swing_energy =
             ended.then(|| last.energy - v_rest - last.momenta[0].powi(2) / (2.0 * total_mass));
-        let drift_velocity = ended.then(|| {
-            let integral: f64 = after
-                .windows(2)
-                .map(|w| 0.5 * (w[0].v[0] + w[1].v[0]) * (w[1].t - w[0].t))
-                .sum();
-            integral / (after[after.len() - 1].t - after[0].t)
-        });
-        let (peak_angle, peak_angle_t) = rows
-            .iter()
-            .map(|r| (angle(r), r.t))
-            .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m });
-        let e0 = rows[0].energy;
-        let max_energy_change = rows
-            .iter()
-            .fold(0.0_f64, |m, r| m.max((r.energy - e0).abs()));
-
-        let [_, coast_begin, brake, end] = input.phase_times();
-        let momentum_scale = rows.iter().fold(0.0_f64, |m, r| m.max(r.momenta[0].abs()));
+        let drift_velocity = ended.then(|| s.after_x_dot_integral / (last.t - s.after_t0));
         let mut drift: Option<f64> = None;
-        for (from, to) in [(coast_begin, brake), (end, f64::INFINITY)] {
-            let window: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.t >= from && r.t <= to)
-                .map(|r| r.momenta[0])
-                .collect();
-            if to > from && window.len() >= 2 && momentum_scale > 0.0 {
-                let change = window
-                    .iter()
-                    .fold(0.0_f64, |m, &x| m.max((x - window[0]).abs()));
-                drift = Some(drift.unwrap_or(0.0).max(change / momentum_scale));
+        for (&(from, to), &(n, _, change)) in s.quiet.iter().zip(&s.quiet_momentum) {
+            if to > from && n >= 2 && s.momentum_scale > 0.0 {
+                drift = Some(drift.unwrap_or(0.0).max(change / s.momentum_scale));
             }
         }
 
@@ -529,10 +694,10 @@ impl ProfileSummary {
             swing_energy,
             drift_velocity,
             com_velocity: last.momenta[0] / total_mass,
-            peak_angle,
-            peak_angle_t,
-            max_energy_balance: runs.generated.max_abs_energy_balance(),
-            max_energy_change,
+            peak_angle: s.peak_angle.0,
+            peak_angle_t: s.peak_angle.1,
+            max_energy_balance: s.max_energy_balance,
+            max_energy_change: s.max_energy_change,
             momentum_drift: drift,
             hand_written: runs.hand_written.max(),
             newton_euler: runs.newton_euler.max(),
@@ -787,6 +952,9 @@ pub enum AppError {
         model: &'static str,
         /// The solver's error, with the time it happened.
         source: SimError,
+        /// How far the run got, when it failed during the run (`None` when
+        /// the solver's options were refused); boxed to keep the error small.
+        stats: Option<Box<Stats>>,
     },
     /// A CSV file could not be written.
     Csv(CsvError),
@@ -838,10 +1006,21 @@ impl fmt::Display for AppError {
                 scenario,
                 model,
                 source,
-            } => write!(
-                f,
-                "{scenario}: the {model} model's integration failed: {source}"
-            ),
+                stats,
+            } => {
+                write!(
+                    f,
+                    "{scenario}: the {model} model's integration failed: {source}"
+                )?;
+                match stats {
+                    Some(s) => write!(
+                        f,
+                        " after {} steps ({} rejected, {} right-hand-side evaluations)",
+                        s.steps, s.rejected_steps, s.rhs_evaluations
+                    ),
+                    None => Ok(()),
+                }
+            }
             AppError::Csv(e) => write!(f, "CSV output failed: {e}"),
             AppError::Plot(e) => write!(f, "plot failed: {e}"),
             AppError::Io {
@@ -990,6 +1169,7 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
             scenario: job.label.clone(),
             model: "generated",
             source,
+            stats: None,
         })?;
     }
 

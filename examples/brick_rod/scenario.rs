@@ -32,6 +32,8 @@
 //! atol = 1e-12          # dopri5 only, default 1e-12
 //! # dt = 1e-3           # s, fixed step: required by rk4 and gauss-legendre, refused by dopri5
 //! output_dt = 0.01      # s, sampling interval of the output, default 0.01
+//! max_steps = 10000000  # step budget of each model's run (accepted plus rejected
+//!                       # steps), default 10000000; exhausting it is an error
 //! ```
 //!
 //! Reading is strict: an unknown key, a value of the wrong type or a missing
@@ -49,7 +51,7 @@
 //! - `t_end` positive; `output_dt` positive and at most `t_end`; `rtol` at least
 //!   [`MIN_RTOL`] and below 1, `atol` positive; `dt` positive and at most `t_end`;
 //!   `dt` only with a fixed-step integrator (and then required), `rtol` and
-//!   `atol` only with dopri5.
+//!   `atol` only with dopri5; `max_steps` a whole number ≥ 1.
 //!
 //! Whether a swing-free `distance` can be reached with the given thrust (it needs
 //! a non-negative coast) is checked when the profile is built, not here.
@@ -68,6 +70,9 @@ pub const DEFAULT_RTOL: f64 = 1e-10;
 pub const DEFAULT_ATOL: f64 = 1e-12;
 /// Default sampling interval of the output (s).
 pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
+/// Default step budget of each model's run: accepted plus rejected steps (the
+/// runtime's default).
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 /// The smallest accepted `rtol`: ten units of round-off, below which an
 /// explicit integrator in f64 cannot control its error.
 pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
@@ -181,6 +186,8 @@ pub struct Simulation {
     pub integrator: Integrator,
     /// Sampling interval of the output (s).
     pub output_dt: f64,
+    /// Step budget of each model's run, accepted plus rejected steps (≥ 1).
+    pub max_steps: u64,
 }
 
 /// The integrator and its settings.
@@ -402,6 +409,7 @@ struct RawSimulation {
     atol: Option<f64>,
     dt: Option<f64>,
     output_dt: Option<f64>,
+    max_steps: Option<i64>,
 }
 
 fn parse(source: &str) -> Result<RawScenario, ScenarioErrorKind> {
@@ -588,6 +596,16 @@ impl RawSimulation {
             self.output_dt.unwrap_or(DEFAULT_OUTPUT_DT),
             t_end,
         )?;
+        let max_steps = match self.max_steps {
+            None => DEFAULT_MAX_STEPS,
+            Some(n) if n >= 1 => n as u64,
+            Some(n) => {
+                return Err(invalid(
+                    "simulation.max_steps",
+                    format!("must be a whole number of at least 1, got {n}"),
+                ));
+            }
+        };
         let name = self.integrator.name();
         let integrator = match self.integrator {
             IntegratorKind::Dopri5 => {
@@ -635,6 +653,7 @@ impl RawSimulation {
             t_end,
             integrator,
             output_dt,
+            max_steps,
         })
     }
 }

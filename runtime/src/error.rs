@@ -5,6 +5,7 @@
 //! generic parameters) at which it happened.
 
 use crate::MassMatrixError;
+use crate::integrate::Stats;
 
 /// Boxed error returned by an output sink.
 pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
@@ -124,5 +125,28 @@ impl SimError {
             option,
             reason: reason.into(),
         }
+    }
+}
+
+/// A [`SimError`] with how far the run got: the [`Stats`] up to the failure,
+/// as [`Solver::solve_with_stats`](crate::Solver::solve_with_stats) returns it.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{error} after {} steps ({} rejected, {} right-hand-side evaluations)",
+    .stats.steps,
+    .stats.rejected_steps,
+    .stats.rhs_evaluations
+)]
+pub struct RunError {
+    /// Why the run stopped.
+    pub error: SimError,
+    /// The counts of the run until it stopped (all zero when it stopped
+    /// before the first step).
+    pub stats: Stats,
+}
+
+impl From<RunError> for SimError {
+    fn from(e: RunError) -> Self {
+        e.error
     }
 }

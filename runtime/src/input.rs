@@ -266,7 +266,8 @@ pub enum CoastTarget {
 /// rest.
 ///
 /// Built for any [`System`](crate::System) from the modal analysis at rest
-/// ([`crate::modal`]): with B = ∂f/∂u at rest and d the thrust direction, the
+/// ([`crate::modal::linearize`], on [`System::jacobians`](crate::System::jacobians):
+/// symbolic for `#[lagrangian]` systems, finite differences otherwise): with B = ∂f/∂u at rest and d the thrust direction, the
 /// excited mode is the oscillatory mode with the largest |φᵀ B d| (φ
 /// mass-normalized). With a distance target the coast follows from the rigid
 /// (zero-frequency) modes: their response to the profile is
@@ -418,7 +419,9 @@ impl<const N: usize, const M: usize> SwingFreeBuilder<N, M> {
         S: crate::System<N, M> + ?Sized,
     {
         /// |φᵀ B d| below this fraction of ‖B d‖ in the M0⁻¹ norm counts as
-        /// not excited: finite-difference noise in B is about 1e-10 relative.
+        /// not excited: B is exact to rounding from symbolic Jacobians, and
+        /// carries about 1e-10 relative noise from the finite-difference
+        /// fallback, so 1e-8 is above the noise of either.
         const EXCITATION_TOLERANCE: f64 = 1e-8;
         /// |a| below this fraction of |thrust| · ‖r‖ counts as no acceleration.
         const ACCELERATION_TOLERANCE: f64 = 1e-12;

@@ -6,9 +6,9 @@
 //! M0 δq̈ + C δq̇ + K δq = B δu,   M0 = M(q0), K = -∂f/∂q, C = -∂f/∂q̇, B = ∂f/∂u,
 //! ```
 //!
-//! with the Jacobians taken by central finite differences (see
-//! [`DEFAULT_RELATIVE_STEP`]). It is a plain function of the [`System`] so that
-//! symbolic Jacobians can later produce the same [`Linearization`] value.
+//! with the Jacobians from [`System::jacobians`]: symbolic for `#[lagrangian]`
+//! systems, central finite differences (see [`DEFAULT_RELATIVE_STEP`]) for any
+//! other [`System`]. [`linearize_with_step`] always takes finite differences.
 //! [`Linearization::modes`] then solves K v = ω² M0 v, and
 //! [`Linearization::state_space`] gives ẋ = A x + B u for x = (q, q̇).
 //!
@@ -170,8 +170,14 @@ impl<const N: usize> Modes<N> {
     }
 }
 
-/// Linearizes `system` about (q0, q̇ = 0, u0) at time `t` with the
-/// [`DEFAULT_RELATIVE_STEP`].
+/// Linearizes `system` about (q0, q̇ = 0, u0) at time `t` from
+/// [`System::jacobians`]: K = −∂f/∂q, C = −∂f/∂q̇, B = ∂f/∂u.
+///
+/// For a `#[lagrangian]` system the Jacobians are symbolic, exact to
+/// rounding; any other system falls back on central differences with the
+/// [`DEFAULT_RELATIVE_STEP`] (the same values as [`linearize_with_step`]).
+/// K omits the term (∂M/∂q) M0⁻¹ f(q0, 0, u0), which vanishes at an
+/// equilibrium; [`crate::linearize::linearize`] keeps it for any point.
 pub fn linearize<S, const N: usize, const M: usize>(
     system: &S,
     t: f64,
@@ -181,7 +187,19 @@ pub fn linearize<S, const N: usize, const M: usize>(
 where
     S: System<N, M> + ?Sized,
 {
-    linearize_with_step(system, t, q0, u0, DEFAULT_RELATIVE_STEP)
+    let v0 = SVector::<f64, N>::zeros();
+    let j = system.jacobians(t, q0, &v0, u0);
+    let (mass, residual) = system.mass_matrix_and_forcing(t, q0, &v0, u0);
+    Linearization {
+        t,
+        q0: *q0,
+        u0: *u0,
+        mass,
+        stiffness: -j.forcing_q,
+        damping: -j.forcing_v,
+        input: j.forcing_u,
+        residual,
+    }
 }
 
 /// Linearizes `system` about (q0, q̇ = 0, u0) by central differences with

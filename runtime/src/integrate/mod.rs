@@ -57,7 +57,7 @@ mod state;
 
 use nalgebra::SVector;
 
-use crate::error::{SimError, SinkError};
+use crate::error::{RunError, SimError, SinkError};
 use crate::{Input, Sample, System};
 use state::{State, next_down, next_up};
 
@@ -415,14 +415,15 @@ impl Solver {
     ///
     /// A sink error stops the run with [`SimError::Sink`]. Any error of the
     /// system, the input or the integration stops it with the matching
-    /// [`SimError`] variant; nothing panics.
+    /// [`SimError`] variant; nothing panics. [`Solver::solve_with_stats`]
+    /// also tells how far a failed run got.
     pub fn solve<S, I, F, E, const N: usize, const M: usize>(
         &self,
         system: &S,
         input: &I,
         q0: SVector<f64, N>,
         v0: SVector<f64, N>,
-        mut sink: F,
+        sink: F,
     ) -> Result<Stats, SimError>
     where
         S: System<N, M> + ?Sized,
@@ -430,19 +431,60 @@ impl Solver {
         F: FnMut(&Sample<N>) -> Result<(), E>,
         E: Into<SinkError>,
     {
+        self.solve_with_stats(system, input, q0, v0, sink)
+            .map_err(|e| e.error)
+    }
+
+    /// [`Solver::solve`], with the [`Stats`] of the run up to the failure in
+    /// the error (its message ends with the steps done and the evaluations).
+    ///
+    /// ```
+    /// use lagrangian_runtime::integrate::Solver;
+    /// use lagrangian_runtime::test_systems::{HarmonicOscillator, ZeroInput};
+    /// use nalgebra::SVector;
+    ///
+    /// let solver = Solver::builder().rk4(0.01).t_span(0.0, 1.0).max_steps(10).build()?;
+    /// let oscillator = HarmonicOscillator { mass: 1.0, stiffness: 1.0 };
+    /// let v = SVector::<f64, 1>::new;
+    /// let e = solver
+    ///     .solve_with_stats(&oscillator, &ZeroInput, v(1.0), v(0.0), |_| Ok::<(), std::io::Error>(()))
+    ///     .unwrap_err();
+    /// assert_eq!(e.stats.steps, 10);
+    /// assert!(e.to_string().ends_with("after 10 steps (0 rejected, 40 right-hand-side evaluations)"), "{e}");
+    /// # Ok::<(), lagrangian_runtime::SimError>(())
+    /// ```
+    pub fn solve_with_stats<S, I, F, E, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        input: &I,
+        q0: SVector<f64, N>,
+        v0: SVector<f64, N>,
+        mut sink: F,
+    ) -> Result<Stats, RunError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+        F: FnMut(&Sample<N>) -> Result<(), E>,
+        E: Into<SinkError>,
+    {
+        let early = |error| RunError {
+            error,
+            stats: Stats::default(),
+        };
         let y0 = State {
             q: q0,
             v: v0,
             w: 0.0,
         };
         if !y0.is_finite() {
-            return Err(SimError::NonFiniteState {
+            return Err(early(SimError::NonFiniteState {
                 t: self.t0,
                 state: y0.state_vec(),
                 work: 0.0,
-            });
+            }));
         }
-        let (switches, t0_is_switch) = prepare_switches(input.switch_times(), self.t0, self.t_end)?;
+        let (switches, t0_is_switch) =
+            prepare_switches(input.switch_times(), self.t0, self.t_end).map_err(early)?;
         let mut run = Run {
             rhs: Rhs {
                 system,
@@ -473,14 +515,14 @@ impl Solver {
             t_end: self.t_end,
             max_steps: self.max_steps,
         };
-        match self.method {
-            Method::Rk4 { dt } => fixed::run(&mut run, &mut rk4::Rk4, y0, t0_is_switch, dt)?,
+        let result = match self.method {
+            Method::Rk4 { dt } => fixed::run(&mut run, &mut rk4::Rk4, y0, t0_is_switch, dt),
             Method::GaussLegendre { dt } => {
                 let mut stepper = gauss_legendre::GaussLegendre::new(
                     self.implicit_tolerance,
                     self.max_iterations,
                 );
-                fixed::run(&mut run, &mut stepper, y0, t0_is_switch, dt)?
+                fixed::run(&mut run, &mut stepper, y0, t0_is_switch, dt)
             }
             Method::Dopri5 {
                 rtol,
@@ -494,10 +536,13 @@ impl Solver {
                     initial_step,
                     max_step: max_step.unwrap_or(self.t_end - self.t0),
                 };
-                dopri5::run(&mut run, &options, y0, t0_is_switch)?
+                dopri5::run(&mut run, &options, y0, t0_is_switch)
             }
-        }
-        Ok(run.rhs.stats)
+        };
+        let stats = run.rhs.stats;
+        result
+            .map(|()| stats)
+            .map_err(|error| RunError { error, stats })
     }
 
     /// [`Solver::solve`] into memory: all samples, in time order, and the stats.
