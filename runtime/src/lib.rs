@@ -16,7 +16,7 @@ pub mod test_systems;
 pub mod trajectory;
 
 pub use csv::{CsvError, CsvSink, CsvWriter};
-pub use error::SimError;
+pub use error::{RunError, SimError};
 pub use input::{BangCoastBang, Input, ProfileError, SwingFree};
 pub use integrate::{Method, Output, Solver, SolverBuilder, Stats};
 pub use sample::Sample;
