@@ -11,39 +11,9 @@
 //!
 //! Run with `cargo run --example burning_brick_rod`.
 
-use lagrangian::lagrangian;
+use lagrangian::models::brick_rod::BurningBrickRods;
 use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::{BangCoastBang, Solver};
-
-/// The brick-rod with time-varying rod mass.
-#[lagrangian(
-    coordinates(x, theta1, theta2),
-    inputs(f1, f2),
-    let mr = mr0 - rate * t,
-    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 2.0],
-    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 2.0],
-    let j = mr * (3.0 * r * r + l * l) / 12.0,
-    kinetic = 0.5 * mb * dt(x).powi(2)
-        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
-        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
-    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
-    power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
-        + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-)]
-#[derive(Debug, Clone, Copy)]
-struct BurningBrickRods {
-    mb: f64,
-    /// Brick width (m); only in the rods' constant z offset, which drops out.
-    #[allow(dead_code)]
-    w: f64,
-    l: f64,
-    r: f64,
-    /// Initial mass of one rod (kg).
-    mr0: f64,
-    /// Mass burnt per second by each rod (kg/s).
-    rate: f64,
-    g: f64,
-}
 
 fn main() {
     let sys = BurningBrickRods {

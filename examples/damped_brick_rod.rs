@@ -15,51 +15,15 @@
 //!
 //! Run with `cargo run --example damped_brick_rod`.
 
+use lagrangian::System;
+use lagrangian::models::brick_rod::DampedBrickRods;
 use lagrangian::nalgebra::{SMatrix, SVector, Vector3};
 use lagrangian::runtime::{Solver, SwingFree};
-use lagrangian::{System, lagrangian};
 
-/// The brick-rod with viscous rail and pivots and linear air drag.
-#[lagrangian(
-    coordinates(x, theta1, theta2),
-    inputs(f1, f2),
-    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 2.0],
-    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 2.0],
-    let j = mr * (3.0 * r * r + l * l) / 12.0,
-    kinetic = 0.5 * mb * dt(x).powi(2)
-        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
-        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
-    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
-    power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
-        + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-    dissipation = 0.5 * cx * dt(x).powi(2)
-        + 0.5 * ctheta * (dt(theta1).powi(2) + dt(theta2).powi(2))
-        + 0.5 * cd * (dt(rod1).norm_squared() + dt(rod2).norm_squared()),
-)]
-#[derive(Debug, Clone, Copy)]
-struct DampedBrickRods {
-    mb: f64,
-    /// Brick width (m); only in the rods' constant z offset, which drops out.
-    #[allow(dead_code)]
-    w: f64,
-    l: f64,
-    r: f64,
-    mr: f64,
-    g: f64,
-    /// Viscous friction of the rail (N s/m).
-    cx: f64,
-    /// Viscous friction of each pivot (N m s/rad).
-    ctheta: f64,
-    /// Linear air drag of each rod's centre of mass (N s/m).
-    cd: f64,
-}
-
-impl DampedBrickRods {
-    /// 2D at (q, q̇).
-    fn two_d(&self, q: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
-        // Q_D·q̇ = −2D, with Q_D the generalized forces at zero thrust.
-        -self.generalized_forces(0.0, q, v, &SVector::zeros()).dot(v)
-    }
+/// 2D at (q, q̇).
+fn two_d(sys: &DampedBrickRods, q: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+    // Q_D·q̇ = −2D, with Q_D the generalized forces at zero thrust.
+    -sys.generalized_forces(0.0, q, v, &SVector::zeros()).dot(v)
 }
 
 /// The same equations of motion, with the thrust alone as generalized force,
@@ -143,7 +107,8 @@ fn main() {
     let integral: f64 = s
         .windows(2)
         .map(|w| {
-            0.5 * (w[1].t - w[0].t) * (sys.two_d(&w[0].q, &w[0].v) + sys.two_d(&w[1].q, &w[1].v))
+            0.5 * (w[1].t - w[0].t)
+                * (two_d(&sys, &w[0].q, &w[0].v) + two_d(&sys, &w[1].q, &w[1].v))
         })
         .sum();
     println!(

@@ -10,6 +10,7 @@
 //!   rods' centres of mass) against its Q and f derived by hand.
 
 use lagrangian::lagrangian;
+use lagrangian::models::brick_rod::DampedBrickRods;
 use lagrangian::nalgebra::{SVector, Vector3};
 use lagrangian::runtime::Solver;
 
@@ -130,39 +131,6 @@ fn oscillator_loses_the_integral_of_two_d() {
         "oscillator: E0 = {e0}, lost {lost}, -W {}, trapezoid ∫2D {integral}",
         -work
     );
-}
-
-/// The brick-rod of `brick-rod.md` with viscous friction on the rail, at the
-/// pivots and a linear air drag on the rods' centres of mass.
-#[lagrangian(
-    coordinates(x, theta1, theta2),
-    inputs(f1, f2),
-    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 2.0],
-    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 2.0],
-    let j = mr * (3.0 * r * r + l * l) / 12.0,
-    kinetic = 0.5 * mb * dt(x).powi(2)
-        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
-        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
-    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
-    power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
-        + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-    dissipation = 0.5 * cx * dt(x).powi(2)
-        + 0.5 * ctheta * (dt(theta1).powi(2) + dt(theta2).powi(2))
-        + 0.5 * cd * (dt(rod1).norm_squared() + dt(rod2).norm_squared()),
-)]
-#[derive(Debug, Clone, Copy)]
-struct DampedBrickRods {
-    mb: f64,
-    /// Brick width (m); only in the rods' constant z offset, which drops out.
-    #[allow(dead_code)]
-    w: f64,
-    l: f64,
-    r: f64,
-    mr: f64,
-    g: f64,
-    cx: f64,
-    ctheta: f64,
-    cd: f64,
 }
 
 /// A hand-written value and the scale of its rounding error.

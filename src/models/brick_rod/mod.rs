@@ -33,7 +33,9 @@
 pub mod generated;
 pub mod hand_written;
 pub mod newton_euler;
+pub mod variants;
 pub use generated::BrickRods;
+pub use variants::{BurningBrickRods, DampedBrickRods};
 
 use std::fmt;
 
