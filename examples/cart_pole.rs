@@ -20,6 +20,8 @@ use lagrangian::runtime::{BangCoastBang, Solver};
     kinetic = 0.5 * mc * dt(x).powi(2) + 0.5 * mp * dt(bob).norm_squared(),
     potential = mp * g * bob[1],
     power = force * dt(x),
+    // Symbolic Jacobians for the linearization about the hanging pole.
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy)]
 pub struct CartPole {

@@ -18,6 +18,8 @@ use lagrangian::runtime::Solver;
     let bob = [r * theta.sin(), -r * theta.cos()],
     kinetic = 0.5 * m * dt(bob).norm_squared(),
     potential = 0.5 * k * (r - r0).powi(2) + m * g * bob[1],
+    // Symbolic Jacobians for the linearization about equilibrium.
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy)]
 pub struct ElasticPendulum {

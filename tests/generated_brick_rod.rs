@@ -110,10 +110,16 @@ fn mass_matrix_and_forcing_match_the_hand_written_equations() {
             close(fg[i], fh[i], f_scale[i], &format!("f[{i}]"));
         }
 
-        // The combined function computes the same values.
+        // The combined function computes the same values, up to the rounding
+        // of additions it groups differently (its partial sums are shared
+        // across M and f).
         let (m2, f2) = gen_sys.mass_matrix_and_forcing(0.0, &q, &v, &u);
-        assert_eq!(m2, mg);
-        assert_eq!(f2, fg);
+        for i in 0..3 {
+            for k in 0..3 {
+                close(m2[(i, k)], mh[(i, k)], m_scale[(i, k)], "combined M");
+            }
+            close(f2[i], fh[i], f_scale[i], "combined f");
+        }
 
         // Energies, forces and momenta.
         let e_scale =

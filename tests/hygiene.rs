@@ -100,7 +100,14 @@ fn equations_are_the_hand_written_ones() {
     }
     let (m2, f2) = P.mass_matrix_and_forcing(0.0, &q, &dq, &input);
     assert_eq!(m2, m);
-    assert_eq!(f2, f);
+    for i in 0..2 {
+        assert!(
+            close(f2[i], want[i]),
+            "combined f[{i}] = {}, want {}",
+            f2[i],
+            want[i]
+        );
+    }
 
     let t = 0.5 * P.q * xd * xd + 0.5 * P.m * ud * ud;
     assert!(close(P.kinetic_energy(0.0, &q, &dq), t));

@@ -191,8 +191,14 @@ fn check_system<S, const N: usize, const K: usize>(
             close(f[i], h.f[i], TOL, &format!("f[{i}]"));
         }
         let (m2, f2) = sys.mass_matrix_and_forcing(t, &q, &v, &u);
-        assert_eq!(m2, m, "mass_matrix_and_forcing computes the same M");
-        assert_eq!(f2, f, "mass_matrix_and_forcing computes the same f");
+        // The same values up to the rounding of additions grouped
+        // differently (partial sums shared across M and f).
+        for i in 0..N {
+            for j in 0..N {
+                close(m2[(i, j)], h.m[i][j], TOL, &format!("combined M[{i}][{j}]"));
+            }
+            close(f2[i], h.f[i], TOL, &format!("combined f[{i}]"));
+        }
         close(sys.kinetic_energy(t, &q, &v), h.t, TOL, "T");
         close(sys.potential_energy(t, &q), h.v, TOL, "V");
         let gq = sys.generalized_forces(t, &q, &v, &u);

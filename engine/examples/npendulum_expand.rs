@@ -63,10 +63,12 @@ fn indexed_declaration(n: usize) -> (TokenStream, TokenStream) {
     (attr, item)
 }
 
-/// Median expansion time over five runs, and the M+f op count.
-fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize) {
+/// Median expansion time over five runs, the M+f op count and the size of
+/// the emitted tokens (bytes of their text).
+fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize, usize) {
     let mut times = Vec::new();
     let mut ops = 0;
+    let mut bytes = 0;
     for _ in 0..5 {
         let t = Instant::now();
         let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
@@ -80,10 +82,20 @@ fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize) {
             .find(|(name, _)| *name == "mass_matrix_and_forcing")
             .map(|(_, p)| p.op_count())
             .unwrap();
-        std::hint::black_box(toks);
+        bytes = toks.to_string().len();
     }
     times.sort_by(f64::total_cmp);
-    (times[2], ops)
+    (times[2], ops, bytes)
+}
+
+/// Least-squares slope of log y against log x: the exponent p of y ~ xᵖ.
+fn exponent(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    sxy / sxx
 }
 
 fn main() {
@@ -91,17 +103,31 @@ fn main() {
         show(3);
         return;
     }
-    for n in [2usize, 5, 10, 20] {
+    let mut fits: [Vec<(f64, f64)>; 3] = Default::default();
+    for n in [2usize, 3, 5, 10, 20] {
         let (attr, item) = declaration(n);
-        let (time, ops) = measure(&attr, &item);
+        let (time, ops, bytes) = measure(&attr, &item);
         let (iattr, iitem) = indexed_declaration(n);
-        let (itime, iops) = measure(&iattr, &iitem);
+        let (itime, iops, _) = measure(&iattr, &iitem);
         println!(
-            "N = {n:2}: expansion median {time:.4} s, M+f ops {ops}; \
+            "N = {n:2}: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes; \
              indexed syntax: {itime:.4} s, M+f ops {iops}"
         );
         assert_eq!(ops, iops, "the two declarations differ");
+        if n >= 5 {
+            let x = n as f64;
+            fits[0].push((x, itime));
+            fits[1].push((x, bytes as f64));
+            fits[2].push((x, ops as f64));
+        }
     }
+    println!(
+        "fitted exponents over N = 5..20 (y ~ N^p): expansion time (indexed) {:.2}, \
+         emitted bytes {:.2}, M+f ops {:.2}",
+        exponent(&fits[0]),
+        exponent(&fits[1]),
+        exponent(&fits[2])
+    );
 }
 
 #[allow(dead_code)]

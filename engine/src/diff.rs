@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use crate::expr::{Func, Graph, Id, Node, Sym};
+use crate::expr::{Func, FxHashMap, Graph, Id, Node, Sym};
 
 /// A registered tangent direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -19,7 +19,7 @@ pub struct Tangent(u32);
 pub struct Differentiator {
     seeds: Vec<Vec<(Sym, Id)>>,
     by_seeds: HashMap<Vec<(Sym, Id)>, Tangent>,
-    memo: HashMap<(Id, Tangent), Id>,
+    memo: FxHashMap<(Id, Tangent), Id>,
 }
 
 impl Differentiator {

@@ -7,7 +7,7 @@
 //! tokens; rendering inlines locals used exactly once, which changes the text
 //! but not the operations.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -70,8 +70,8 @@ impl Program {
     /// Builds the program for `roots`, one `let` per distinct reachable node.
     pub fn new(g: &Graph, roots: &[Id]) -> Program {
         let reachable = g.reachable(roots);
-        let mut local_of: HashMap<Id, usize> = HashMap::new();
-        let mut sin_cos: HashMap<Id, (Option<Id>, Option<Id>)> = HashMap::new();
+        let mut local_of: HashMap<Id, usize> = HashMap::default();
+        let mut sin_cos: HashMap<Id, (Option<Id>, Option<Id>)> = HashMap::default();
         for &id in &reachable {
             if let Node::Func(f @ (Func::Sin | Func::Cos), a) = *g.node(id) {
                 let e = sin_cos.entry(a).or_default();
@@ -153,6 +153,143 @@ impl Program {
         }
     }
 
+    /// [`Program::new`], then partial sums shared between sums
+    /// ([`Program::share_pairs`]): what the macro emits. Values can
+    /// differ from the graph's in rounding, since additions are regrouped.
+    pub fn optimized(g: &Graph, roots: &[Id]) -> Program {
+        let mut p = Program::new(g, roots);
+        p.share_pairs();
+        p
+    }
+
+    /// Shares partial sums and products: while some pair of terms `a ± b`
+    /// (coefficients of equal magnitude) occurs in two or more sums, or some
+    /// pair of factors `aⁱ·bʲ` (positive powers) in two or more products,
+    /// the most frequent pair becomes a local of its own and each holder
+    /// reads it instead (Paar's greedy algorithm for common subexpressions of
+    /// linear forms). Prefix and suffix sums, such as the velocities of the
+    /// links of a chain, become running sums: O(N) additions, not O(N²).
+    /// The rewrite is exact up to the order of the additions and
+    /// multiplications.
+    pub fn share_pairs(&mut self) {
+        let mut lets: Vec<Let> = std::mem::take(&mut self.lets);
+        let original = lets.len();
+        let mut pairs = PairIndex::default();
+        for (i, l) in lets.iter().enumerate() {
+            pairs.count(i, l);
+        }
+        pairs.fill_heap();
+        let mut changed = false;
+        while let Some(key) = pairs.most_frequent() {
+            changed = true;
+            let (x, y, tag) = key;
+            let holders: Vec<usize> = pairs.holders(&key);
+            // A sum or product that is exactly the pair is the shared local
+            // already.
+            let existing = holders
+                .iter()
+                .copied()
+                .find(|&i| whole_pair(&lets[i].op) == Some(key));
+            let local = match existing {
+                Some(i) => lets[i].targets[0],
+                None => {
+                    self.locals += 1;
+                    self.locals - 1
+                }
+            };
+            for i in holders {
+                if Some(i) == existing || !holds(&lets[i].op, key) {
+                    continue;
+                }
+                pairs.remove(&lets[i]);
+                match &mut lets[i].op {
+                    Op::Sum(_, terms) => {
+                        let ix = find(terms, x).expect("held");
+                        let kx = terms[ix].1;
+                        terms[ix] = (Operand::Local(local), kx);
+                        let iy = find(terms, y).expect("held");
+                        terms.remove(iy);
+                    }
+                    Op::Product(factors) => {
+                        let ix = find(factors, x).expect("held");
+                        factors[ix] = (Operand::Local(local), 1);
+                        let iy = find(factors, y).expect("held");
+                        factors.remove(iy);
+                    }
+                    _ => unreachable!("only sums and products hold pairs"),
+                }
+                pairs.add(i, &lets[i]);
+            }
+            if existing.is_none() {
+                let op = match tag {
+                    Tag::Plus => Op::Sum(0.0, vec![(x.operand(), 1.0), (y.operand(), 1.0)]),
+                    Tag::Minus => Op::Sum(0.0, vec![(x.operand(), 1.0), (y.operand(), -1.0)]),
+                    Tag::Powers(ex, ey) => Op::Product(vec![(x.operand(), ex), (y.operand(), ey)]),
+                };
+                let l = Let {
+                    targets: vec![local],
+                    op,
+                };
+                pairs.add(lets.len(), &l);
+                lets.push(l);
+            }
+        }
+        let new_lets = lets.split_off(original);
+        if !changed {
+            self.lets = lets;
+            return;
+        }
+        // Every local defined before it is read: the program's order, each
+        // new partial sum placed just before its first reader.
+        lets.extend(new_lets);
+        let mut defined_by = vec![usize::MAX; self.locals];
+        for (i, l) in lets.iter().enumerate() {
+            for &t in &l.targets {
+                defined_by[t] = i;
+            }
+        }
+        let original = lets.len();
+        let mut placed = vec![false; lets.len()];
+        let mut order: Vec<usize> = Vec::with_capacity(lets.len());
+        for root in 0..original {
+            let mut stack = vec![(root, false)];
+            while let Some((i, ready)) = stack.pop() {
+                if placed[i] {
+                    continue;
+                }
+                if ready {
+                    placed[i] = true;
+                    order.push(i);
+                    continue;
+                }
+                stack.push((i, true));
+                lets[i].op.for_each_operand(&mut |o| {
+                    if let Operand::Local(x) = o
+                        && !placed[defined_by[*x]]
+                    {
+                        stack.push((defined_by[*x], false));
+                    }
+                });
+            }
+        }
+        let mut slots: Vec<Option<Let>> = lets.into_iter().map(Some).collect();
+        self.lets = order
+            .into_iter()
+            .map(|i| slots[i].take().expect("each let placed once"))
+            .collect();
+        let mut uses = vec![0usize; self.locals];
+        let mut count = |o: &Operand| {
+            if let Operand::Local(l) = o {
+                uses[*l] += 1;
+            }
+        };
+        for l in &self.lets {
+            l.op.for_each_operand(&mut count);
+        }
+        self.outputs.iter().for_each(&mut count);
+        self.uses = uses;
+    }
+
     /// Evaluates the program.
     pub fn eval(&self, env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
         let mut v = vec![0.0; self.locals];
@@ -205,6 +342,229 @@ impl Program {
             })
             .sum()
     }
+}
+
+/// How the two operands of a pair combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum Tag {
+    /// `x + y` (terms with equal coefficients).
+    Plus,
+    /// `x − y` (opposite coefficients).
+    Minus,
+    /// `xⁱ·yʲ`.
+    Powers(i32, i32),
+}
+
+/// A pair of operands, keys ordered.
+type PairKey = (OperandKey, OperandKey, Tag);
+
+/// Longest sum or product whose pairs are counted (quadratic in its length).
+const MAX_PAIRED_TERMS: usize = 64;
+
+/// Position of the operand `x` in a sum's terms or a product's factors.
+fn find<T>(items: &[(Operand, T)], x: OperandKey) -> Option<usize> {
+    items.iter().position(|(o, _)| OperandKey::of(o) == x)
+}
+
+/// The pair of two sum terms, if their coefficients have equal magnitude.
+fn sum_pair(a: &(Operand, f64), b: &(Operand, f64)) -> Option<PairKey> {
+    if a.1.abs() != b.1.abs() {
+        return None;
+    }
+    let (x, y) = ordered(&a.0, &b.0);
+    Some((x, y, if a.1 == b.1 { Tag::Plus } else { Tag::Minus }))
+}
+
+/// The pair of two product factors, if both powers are positive.
+fn product_pair(a: &(Operand, i32), b: &(Operand, i32)) -> Option<PairKey> {
+    if a.1 <= 0 || b.1 <= 0 {
+        return None;
+    }
+    let (a, b) = if OperandKey::of(&a.0) <= OperandKey::of(&b.0) {
+        (a, b)
+    } else {
+        (b, a)
+    };
+    Some((
+        OperandKey::of(&a.0),
+        OperandKey::of(&b.0),
+        Tag::Powers(a.1, b.1),
+    ))
+}
+
+/// The pair an operation is, exactly: `x ± y` with `x`'s coefficient 1, or
+/// `xⁱ·yʲ`.
+fn whole_pair(op: &Op) -> Option<PairKey> {
+    match op {
+        Op::Sum(c, t) if *c == 0.0 && t.len() == 2 => {
+            let k = sum_pair(&t[0], &t[1])?;
+            let kx = t[find(t, k.0)?].1;
+            (kx == 1.0).then_some(k)
+        }
+        Op::Product(f) if f.len() == 2 => product_pair(&f[0], &f[1]),
+        _ => None,
+    }
+}
+
+/// True if the operation holds the pair `key` among its operands.
+fn holds(op: &Op, key: PairKey) -> bool {
+    match op {
+        Op::Sum(_, t) => match (find(t, key.0), find(t, key.1)) {
+            (Some(a), Some(b)) => sum_pair(&t[a], &t[b]) == Some(key),
+            _ => false,
+        },
+        Op::Product(f) => match (find(f, key.0), find(f, key.1)) {
+            (Some(a), Some(b)) => product_pair(&f[a], &f[b]) == Some(key),
+            _ => false,
+        },
+        _ => false,
+    }
+}
+
+/// The pairs of terms of a program's sums, counted, with the sums holding
+/// each, and a heap to find the most frequent (stale entries skipped).
+#[derive(Default)]
+struct PairIndex {
+    counts: HashMap<PairKey, usize>,
+    holders: HashMap<PairKey, Vec<usize>>,
+    heap: std::collections::BinaryHeap<(usize, std::cmp::Reverse<PairKey>)>,
+}
+
+impl PairIndex {
+    /// Calls `f` on each pair of the sum or product `l` that can be shared:
+    /// those of three or more operands, and two-operand ones that are a pair
+    /// themselves.
+    fn each_pair(l: &Let, mut f: impl FnMut(PairKey)) {
+        fn all<T>(
+            items: &[(Operand, T)],
+            pair: impl Fn(&(Operand, T), &(Operand, T)) -> Option<PairKey>,
+            f: &mut impl FnMut(PairKey),
+        ) {
+            if items.len() > MAX_PAIRED_TERMS {
+                return;
+            }
+            for (i, a) in items.iter().enumerate() {
+                for b in &items[i + 1..] {
+                    if let Some(k) = pair(a, b) {
+                        f(k);
+                    }
+                }
+            }
+        }
+        if let Some(k) = whole_pair(&l.op) {
+            f(k);
+            return;
+        }
+        match &l.op {
+            Op::Sum(_, t) if t.len() >= 3 => all(t, sum_pair, &mut f),
+            Op::Product(p) if p.len() >= 3 => all(p, product_pair, &mut f),
+            _ => {}
+        }
+    }
+
+    /// Counts the pairs of `l`, without queueing them (see `fill_heap`).
+    fn count(&mut self, i: usize, l: &Let) {
+        Self::each_pair(l, |k| {
+            *self.counts.entry(k).or_insert(0) += 1;
+            self.holders.entry(k).or_default().push(i);
+        });
+    }
+
+    /// Queues every pair counted twice or more.
+    fn fill_heap(&mut self) {
+        let mut entries: Vec<(usize, std::cmp::Reverse<PairKey>)> = self
+            .counts
+            .iter()
+            .filter(|(_, n)| **n >= 2)
+            .map(|(k, n)| (*n, std::cmp::Reverse(*k)))
+            .collect();
+        entries.sort_unstable();
+        self.heap = entries.into();
+    }
+
+    fn add(&mut self, i: usize, l: &Let) {
+        Self::each_pair(l, |k| {
+            let n = self.counts.entry(k).or_insert(0);
+            *n += 1;
+            self.holders.entry(k).or_default().push(i);
+            if *n >= 2 {
+                self.heap.push((*n, std::cmp::Reverse(k)));
+            }
+        });
+    }
+
+    fn remove(&mut self, l: &Let) {
+        Self::each_pair(l, |k| {
+            // A pair just taken is no longer counted.
+            // The heap keeps the older, larger count; `most_frequent`
+            // corrects it when it comes up.
+            if let Some(n) = self.counts.get_mut(&k)
+                && *n > 0
+            {
+                *n -= 1;
+            }
+        });
+    }
+
+    /// The pair held by the most sums (at least two of them); ties go to the
+    /// lowest key, so the result is deterministic.
+    fn most_frequent(&mut self) -> Option<PairKey> {
+        while let Some((n, std::cmp::Reverse(k))) = self.heap.pop() {
+            let now = self.counts.get(&k).copied().unwrap_or(0);
+            if now < n {
+                // Counted down since it was queued: queued again as it is.
+                if now >= 2 {
+                    self.heap.push((now, std::cmp::Reverse(k)));
+                }
+                continue;
+            }
+            if now == n && n >= 2 {
+                // Taken: its holders are rewritten, so it counts no more.
+                self.counts.remove(&k);
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    /// The sums that held `k` at some point, each once, in order.
+    fn holders(&mut self, k: &PairKey) -> Vec<usize> {
+        let mut h = self.holders.remove(k).unwrap_or_default();
+        h.sort_unstable();
+        h.dedup();
+        h
+    }
+}
+
+/// An operand as a hashable, totally ordered key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum OperandKey {
+    Num(u64),
+    Sym(Sym),
+    Local(usize),
+}
+
+impl OperandKey {
+    fn of(o: &Operand) -> OperandKey {
+        match *o {
+            Operand::Num(x) => OperandKey::Num(x.to_bits()),
+            Operand::Sym(s) => OperandKey::Sym(s),
+            Operand::Local(l) => OperandKey::Local(l),
+        }
+    }
+
+    fn operand(self) -> Operand {
+        match self {
+            OperandKey::Num(b) => Operand::Num(f64::from_bits(b)),
+            OperandKey::Sym(s) => Operand::Sym(s),
+            OperandKey::Local(l) => Operand::Local(l),
+        }
+    }
+}
+
+fn ordered(a: &Operand, b: &Operand) -> (OperandKey, OperandKey) {
+    let (a, b) = (OperandKey::of(a), OperandKey::of(b));
+    if a <= b { (a, b) } else { (b, a) }
 }
 
 fn operand(g: &Graph, local_of: &HashMap<Id, usize>, id: Id) -> Operand {

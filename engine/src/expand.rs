@@ -407,8 +407,9 @@ pub struct Derived {
     pub graph: Graph,
     /// M, f and the rest.
     pub equations: Equations,
-    /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
-    pub jacobians: Jacobians,
+    /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization, when the
+    /// attribute asks for them (`jacobians`).
+    pub jacobians: Option<Jacobians>,
 }
 
 impl Derived {
@@ -557,9 +558,11 @@ impl Derived {
                 stub: stub_of(&model),
             }
         })?;
-        let jacobians = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
+        let jacobians = attr.jacobians.map(|_| {
+            let j = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
+            factored_jacobians(&mut graph, j)
+        });
         let equations = factored(&mut graph, equations);
-        let jacobians = factored_jacobians(&mut graph, jacobians);
         if graph.over_budget() {
             return Err(Failure {
                 error: syn::Error::new(
@@ -653,16 +656,28 @@ impl Derived {
         let mut mf = self.mass_roots();
         mf.extend(&eq.forcing);
         vec![
-            ("mass_matrix", Program::new(&self.graph, &self.mass_roots())),
-            ("forcing", Program::new(&self.graph, &eq.forcing)),
-            ("mass_matrix_and_forcing", Program::new(&self.graph, &mf)),
-            ("kinetic_energy", Program::new(&self.graph, &[eq.kinetic])),
+            (
+                "mass_matrix",
+                Program::optimized(&self.graph, &self.mass_roots()),
+            ),
+            ("forcing", Program::optimized(&self.graph, &eq.forcing)),
+            (
+                "mass_matrix_and_forcing",
+                Program::optimized(&self.graph, &mf),
+            ),
+            (
+                "kinetic_energy",
+                Program::optimized(&self.graph, &[eq.kinetic]),
+            ),
             (
                 "potential_energy",
-                Program::new(&self.graph, &[eq.potential]),
+                Program::optimized(&self.graph, &[eq.potential]),
             ),
-            ("generalized_forces", Program::new(&self.graph, &eq.forces)),
-            ("momenta", Program::new(&self.graph, &eq.momenta)),
+            (
+                "generalized_forces",
+                Program::optimized(&self.graph, &eq.forces),
+            ),
+            ("momenta", Program::optimized(&self.graph, &eq.momenta)),
         ]
     }
 
@@ -782,34 +797,78 @@ impl Derived {
             Ret::Vector,
             Args::Velocities,
         );
-        // Jacobians, each matrix in column-major order.
-        let jac = &self.jacobians;
-        let col_major = |m: &[Vec<Id>], cols: usize| -> Vec<Id> {
-            (0..cols)
-                .flat_map(|c| m.iter().map(move |row| row[c]))
-                .collect()
-        };
-        let mut jac_roots = col_major(&jac.forcing_q, n);
-        jac_roots.extend(col_major(&jac.forcing_v, n));
-        jac_roots.extend(col_major(&jac.forcing_u, k));
-        let forcing_jacobians = gen_fn(
-            "forcing_jacobians",
-            "The Jacobians (∂f/∂q, ∂f/∂q̇, ∂f/∂u) of the right-hand side, derived symbolically.",
-            &jac_roots,
-            Ret::Jacobians,
-            Args::Inputs,
-        );
-        let dm_roots: Vec<Id> = jac.mass_q.iter().flat_map(|m| col_major(m, n)).collect();
-        let mass_derivatives = gen_fn(
-            "mass_matrix_derivatives",
-            "The derivatives ∂M/∂q_k of the mass matrix, one matrix per coordinate, derived symbolically.",
-            &dm_roots,
-            Ret::MatrixArray,
-            Args::Positions,
-        );
         let sigs = Signatures::new(&na, n, k);
         let Signatures { t, q, v, u, .. } = &sigs;
-        let trait_impl = sigs.trait_impl(name, krate, |method, call| quote!(Self::#method(#call)));
+        // Jacobians, each matrix in column-major order.
+        let jacobians = match &self.jacobians {
+            Some(jac) => {
+                let col_major = |m: &[Vec<Id>], cols: usize| -> Vec<Id> {
+                    (0..cols)
+                        .flat_map(|c| m.iter().map(move |row| row[c]))
+                        .collect()
+                };
+                let mut jac_roots = col_major(&jac.forcing_q, n);
+                jac_roots.extend(col_major(&jac.forcing_v, n));
+                jac_roots.extend(col_major(&jac.forcing_u, k));
+                let forcing_jacobians = gen_fn(
+                    "forcing_jacobians",
+                    "The Jacobians (∂f/∂q, ∂f/∂q̇, ∂f/∂u) of the right-hand side, derived symbolically.",
+                    &jac_roots,
+                    Ret::Jacobians,
+                    Args::Inputs,
+                );
+                let dm_roots: Vec<Id> = jac.mass_q.iter().flat_map(|m| col_major(m, n)).collect();
+                let mass_derivatives = gen_fn(
+                    "mass_matrix_derivatives",
+                    "The derivatives ∂M/∂q_k of the mass matrix, one matrix per coordinate, derived symbolically.",
+                    &dm_roots,
+                    Ret::MatrixArray,
+                    Args::Positions,
+                );
+                quote! {
+                    #forcing_jacobians
+                    #mass_derivatives
+                    /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k together, derived symbolically.
+                    #[inline]
+                    pub fn jacobians(
+                        &self,
+                        #t: f64,
+                        #q: &#na::SVector<f64, #nl>,
+                        #v: &#na::SVector<f64, #nl>,
+                        #u: &#na::SVector<f64, #kl>,
+                    ) -> #krate::__private::Jacobians<#nl, #kl> {
+                        let (forcing_q, forcing_v, forcing_u) = self.forcing_jacobians(#t, #q, #v, #u);
+                        #krate::__private::Jacobians {
+                            forcing_q,
+                            forcing_v,
+                            forcing_u,
+                            mass_q: self.mass_matrix_derivatives(#t, #q),
+                        }
+                    }
+                }
+            }
+            None => quote! {
+                /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k together, by central finite
+                /// differences (`jacobians` in `#[lagrangian(...)]` derives them
+                /// symbolically instead).
+                #[inline]
+                pub fn jacobians(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #krate::__private::Jacobians<#nl, #kl> {
+                    <Self as #krate::__private::System<#nl, #kl>>::jacobians(self, #t, #q, #v, #u)
+                }
+            },
+        };
+        let trait_impl = sigs.trait_impl(
+            name,
+            krate,
+            self.jacobians.is_some(),
+            |method, call| quote!(Self::#method(#call)),
+        );
         quote! {
             impl #name {
                 /// Names of the generalized coordinates, in declaration order.
@@ -823,25 +882,7 @@ impl Derived {
                 #potential
                 #forces
                 #momenta
-                #forcing_jacobians
-                #mass_derivatives
-                /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k together, derived symbolically.
-                #[inline]
-                pub fn jacobians(
-                    &self,
-                    #t: f64,
-                    #q: &#na::SVector<f64, #nl>,
-                    #v: &#na::SVector<f64, #nl>,
-                    #u: &#na::SVector<f64, #kl>,
-                ) -> #krate::__private::Jacobians<#nl, #kl> {
-                    let (forcing_q, forcing_v, forcing_u) = self.forcing_jacobians(#t, #q, #v, #u);
-                    #krate::__private::Jacobians {
-                        forcing_q,
-                        forcing_v,
-                        forcing_u,
-                        mass_q: self.mass_matrix_derivatives(#t, #q),
-                    }
-                }
+                #jacobians
                 /// The accelerations q̈ = M⁻¹ f by Cholesky factorization; an error,
                 /// never NaN, when M is not positive definite or not finite.
                 #[inline]
@@ -867,7 +908,7 @@ impl Derived {
         let (nl, kl) = (lit(n), lit(k));
         let krate = &m.krate;
         let na = quote!(#krate::__private::nalgebra);
-        let program = Program::new(&self.graph, roots);
+        let program = Program::optimized(&self.graph, roots);
         let used: HashSet<Sym> = program.symbols.iter().copied().collect();
         let sigs = Signatures::new(&na, n, k);
         let vel_names = velocity_names(m);
@@ -1152,6 +1193,7 @@ impl Signatures {
         &self,
         name: &Ident,
         krate: &TokenStream,
+        with_jacobians: bool,
         body: impl Fn(Ident, TokenStream) -> TokenStream,
     ) -> TokenStream {
         let Signatures {
@@ -1172,7 +1214,21 @@ impl Signatures {
         let b_q = body(m("generalized_forces"), quote!(self, #t, #q, #v, #u));
         let b_p = body(m("momenta"), quote!(self, #t, #q, #v));
         let b_a = body(m("accelerations"), quote!(self, #t, #q, #v, #u));
-        let b_j = body(m("jacobians"), quote!(self, #t, #q, #v, #u));
+        let jacobians = with_jacobians.then(|| {
+            let b_j = body(m("jacobians"), quote!(self, #t, #q, #v, #u));
+            quote! {
+                #[inline]
+                fn jacobians(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> #krate::__private::Jacobians<#nl, #kl> {
+                    #b_j
+                }
+            }
+        });
         quote! {
             #[automatically_derived]
             impl #krate::__private::System<#nl, #kl> for #name {
@@ -1234,16 +1290,7 @@ impl Signatures {
                 ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
                     #b_a
                 }
-                #[inline]
-                fn jacobians(
-                    &self,
-                    #t: f64,
-                    #q: &#na::SVector<f64, #nl>,
-                    #v: &#na::SVector<f64, #nl>,
-                    #u: &#na::SVector<f64, #kl>,
-                ) -> #krate::__private::Jacobians<#nl, #kl> {
-                    #b_j
-                }
+                #jacobians
             }
         }
     }
@@ -1260,7 +1307,7 @@ fn stub(m: &Model) -> TokenStream {
     let coords = Model::strings(&m.coords);
     let inputs = Model::strings(&m.inputs);
     let sigs = Signatures::new(&quote!(#krate::__private::nalgebra), n, k);
-    let trait_impl = sigs.trait_impl(name, krate, |_, args| {
+    let trait_impl = sigs.trait_impl(name, krate, true, |_, args| {
         quote!({
             let _ = (#args);
             ::core::unreachable!("the #[lagrangian] declaration has errors")

@@ -7,14 +7,16 @@
 //! non-numeric factor: `Σ kᵢ·C·Rᵢ → C·Σ kᵢ·Rᵢ`, bottom-up, once per node. The
 //! rewrite is exact algebra; values change only by rounding.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
+
+use rustc_hash::FxHashMap as HashMap;
 
 use crate::expr::{Graph, Id, Node};
 
 /// Rewrites `roots` with common factors pulled out of sums. Memoized over
 /// the DAG; iterative, so deep expressions cannot overflow the stack.
 pub fn factor(g: &mut Graph, roots: &[Id]) -> Vec<Id> {
-    let mut memo: HashMap<Id, Id> = HashMap::new();
+    let mut memo: HashMap<Id, Id> = HashMap::default();
     for &root in roots {
         let mut stack = vec![(root, false)];
         while let Some((id, expanded)) = stack.pop() {
@@ -38,16 +40,21 @@ fn rebuild(g: &mut Graph, id: Id, memo: &HashMap<Id, Id>) -> Id {
     match g.node(id).clone() {
         Node::Const(_) | Node::Sym(_) => id,
         Node::Add(c, terms) => {
-            let terms: Vec<(Id, f64)> = terms.iter().map(|(t, k)| (m(t), k.get())).collect();
-            if c.get() == 0.0
-                && let Some(f) = factor_terms(g, &terms)
-            {
-                return f;
-            }
+            // Rebuilt terms may be sums themselves (a negated product is
+            // `−1·p`): merged first, so their factors are seen.
             let cst = g.constant(c.get());
-            let mut items = terms;
+            let mut items: Vec<(Id, f64)> = terms.iter().map(|(t, k)| (m(t), k.get())).collect();
             items.push((cst, 1.0));
-            g.sum(&items)
+            let merged = g.sum(&items);
+            match g.node(merged).clone() {
+                Node::Add(c, t) => {
+                    let t: Vec<(Id, f64)> = t.iter().map(|(x, k)| (*x, k.get())).collect();
+                    let grouped = group(g, &t);
+                    let cst = g.constant(c.get());
+                    g.sum(&[(grouped, 1.0), (cst, 1.0)])
+                }
+                _ => merged,
+            }
         }
         Node::Mul(factors) => {
             // A factor whose terms are all negative is negated, the sign moved
@@ -85,6 +92,100 @@ fn rebuild(g: &mut Graph, id: Id, memo: &HashMap<Id, Id>) -> Id {
             g.atan2(y, x)
         }
     }
+}
+
+/// Distributes the terms of the sum `id` one level: a term `k·C·S`, where
+/// `S` is the only sum among its factors (to the first power), becomes the
+/// terms `k·C·sᵢ` of `S`; the new terms are not distributed further. Like
+/// terms then merge, so contributions that cancel only once multiplied out
+/// (the `θ̇ᵢθ̇ⱼ` terms that ∂L/∂q and d/dt ∂L/∂q̇ share, whose sums carry
+/// different factors) do cancel. [`factor`] regroups what is left.
+pub fn distribute_once(g: &mut Graph, id: Id) -> Id {
+    let Node::Add(c, terms) = g.node(id).clone() else {
+        return id;
+    };
+    let mut items: Vec<(Id, f64)> = Vec::with_capacity(terms.len() * 2 + 1);
+    items.push((g.constant(c.get()), 1.0));
+    for &(t, k) in terms.iter() {
+        let k = k.get();
+        let Node::Mul(factors) = g.node(t).clone() else {
+            items.push((t, k));
+            continue;
+        };
+        let mut sums = factors
+            .iter()
+            .filter(|(f, _)| matches!(g.node(*f), Node::Add(..)));
+        let (Some(&(s, 1)), None) = (sums.next(), sums.next()) else {
+            items.push((t, k));
+            continue;
+        };
+        let Node::Add(sc, sterms) = g.node(s).clone() else {
+            unreachable!("filtered to sums")
+        };
+        let rest: Vec<(Id, i32)> = factors.iter().copied().filter(|(f, _)| *f != s).collect();
+        let cofactor = g.product(&rest);
+        if sc.get() != 0.0 {
+            items.push((cofactor, k * sc.get()));
+        }
+        for &(st, ks) in sterms.iter() {
+            let p = g.mul(cofactor, st);
+            items.push((p, k * ks.get()));
+        }
+    }
+    g.sum(&items)
+}
+
+/// Sums with more terms than this are only factored as a whole: counting
+/// and splitting is quadratic in the number of terms.
+const MAX_GROUPED_TERMS: usize = 512;
+
+/// `Σ kᵢ·tᵢ`, with factors shared by some of the terms pulled out of them:
+/// greedily, the factor common to the most terms first (ties to the lowest
+/// id, so the result is deterministic), then the rest likewise. The sum is
+/// canonicalized first, so Pythagoras and like terms apply before grouping.
+fn group(g: &mut Graph, terms: &[(Id, f64)]) -> Id {
+    let merged = g.sum(terms);
+    let Node::Add(c, t) = g.node(merged).clone() else {
+        return merged;
+    };
+    let terms: Vec<(Id, f64)> = t.iter().map(|(x, k)| (*x, k.get())).collect();
+    let body = if let Some(f) = factor_terms(g, &terms) {
+        f
+    } else if terms.len() > 2 && terms.len() <= MAX_GROUPED_TERMS {
+        let maps: Vec<BTreeMap<Id, i32>> = terms.iter().map(|(t, _)| factors_of(g, *t)).collect();
+        let mut count: BTreeMap<Id, usize> = BTreeMap::new();
+        for m in &maps {
+            for (f, e) in m {
+                if *e > 0 {
+                    *count.entry(*f).or_insert(0) += 1;
+                }
+            }
+        }
+        // The most frequent factor; among equals the lowest id.
+        let best = count
+            .iter()
+            .filter(|(_, n)| **n >= 2)
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|(f, _)| *f);
+        match best {
+            None => return merged,
+            Some(best) => {
+                let (with, without): (Vec<_>, Vec<_>) = terms
+                    .iter()
+                    .zip(&maps)
+                    .partition(|(_, m)| m.get(&best).is_some_and(|e| *e > 0));
+                let with: Vec<(Id, f64)> = with.into_iter().map(|(t, _)| *t).collect();
+                let without: Vec<(Id, f64)> = without.into_iter().map(|(t, _)| *t).collect();
+                let a = factor_terms(g, &with).expect("the terms share `best`");
+                let b = group(g, &without);
+                g.sum(&[(a, 1.0), (b, 1.0)])
+            }
+        }
+    } else {
+        return merged;
+    };
+    let cst = g.constant(c.get());
+    g.sum(&[(body, 1.0), (cst, 1.0)])
 }
 
 /// The factors of a term with their exponents.
@@ -138,15 +239,8 @@ fn factor_terms(g: &mut Graph, terms: &[(Id, f64)]) -> Option<Id> {
     if scale != 1.0 {
         rest.iter_mut().for_each(|(_, k)| *k /= scale);
     }
-    let inner = g.sum(&rest);
     // The inner sum may itself share factors now (e.g. after Pythagoras).
-    let inner = match g.node(inner).clone() {
-        Node::Add(c, t) if c.get() == 0.0 => {
-            let t: Vec<(Id, f64)> = t.iter().map(|(x, k)| (*x, k.get())).collect();
-            factor_terms(g, &t).unwrap_or(inner)
-        }
-        _ => inner,
-    };
+    let inner = group(g, &rest);
     let negative = match g.node(inner) {
         Node::Add(c, t) => c.get() <= 0.0 && t.iter().all(|(_, k)| k.get() < 0.0),
         _ => false,

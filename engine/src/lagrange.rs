@@ -152,7 +152,8 @@ pub fn derive(
     for i in 0..n {
         let dl_dq = d.partial(g, lagrangian, coord(i));
         let dp_dt = d.derive(g, momenta[i], along_motion);
-        forcing.push(g.sum(&[(forces[i], 1.0), (dl_dq, 1.0), (dp_dt, -1.0)]));
+        let fi = g.sum(&[(forces[i], 1.0), (dl_dq, 1.0), (dp_dt, -1.0)]);
+        forcing.push(crate::factor::distribute_once(g, fi));
         if g.over_budget() {
             return Err(DeriveError::OverBudget);
         }

@@ -12,6 +12,7 @@
 //! dissipation = <expr>,          // Rayleigh function D(q, q̇)
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
 //! node_budget = 5000000,         // most expression nodes the derivation may create
+//! jacobians,                     // also derive ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q symbolically
 //! ```
 //!
 //! At the edges: a literal too large for `f64` is an error; `powi` takes an
@@ -93,6 +94,7 @@ mod kw {
     syn::custom_keyword!(forces);
     syn::custom_keyword!(dissipation);
     syn::custom_keyword!(node_budget);
+    syn::custom_keyword!(jacobians);
     syn::custom_keyword!(usize);
 }
 
@@ -194,6 +196,9 @@ pub struct Attr {
     /// `node_budget = <integer>`: the most expression nodes the derivation
     /// may create, instead of [`crate::expr::Graph::DEFAULT_NODE_BUDGET`].
     pub node_budget: Option<usize>,
+    /// `jacobians`: derive and emit the symbolic Jacobians too (they grow as
+    /// N³; without them `System::jacobians` takes finite differences).
+    pub jacobians: Option<Span>,
 }
 
 fn names(input: ParseStream) -> syn::Result<Vec<NameDecl>> {
@@ -292,6 +297,9 @@ impl Parse for Attr {
                     syn::Error::new(n.span(), "`node_budget` must be a non-negative integer")
                 })?;
                 set_once(&mut attr.node_budget, budget, k.span, "node_budget")?;
+            } else if look.peek(kw::jacobians) {
+                let k: kw::jacobians = input.parse()?;
+                set_once(&mut attr.jacobians, k.span, k.span, "jacobians")?;
             } else {
                 return Err(look.error());
             }

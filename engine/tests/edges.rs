@@ -258,12 +258,12 @@ fn explosive() -> Vec<String> {
     }
     vec![
         format!(
-            "coordinates(x, y, z), node_budget = 20000, {lets} \
+            "coordinates(x, y, z), node_budget = 5000, {lets} \
              kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2) + dt(z).powi(2)) * a39, \
              potential = k * a39"
         ),
         format!(
-            "coordinates(x, y, z), node_budget = 20000, \
+            "coordinates(x, y, z), node_budget = 5000, \
              kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2) + dt(z).powi(2)) * {product}, \
              potential = k * {product}"
         ),

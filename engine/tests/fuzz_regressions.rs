@@ -79,3 +79,35 @@ fn long_sum_in_generated_code() {
     }
     assert_eq!(expand(with_potential(&v)), None);
 }
+
+/// 207 s in release (now well under a second): the energies of a
+/// 3-coordinate system multiply 150 squared cosines whose sines appear too, so
+/// every term of every derivative had a hundred `cos²u` factors with a
+/// `sin u` node, and `Graph::pythagoras` rebuilt the term's factor map and its
+/// `sin²u` sibling for each of them, in every sum, rescanning the whole sum
+/// after each replacement. Fixed by hashing each product's factors once (a
+/// pair's two terms share a hash that ignores which of `cos²u`, `sin²u` they
+/// hold) and probing only terms that can pair. Asserts the outcome, not the
+/// time: generated code or the node-budget error.
+#[test]
+fn product_of_150_squared_cosines() {
+    let n = 150;
+    let u = |i: usize| format!("(x + {}.0 * y + {i}.5)", i + 1);
+    let cosines: Vec<String> = (0..n).map(|i| format!("{}.cos().powi(2)", u(i))).collect();
+    let sines: Vec<String> = (0..n).map(|i| format!("{}.sin()", u(i))).collect();
+    let attr = format!(
+        "coordinates(x, y, z), kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2) + dt(z).powi(2)), \
+         potential = k * {} + {}",
+        cosines.join(" * "),
+        sines.join(" + ")
+    );
+    match expand(attr) {
+        None => {}
+        Some(errors) => assert!(
+            errors
+                .iter()
+                .any(|e| e.contains("exceeded the node budget")),
+            "{errors:#?}"
+        ),
+    }
+}

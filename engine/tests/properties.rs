@@ -878,6 +878,32 @@ fn program_equals_graph_eval() {
                 }
             }
         }
+        // The emitted form shares partial sums between sums: the same
+        // values up to the rounding of regrouped additions, which the
+        // graph's running error bound covers (tolerance rule above).
+        let optimized = Program::optimized(&g, &roots);
+        prop_assert!(optimized.op_count() <= program.op_count());
+        for p in &points {
+            let out = optimized.eval(&env_at(p));
+            for (&r, &o) in roots.iter().zip(&out) {
+                let b: Bound = eval_graph(&g, r, &bound_env(p));
+                if !b.v.is_finite() || !b.s.is_finite() || b.too_rough() {
+                    continue;
+                }
+                if o.to_bits() == b.v.to_bits() {
+                    continue;
+                }
+                let tol = K * U * 2.0 * b.s;
+                prop_assert!(
+                    (o - b.v).abs() <= tol,
+                    "root {:?}: optimized program {:e}, graph {:e} ± {:e}",
+                    r,
+                    o,
+                    b.v,
+                    tol
+                );
+            }
+        }
         Ok(())
     });
 }

@@ -28,6 +28,8 @@ use crate::lagrangian;
     power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
     crate = crate,
+    // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BrickRods {

@@ -23,6 +23,8 @@ use crate::lagrangian;
         + 0.5 * ctheta * (dt(theta1).powi(2) + dt(theta2).powi(2))
         + 0.5 * cd * (dt(rod1).norm_squared() + dt(rod2).norm_squared()),
     crate = crate,
+    // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DampedBrickRods {
@@ -62,6 +64,8 @@ pub struct DampedBrickRods {
     power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
     crate = crate,
+    // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BurningBrickRods {
