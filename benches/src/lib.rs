@@ -19,3 +19,5 @@ pub fn brick_rod_states(n: usize) -> Vec<(Vector3<f64>, Vector3<f64>, Vector2<f6
         })
         .collect()
 }
+
+pub mod npendulum_closed;

@@ -104,7 +104,7 @@ fn main() {
         return;
     }
     let mut fits: [Vec<(f64, f64)>; 3] = Default::default();
-    for n in [2usize, 3, 5, 10, 20] {
+    for n in [2usize, 3, 5, 10, 20, 40] {
         let (attr, item) = declaration(n);
         let (time, ops, bytes) = measure(&attr, &item);
         let (iattr, iitem) = indexed_declaration(n);
@@ -122,7 +122,7 @@ fn main() {
         }
     }
     println!(
-        "fitted exponents over N = 5..20 (y ~ N^p): expansion time (indexed) {:.2}, \
+        "fitted exponents over N = 5..40 (y ~ N^p): expansion time (indexed) {:.2}, \
          emitted bytes {:.2}, M+f ops {:.2}",
         exponent(&fits[0]),
         exponent(&fits[1]),

@@ -201,7 +201,21 @@ impl Program {
                 if Some(i) == existing || !holds(&lets[i].op, key) {
                     continue;
                 }
-                pairs.remove(&lets[i]);
+                let n = arity(&lets[i].op);
+                // Only the pairs with x or y change, unless the operation
+                // goes from all its pairs counted to being one pair.
+                let incremental = counts_all_pairs(n) && counts_all_pairs(n - 1);
+                if incremental {
+                    let at = match &lets[i].op {
+                        Op::Sum(_, t) => [find(t, x), find(t, y)],
+                        Op::Product(f) => [find(f, x), find(f, y)],
+                        _ => unreachable!("only sums and products hold pairs"),
+                    };
+                    let at = [at[0].expect("held"), at[1].expect("held")];
+                    pairs.remove_involving(&lets[i].op, at);
+                } else {
+                    pairs.remove(&lets[i]);
+                }
                 match &mut lets[i].op {
                     Op::Sum(_, terms) => {
                         let ix = find(terms, x).expect("held");
@@ -218,7 +232,16 @@ impl Program {
                     }
                     _ => unreachable!("only sums and products hold pairs"),
                 }
-                pairs.add(i, &lets[i]);
+                if incremental {
+                    let at = match &lets[i].op {
+                        Op::Sum(_, t) => find(t, OperandKey::Local(local)),
+                        Op::Product(f) => find(f, OperandKey::Local(local)),
+                        _ => unreachable!("only sums and products hold pairs"),
+                    };
+                    pairs.add_involving(i, &lets[i].op, at.expect("just written"));
+                } else {
+                    pairs.add(i, &lets[i]);
+                }
             }
             if existing.is_none() {
                 let op = match tag {
@@ -421,115 +444,181 @@ fn holds(op: &Op, key: PairKey) -> bool {
     }
 }
 
-/// The pairs of terms of a program's sums, counted, with the sums holding
-/// each, and a heap to find the most frequent (stale entries skipped).
+/// The pairs of operands of a program's sums and products, counted, with the
+/// operations holding each, and a heap to find the most frequent. Pairs are
+/// numbered as first seen (deterministic); heap entries pack a count and a
+/// number into one `u64`; entries whose count went down are corrected when
+/// they come up.
 #[derive(Default)]
 struct PairIndex {
-    counts: HashMap<PairKey, usize>,
-    holders: HashMap<PairKey, Vec<usize>>,
-    heap: std::collections::BinaryHeap<(usize, std::cmp::Reverse<PairKey>)>,
+    ids: HashMap<PairKey, u32>,
+    keys: Vec<PairKey>,
+    counts: Vec<u32>,
+    holders: Vec<Vec<u32>>,
+    heap: std::collections::BinaryHeap<u64>,
+}
+
+/// The pair of operands `a` and `b` of an operation, if they can be shared.
+fn pair_at(op: &Op, a: usize, b: usize) -> Option<PairKey> {
+    match op {
+        Op::Sum(_, t) => sum_pair(&t[a], &t[b]),
+        Op::Product(f) => product_pair(&f[a], &f[b]),
+        _ => None,
+    }
+}
+
+/// How many operands a sum or product has (0 for other operations).
+fn arity(op: &Op) -> usize {
+    match op {
+        Op::Sum(_, t) => t.len(),
+        Op::Product(f) => f.len(),
+        _ => 0,
+    }
+}
+
+/// True if the pairs of an operation with `n` operands are all counted
+/// (rather than the operation being one pair, or too long to count).
+fn counts_all_pairs(n: usize) -> bool {
+    (3..=MAX_PAIRED_TERMS).contains(&n)
 }
 
 impl PairIndex {
     /// Calls `f` on each pair of the sum or product `l` that can be shared:
     /// those of three or more operands, and two-operand ones that are a pair
     /// themselves.
-    fn each_pair(l: &Let, mut f: impl FnMut(PairKey)) {
-        fn all<T>(
-            items: &[(Operand, T)],
-            pair: impl Fn(&(Operand, T), &(Operand, T)) -> Option<PairKey>,
-            f: &mut impl FnMut(PairKey),
-        ) {
-            if items.len() > MAX_PAIRED_TERMS {
-                return;
-            }
-            for (i, a) in items.iter().enumerate() {
-                for b in &items[i + 1..] {
-                    if let Some(k) = pair(a, b) {
-                        f(k);
-                    }
-                }
-            }
-        }
-        if let Some(k) = whole_pair(&l.op) {
+    fn each_pair(op: &Op, mut f: impl FnMut(PairKey)) {
+        if let Some(k) = whole_pair(op) {
             f(k);
             return;
         }
-        match &l.op {
-            Op::Sum(_, t) if t.len() >= 3 => all(t, sum_pair, &mut f),
-            Op::Product(p) if p.len() >= 3 => all(p, product_pair, &mut f),
-            _ => {}
+        let n = arity(op);
+        if !counts_all_pairs(n) {
+            return;
+        }
+        for a in 0..n {
+            for b in a + 1..n {
+                if let Some(k) = pair_at(op, a, b) {
+                    f(k);
+                }
+            }
+        }
+    }
+
+    fn id(&mut self, k: PairKey) -> u32 {
+        if let Some(&id) = self.ids.get(&k) {
+            return id;
+        }
+        let id = self.keys.len() as u32;
+        self.ids.insert(k, id);
+        self.keys.push(k);
+        self.counts.push(0);
+        self.holders.push(Vec::new());
+        id
+    }
+
+    fn entry(&self, id: u32) -> u64 {
+        (u64::from(self.counts[id as usize]) << 32) | u64::from(u32::MAX - id)
+    }
+
+    fn increment(&mut self, i: usize, k: PairKey, queue: bool) {
+        let id = self.id(k);
+        self.counts[id as usize] += 1;
+        self.holders[id as usize].push(i as u32);
+        if queue && self.counts[id as usize] >= 2 {
+            self.heap.push(self.entry(id));
+        }
+    }
+
+    /// The heap keeps the older, larger count; `most_frequent` corrects it
+    /// when it comes up. A pair just taken is no longer counted.
+    fn decrement(&mut self, k: PairKey) {
+        if let Some(&id) = self.ids.get(&k) {
+            let n = &mut self.counts[id as usize];
+            *n = n.saturating_sub(1);
         }
     }
 
     /// Counts the pairs of `l`, without queueing them (see `fill_heap`).
     fn count(&mut self, i: usize, l: &Let) {
-        Self::each_pair(l, |k| {
-            *self.counts.entry(k).or_insert(0) += 1;
-            self.holders.entry(k).or_default().push(i);
-        });
+        Self::each_pair(&l.op, |k| self.increment(i, k, false));
     }
 
     /// Queues every pair counted twice or more.
     fn fill_heap(&mut self) {
-        let mut entries: Vec<(usize, std::cmp::Reverse<PairKey>)> = self
-            .counts
-            .iter()
-            .filter(|(_, n)| **n >= 2)
-            .map(|(k, n)| (*n, std::cmp::Reverse(*k)))
+        let entries: Vec<u64> = (0..self.keys.len() as u32)
+            .filter(|&id| self.counts[id as usize] >= 2)
+            .map(|id| self.entry(id))
             .collect();
-        entries.sort_unstable();
         self.heap = entries.into();
     }
 
     fn add(&mut self, i: usize, l: &Let) {
-        Self::each_pair(l, |k| {
-            let n = self.counts.entry(k).or_insert(0);
-            *n += 1;
-            self.holders.entry(k).or_default().push(i);
-            if *n >= 2 {
-                self.heap.push((*n, std::cmp::Reverse(k)));
-            }
-        });
+        Self::each_pair(&l.op, |k| self.increment(i, k, true));
     }
 
     fn remove(&mut self, l: &Let) {
-        Self::each_pair(l, |k| {
-            // A pair just taken is no longer counted.
-            // The heap keeps the older, larger count; `most_frequent`
-            // corrects it when it comes up.
-            if let Some(n) = self.counts.get_mut(&k)
-                && *n > 0
-            {
-                *n -= 1;
-            }
-        });
+        Self::each_pair(&l.op, |k| self.decrement(k));
     }
 
-    /// The pair held by the most sums (at least two of them); ties go to the
-    /// lowest key, so the result is deterministic.
+    /// Uncounts the pairs of `op` (all of whose pairs are counted) that
+    /// involve the operands at `at`.
+    fn remove_involving(&mut self, op: &Op, at: [usize; 2]) {
+        for b in 0..arity(op) {
+            for a in at {
+                if b != at[0] && b != at[1] || (a == at[0] && b == at[1]) {
+                    let (x, y) = if a < b { (a, b) } else { (b, a) };
+                    if let Some(k) = pair_at(op, x, y) {
+                        self.decrement(k);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Counts the pairs of `op` (all of whose pairs are counted) that involve
+    /// the operand at `at`.
+    fn add_involving(&mut self, i: usize, op: &Op, at: usize) {
+        for b in 0..arity(op) {
+            if b != at
+                && let Some(k) = pair_at(op, at.min(b), at.max(b))
+            {
+                self.increment(i, k, true);
+            }
+        }
+    }
+
+    /// The pair held by the most operations (at least two of them); ties go
+    /// to the pair seen first, so the result is deterministic.
     fn most_frequent(&mut self) -> Option<PairKey> {
-        while let Some((n, std::cmp::Reverse(k))) = self.heap.pop() {
-            let now = self.counts.get(&k).copied().unwrap_or(0);
-            if now < n {
+        while let Some(e) = self.heap.pop() {
+            let id = u32::MAX - (e as u32);
+            let queued = (e >> 32) as u32;
+            let now = self.counts[id as usize];
+            if now < queued {
                 // Counted down since it was queued: queued again as it is.
                 if now >= 2 {
-                    self.heap.push((now, std::cmp::Reverse(k)));
+                    self.heap.push(self.entry(id));
                 }
                 continue;
             }
-            if now == n && n >= 2 {
+            if now == queued && now >= 2 {
                 // Taken: its holders are rewritten, so it counts no more.
-                self.counts.remove(&k);
-                return Some(k);
+                self.counts[id as usize] = 0;
+                return Some(self.keys[id as usize]);
             }
         }
         None
     }
 
-    /// The sums that held `k` at some point, each once, in order.
+    /// The operations that held `k` at some point, each once, in order.
     fn holders(&mut self, k: &PairKey) -> Vec<usize> {
-        let mut h = self.holders.remove(k).unwrap_or_default();
+        let Some(&id) = self.ids.get(k) else {
+            return Vec::new();
+        };
+        let mut h: Vec<usize> = std::mem::take(&mut self.holders[id as usize])
+            .into_iter()
+            .map(|i| i as usize)
+            .collect();
         h.sort_unstable();
         h.dedup();
         h
