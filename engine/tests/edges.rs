@@ -302,3 +302,41 @@ fn node_budget_option_lowers_and_raises_the_budget() {
         "`node_budget` is declared twice",
     );
 }
+
+/// A struct field whose type nests generics `depth` levels deep, besides
+/// the `f64` parameters, expanded in a 2 MiB thread (a proc-macro's stack
+/// is the compiler's, at least 8 MiB).
+fn expand_with_field_type(depth: usize) -> Result<(), Vec<String>> {
+    std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            let ty = format!("{}f64{}", "Option<".repeat(depth), ">".repeat(depth));
+            let item: TokenStream = format!("pub struct S {{ pub m: f64, pub extra: {ty} }}")
+                .parse()
+                .expect("item tokens");
+            let attr: TokenStream = "coordinates(x), kinetic = 0.5 * m * dt(x).powi(2)"
+                .parse()
+                .expect("attribute tokens");
+            match expand_checked(attr, item) {
+                Ok(_) => Ok(()),
+                Err(f) => Err(f.error.into_iter().map(|e| e.to_string()).collect()),
+            }
+        })
+        .unwrap()
+        .join()
+        .expect("no panic, no stack overflow")
+}
+
+#[test]
+fn deeply_nested_field_types_are_an_error_not_a_crash() {
+    // Shallow: the field is reported as not a parameter (`f64`), normally.
+    let shallow = expand_with_field_type(3).expect_err("a non-f64 field");
+    assert!(!shallow.is_empty());
+    // Deep: nesting past the limit is an error at the struct, before syn
+    // (whose type parser recurses several frames per level) sees it.
+    let deep = expand_with_field_type(5000).expect_err("too deep");
+    assert!(
+        deep.iter().any(|e| e.contains("nested more than")),
+        "{deep:#?}"
+    );
+}

@@ -120,9 +120,18 @@ pub struct Jacobians<const N: usize, const M: usize> {
     pub mass_q: [SMatrix<f64, N, N>; N],
 }
 
-/// Solves M a = f for a symmetric positive definite M.
+/// Solves M a = f for a symmetric positive definite M, by Cholesky
+/// factorization M = L Lᵀ and two triangular solves.
 ///
-/// Errors when M or f is not finite or M is not positive definite.
+/// Errors when M or f is not finite or M is not positive definite (a pivot
+/// that is not positive).
+///
+/// Written out rather than calling `nalgebra::Cholesky`: on the 20-link
+/// pendulum nalgebra's factorization and solve took about twice as long as
+/// a plain loop over contiguous rows (`benches/`, `BENCHMARKS.md`), and
+/// this solve is most of the cost of q̈ for large N. L is kept by rows, so
+/// every inner product reads two contiguous rows; M's lower triangle is read
+/// through its columns, which for a symmetric M are its rows.
 pub fn solve_spd<const N: usize>(
     m: SMatrix<f64, N, N>,
     f: SVector<f64, N>,
@@ -130,11 +139,126 @@ pub fn solve_spd<const N: usize>(
     if !m.iter().chain(f.iter()).all(|x| x.is_finite()) {
         return Err(MassMatrixError::NonFinite);
     }
-    let chol = nalgebra::Cholesky::new(m).ok_or(MassMatrixError::NotPositiveDefinite)?;
-    let a = chol.solve(&f);
+    // Column j of the column-major M is row j of M (symmetric): `l[i]` is
+    // row i, of which the factorization overwrites entries 0..=i with L.
+    let mut l: [[f64; N]; N] = m.data.0;
+    let mut inv_diag = [0.0; N];
+    for i in 0..N {
+        for j in 0..=i {
+            let (head, tail) = l.split_at_mut(i);
+            let row_i = &mut tail[0];
+            let row_j: &[f64; N] = if j < i { &head[j] } else { &*row_i };
+            let mut s = row_i[j];
+            for k in 0..j {
+                s -= row_i[k] * row_j[k];
+            }
+            if j < i {
+                row_i[j] = s * inv_diag[j];
+            } else {
+                // NaN is not greater than zero either.
+                if s.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                    return Err(MassMatrixError::NotPositiveDefinite);
+                }
+                let d = s.sqrt();
+                row_i[i] = d;
+                inv_diag[i] = 1.0 / d;
+            }
+        }
+    }
+    // L y = f, then Lᵀ a = y.
+    let mut a: [f64; N] = f.data.0[0];
+    for i in 0..N {
+        let mut s = a[i];
+        for k in 0..i {
+            s -= l[i][k] * a[k];
+        }
+        a[i] = s * inv_diag[i];
+    }
+    for i in (0..N).rev() {
+        let mut s = a[i];
+        for k in i + 1..N {
+            s -= l[k][i] * a[k];
+        }
+        a[i] = s * inv_diag[i];
+    }
+    let a = SVector::<f64, N>::from(a);
     if a.iter().all(|x| x.is_finite()) {
         Ok(a)
     } else {
         Err(MassMatrixError::NotPositiveDefinite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic stream of numbers in [-1, 1).
+    fn numbers(seed: u64) -> impl FnMut() -> f64 {
+        let mut x = seed;
+        move || {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// Against nalgebra's Cholesky on random SPD matrices B Bᵀ + εI: the
+    /// residual |M a − f| within 1e-12 of |M| |a| + |f| (backward-stable
+    /// solves leave a residual of a few N·u of that), and the two solutions
+    /// within the same bound scaled by the condition number estimate.
+    fn check<const N: usize>(seed: u64) {
+        let mut r = numbers(seed);
+        for _ in 0..200 {
+            let b = SMatrix::<f64, N, N>::from_fn(|_, _| r());
+            let m = b * b.transpose() + SMatrix::<f64, N, N>::identity() * 1e-3;
+            let f = SVector::<f64, N>::from_fn(|_, _| r());
+            let a = solve_spd(m, f).expect("positive definite");
+            let residual = (m * a - f).amax();
+            let scale = m.amax() * a.amax() + f.amax();
+            assert!(residual <= 1e-12 * scale, "N = {N}: residual {residual:e}");
+            let na = nalgebra::Cholesky::new(m).unwrap().solve(&f);
+            let cond = m.norm() * m.try_inverse().unwrap().norm();
+            assert!(
+                (a - na).amax() <= 1e-13 * cond * a.amax().max(1.0),
+                "N = {N}: differs from nalgebra by {:e}",
+                (a - na).amax()
+            );
+        }
+    }
+
+    #[test]
+    fn solves_like_nalgebra_cholesky() {
+        check::<1>(1);
+        check::<2>(2);
+        check::<3>(3);
+        check::<5>(5);
+        check::<8>(8);
+        check::<20>(20);
+    }
+
+    #[test]
+    fn rejects_what_is_not_positive_definite_or_finite() {
+        let f = SVector::<f64, 2>::new(1.0, 2.0);
+        let singular = SMatrix::<f64, 2, 2>::new(1.0, 1.0, 1.0, 1.0);
+        let indefinite = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
+        let negative = SMatrix::<f64, 2, 2>::new(-1.0, 0.0, 0.0, 1.0);
+        for m in [singular, indefinite, negative, SMatrix::zeros()] {
+            assert_eq!(
+                solve_spd(m, f),
+                Err(MassMatrixError::NotPositiveDefinite),
+                "{m}"
+            );
+        }
+        let nan = SMatrix::<f64, 2, 2>::new(1.0, f64::NAN, f64::NAN, 1.0);
+        assert_eq!(solve_spd(nan, f), Err(MassMatrixError::NonFinite));
+        let inf = SVector::<f64, 2>::new(f64::INFINITY, 0.0);
+        assert_eq!(
+            solve_spd(SMatrix::identity(), inf),
+            Err(MassMatrixError::NonFinite)
+        );
     }
 }
