@@ -23,41 +23,11 @@
 //! error at least. The largest error seen at each N is printed
 //! (`cargo test --test n_pendulum -- --nocapture`).
 
-use lagrangian::lagrangian;
+use lagrangian::models::n_pendulum::{Pendulum2, Pendulum5, Pendulum10, Pendulum20};
 use lagrangian::nalgebra::{SMatrix, SVector};
 
 const TOL: f64 = 1e-12;
 const SAMPLES: usize = 200;
-
-/// Stamps out one N-link pendulum: N is a compile-time constant, so each N
-/// is its own struct.
-#[rustfmt::skip] // rustfmt re-indents an attribute inside a macro on every run.
-macro_rules! n_pendulum {
-    ($name:ident, $n:literal) => {
-        /// An N-link planar pendulum of point masses `m[i]` on massless rods
-        /// `l[i]`, angles from the downward vertical.
-        #[lagrangian(
-            const N = $n,
-            coordinates(theta[N]),
-            // The bobs, each hanging from the one before it.
-            let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
-                prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
-            }),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
-            potential = sum(0..N, |i| m[i] * g * p[i][1]),
-        )]
-        pub struct $name {
-            pub m: [f64; $n],
-            pub l: [f64; $n],
-            pub g: f64,
-        }
-    };
-}
-
-n_pendulum!(Pendulum2, 2);
-n_pendulum!(Pendulum5, 5);
-n_pendulum!(Pendulum10, 10);
-n_pendulum!(Pendulum20, 20);
 
 struct SplitMix64(u64);
 

@@ -1,5 +1,6 @@
 //! The N-link pendulum (indexed syntax, the declaration of
-//! `tests/n_pendulum.rs`) for N = 2, 3, 5, 10, 20: generated
+//! `tests/n_pendulum.rs`, declared in `lagrangian_bench::npendulum_systems`)
+//! for N = 2, 3, 5, 10, 20: generated
 //! `mass_matrix_and_forcing`, `mass_matrix` + `forcing` and `accelerations`
 //! against the hand-written closed form of `lagrangian_bench::npendulum_closed`
 //! (M + f, and q̈ by nalgebra's Cholesky), measured in the same run.
@@ -17,88 +18,17 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use lagrangian::System;
-use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SMatrix, SVector};
 use lagrangian_bench::npendulum_closed::ClosedPendulum;
+use lagrangian_bench::npendulum_systems::{
+    Pendulum2, Pendulum3, Pendulum5, Pendulum10, Pendulum20, State, setup,
+};
 
 /// States evaluated per iteration.
 const STATES: usize = 8;
 /// Agreement required of generated and closed form, relative to the largest
 /// entry of each of M, f and q̈.
 const TOL: f64 = 1e-9;
-
-/// Stamps out one N-link pendulum, the declaration of `tests/n_pendulum.rs`.
-#[rustfmt::skip] // rustfmt re-indents an attribute inside a macro on every run.
-macro_rules! n_pendulum {
-    ($name:ident, $n:literal) => {
-        /// An N-link planar pendulum of point masses `m[i]` on massless rods
-        /// `l[i]`, angles from the downward vertical.
-        #[lagrangian(
-            const N = $n,
-            coordinates(theta[N]),
-            let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
-                prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
-            }),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
-            potential = sum(0..N, |i| m[i] * g * p[i][1]),
-        )]
-        pub struct $name {
-            pub m: [f64; $n],
-            pub l: [f64; $n],
-            pub g: f64,
-        }
-
-        impl From<ClosedPendulum<$n>> for $name {
-            fn from(p: ClosedPendulum<$n>) -> Self {
-                $name { m: p.m, l: p.l, g: p.g }
-            }
-        }
-    };
-}
-
-n_pendulum!(Pendulum2, 2);
-n_pendulum!(Pendulum3, 3);
-n_pendulum!(Pendulum5, 5);
-n_pendulum!(Pendulum10, 10);
-n_pendulum!(Pendulum20, 20);
-
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
-type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>);
-
-/// Parameters and states in the ranges of the anchors' `test_state`:
-/// m ∈ [0.5, 2], l ∈ [0.5, 1.5], g = 9.81, θ ∈ [−π, π], θ̇ ∈ [−2, 2].
-fn setup<const N: usize>() -> (ClosedPendulum<N>, Vec<State<N>>) {
-    let mut rng = SplitMix64(0x5EED + N as u64);
-    let params = ClosedPendulum {
-        m: std::array::from_fn(|_| rng.uniform(0.5, 2.0)),
-        l: std::array::from_fn(|_| rng.uniform(0.5, 1.5)),
-        g: 9.81,
-    };
-    let pi = std::f64::consts::PI;
-    let states = (0..STATES)
-        .map(|_| {
-            (
-                SVector::from_fn(|_, _| rng.uniform(-pi, pi)),
-                SVector::from_fn(|_, _| rng.uniform(-2.0, 2.0)),
-            )
-        })
-        .collect();
-    (params, states)
-}
 
 /// max |a − b| / max |b| over the entries.
 fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
@@ -148,7 +78,7 @@ fn bench_n<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
     c: &mut Criterion,
     name: &str,
 ) {
-    let (closed, states) = setup::<N>();
+    let (closed, states) = setup::<N>(STATES);
     let generated = S::from(closed);
     check(name, &generated, &closed, &states);
     let u = SVector::<f64, 0>::zeros();

@@ -126,63 +126,65 @@ pub struct Jacobians<const N: usize, const M: usize> {
 /// Errors when M or f is not finite or M is not positive definite (a pivot
 /// that is not positive).
 ///
-/// Written out rather than calling `nalgebra::Cholesky`: on the 20-link
-/// pendulum nalgebra's factorization and solve took about twice as long as
-/// a plain loop over contiguous rows (`benches/`, `BENCHMARKS.md`), and
-/// this solve is most of the cost of q̈ for large N. L is kept by rows, so
-/// every inner product reads two contiguous rows; M's lower triangle is read
-/// through its columns, which for a symmetric M are its rows.
+/// Written out rather than calling `nalgebra::Cholesky`: with the same
+/// checks, this loop takes fewer instructions for the brick-rod (517 against
+/// 592 per `accelerations`) and the 10-link pendulum (5529 against 6065),
+/// and about 5% more at 20 links (`benches/instructions.sh`,
+/// `BENCHMARKS.md`). The finiteness checks do not short-circuit, so they
+/// vectorize.
 pub fn solve_spd<const N: usize>(
     m: SMatrix<f64, N, N>,
     f: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, MassMatrixError> {
-    if !m.iter().chain(f.iter()).all(|x| x.is_finite()) {
+    // Without short-circuiting, so the check vectorizes.
+    let all_finite = |xs: &[f64]| xs.iter().fold(true, |ok, x| ok & x.is_finite());
+    if !(all_finite(m.as_slice()) & all_finite(f.as_slice())) {
         return Err(MassMatrixError::NonFinite);
     }
-    // Column j of the column-major M is row j of M (symmetric): `l[i]` is
-    // row i, of which the factorization overwrites entries 0..=i with L.
+    // `l[j]` is column j of M (column-major storage); the factorization
+    // overwrites rows j.. of it with column j of L. Left-looking: column j
+    // takes `L[j][k] ·` column k away for each k < j, an update over
+    // contiguous entries that needs no reassociation to vectorize.
     let mut l: [[f64; N]; N] = m.data.0;
     let mut inv_diag = [0.0; N];
-    for i in 0..N {
-        for j in 0..=i {
-            let (head, tail) = l.split_at_mut(i);
-            let row_i = &mut tail[0];
-            let row_j: &[f64; N] = if j < i { &head[j] } else { &*row_i };
-            let mut s = row_i[j];
-            for k in 0..j {
-                s -= row_i[k] * row_j[k];
+    for j in 0..N {
+        let (done, rest) = l.split_at_mut(j);
+        let col = &mut rest[0];
+        for prev in done.iter() {
+            let ljk = prev[j];
+            for (x, y) in col[j..].iter_mut().zip(&prev[j..]) {
+                *x -= ljk * y;
             }
-            if j < i {
-                row_i[j] = s * inv_diag[j];
-            } else {
-                // NaN is not greater than zero either.
-                if s.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                    return Err(MassMatrixError::NotPositiveDefinite);
-                }
-                let d = s.sqrt();
-                row_i[i] = d;
-                inv_diag[i] = 1.0 / d;
-            }
+        }
+        let d = col[j];
+        // NaN is not greater than zero either.
+        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(MassMatrixError::NotPositiveDefinite);
+        }
+        let inv = 1.0 / d.sqrt();
+        inv_diag[j] = inv;
+        for x in &mut col[j..] {
+            *x *= inv;
         }
     }
-    // L y = f, then Lᵀ a = y.
+    // L y = f by columns, then Lᵀ a = y by rows of Lᵀ (columns of L).
     let mut a: [f64; N] = f.data.0[0];
-    for i in 0..N {
-        let mut s = a[i];
-        for k in 0..i {
-            s -= l[i][k] * a[k];
+    for j in 0..N {
+        a[j] *= inv_diag[j];
+        let aj = a[j];
+        for (x, y) in a[j + 1..].iter_mut().zip(&l[j][j + 1..]) {
+            *x -= y * aj;
         }
-        a[i] = s * inv_diag[i];
     }
     for i in (0..N).rev() {
         let mut s = a[i];
-        for k in i + 1..N {
-            s -= l[k][i] * a[k];
+        for (x, y) in a[i + 1..].iter().zip(&l[i][i + 1..]) {
+            s -= y * x;
         }
         a[i] = s * inv_diag[i];
     }
     let a = SVector::<f64, N>::from(a);
-    if a.iter().all(|x| x.is_finite()) {
+    if all_finite(a.as_slice()) {
         Ok(a)
     } else {
         Err(MassMatrixError::NotPositiveDefinite)

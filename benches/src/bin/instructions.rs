@@ -1,6 +1,6 @@
-//! Runs one brick-rod evaluator a given number of times over the benchmark
-//! states, for instruction counting under `valgrind --tool=callgrind`
-//! (counts are repeatable on a noisy machine, unlike times):
+//! Runs one evaluator a given number of times over fixed benchmark states,
+//! for instruction counting under `valgrind --tool=callgrind` (counts are
+//! repeatable on a noisy machine, unlike times):
 //!
 //! ```sh
 //! cargo build --release -p lagrangian-bench --bin instructions
@@ -8,56 +8,120 @@
 //!     target/release/instructions generated 100000
 //! ```
 //!
-//! `BENCHMARKS.md` gives the script that subtracts a zero-iteration run.
+//! Evaluators: the brick-rod ones (`generated`, `hand`, `generated-combined`,
+//! `hand-combined`, `generated-accelerations`, `hand-accelerations`, over the
+//! 64 states of `brick_rod_states`) and, for the N-link pendulum at N = 10
+//! and 20 (`npendulum10-…`, `npendulum20-…`, over the 8 states of
+//! `npendulum_systems::setup`, as `benches/npendulum.rs`):
+//! `-generated-combined` (`mass_matrix_and_forcing`), `-generated-separate`
+//! (`mass_matrix` then `forcing`), `-generated-accelerations`, `-closed` (the
+//! closed-form M + f) and `-closed-accelerations` (closed-form q̈ by
+//! Cholesky).
+//!
+//! Every output (whole M, f and q̈) goes through `black_box`, so the optimizer
+//! cannot drop the entries nobody reads once an evaluator is inlined.
+//! `benches/instructions.sh` subtracts a zero-iteration run.
 
 use std::hint::black_box;
 
 use lagrangian::System;
 use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
+use lagrangian::nalgebra::SVector;
 use lagrangian_bench::brick_rod_states;
+use lagrangian_bench::npendulum_closed::ClosedPendulum;
+use lagrangian_bench::npendulum_systems::{Pendulum10, Pendulum20, setup};
+
+/// States of the N-link pendulum cycled through, as in `benches/npendulum.rs`.
+const PENDULUM_STATES: usize = 8;
+
+fn brick_rod(which: &str, iterations: usize) {
+    let p = BrickRodParams::default();
+    let generated = BrickRods::from(p);
+    let hand = HandWritten(p);
+    let states = brick_rod_states(64);
+    for i in 0..iterations {
+        let (q, v, u) = &states[i % states.len()];
+        let (q, v, u) = (black_box(q), black_box(v), black_box(u));
+        match which {
+            "generated" => {
+                let m = black_box(&generated).mass_matrix(0.0, q);
+                let f = black_box(&generated).forcing(0.0, q, v, u);
+                black_box((m, f));
+            }
+            "hand" => {
+                let m = hand_written::mass_matrix(black_box(&p), q);
+                let f = hand_written::forcing(black_box(&p), q, v, u);
+                black_box((m, f));
+            }
+            "generated-combined" => {
+                black_box(black_box(&generated).mass_matrix_and_forcing(0.0, q, v, u));
+            }
+            "hand-combined" => {
+                black_box(hand_written::mass_matrix_and_forcing(
+                    black_box(&p),
+                    q,
+                    v,
+                    u,
+                ));
+            }
+            "generated-accelerations" => {
+                black_box(black_box(&generated).accelerations(0.0, q, v, u).ok());
+            }
+            "hand-accelerations" => {
+                black_box(black_box(&hand).accelerations(0.0, q, v, u).ok());
+            }
+            other => unknown(other),
+        }
+    }
+}
+
+fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
+    which: &str,
+    iterations: usize,
+) {
+    let (closed, states) = setup::<N>(PENDULUM_STATES);
+    let generated = S::from(closed);
+    let u = SVector::<f64, 0>::zeros();
+    for i in 0..iterations {
+        let (q, v) = &states[i % states.len()];
+        let (q, v, u) = (black_box(q), black_box(v), black_box(&u));
+        match which {
+            "generated-combined" => {
+                black_box(black_box(&generated).mass_matrix_and_forcing(0.0, q, v, u));
+            }
+            "generated-separate" => {
+                let m = black_box(&generated).mass_matrix(0.0, q);
+                let f = black_box(&generated).forcing(0.0, q, v, u);
+                black_box((m, f));
+            }
+            "generated-accelerations" => {
+                black_box(black_box(&generated).accelerations(0.0, q, v, u).ok());
+            }
+            "closed" => {
+                black_box(black_box(&closed).mass_matrix_and_forcing(q, v));
+            }
+            "closed-accelerations" => {
+                black_box(black_box(&closed).accelerations(q, v));
+            }
+            other => unknown(other),
+        }
+    }
+}
+
+fn unknown(which: &str) -> ! {
+    eprintln!("unknown evaluator `{which}`");
+    std::process::exit(2);
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let which = args.next().unwrap_or_else(|| "generated".into());
     let iterations: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1000);
-    let p = BrickRodParams::default();
-    let generated = BrickRods::from(p);
-    let hand = HandWritten(p);
-    let states = brick_rod_states(64);
-    let mut acc = 0.0;
-    for i in 0..iterations {
-        let (q, v, u) = &states[i % states.len()];
-        let (q, v, u) = (black_box(q), black_box(v), black_box(u));
-        acc += match which.as_str() {
-            "generated" => {
-                let m = black_box(&generated).mass_matrix(0.0, q);
-                let f = black_box(&generated).forcing(0.0, q, v, u);
-                m[(0, 1)] + f[0]
-            }
-            "hand" => {
-                let m = hand_written::mass_matrix(black_box(&p), q);
-                let f = hand_written::forcing(black_box(&p), q, v, u);
-                m[(0, 1)] + f[0]
-            }
-            "generated-combined" => {
-                let (m, f) = black_box(&generated).mass_matrix_and_forcing(0.0, q, v, u);
-                m[(0, 1)] + f[0]
-            }
-            "hand-combined" => {
-                let (m, f) = hand_written::mass_matrix_and_forcing(black_box(&p), q, v, u);
-                m[(0, 1)] + f[0]
-            }
-            "generated-accelerations" => black_box(&generated)
-                .accelerations(0.0, q, v, u)
-                .map_or(0.0, |a| a[0]),
-            "hand-accelerations" => black_box(&hand)
-                .accelerations(0.0, q, v, u)
-                .map_or(0.0, |a| a[0]),
-            other => {
-                eprintln!("unknown evaluator `{other}`");
-                std::process::exit(2);
-            }
-        };
+    if let Some(rest) = which.strip_prefix("npendulum10-") {
+        npendulum::<10, Pendulum10>(rest, iterations);
+    } else if let Some(rest) = which.strip_prefix("npendulum20-") {
+        npendulum::<20, Pendulum20>(rest, iterations);
+    } else {
+        brick_rod(&which, iterations);
     }
-    println!("{acc}");
 }
