@@ -127,18 +127,17 @@ pub struct Jacobians<const N: usize, const M: usize> {
 /// that is not positive).
 ///
 /// Written out rather than calling `nalgebra::Cholesky`: with the same
-/// checks, this loop takes fewer instructions for the brick-rod (517 against
-/// 592 per `accelerations`) and the 10-link pendulum (5529 against 6065),
-/// and about 5% more at 20 links (`benches/instructions.sh`,
-/// `BENCHMARKS.md`). The finiteness checks do not short-circuit, so they
-/// vectorize.
+/// checks around both, this left-looking loop over contiguous columns takes
+/// fewer instructions per `accelerations` (callgrind,
+/// `benches/instructions.sh`) for the brick-rod (523 against 618) and the
+/// 10-link pendulum (5637 against 6350), and as many at 20 links (23008
+/// against 22977).
 pub fn solve_spd<const N: usize>(
     m: SMatrix<f64, N, N>,
     f: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, MassMatrixError> {
-    // Without short-circuiting, so the check vectorizes.
-    let all_finite = |xs: &[f64]| xs.iter().fold(true, |ok, x| ok & x.is_finite());
-    if !(all_finite(m.as_slice()) & all_finite(f.as_slice())) {
+    let all_finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
+    if !(all_finite(m.as_slice()) && all_finite(f.as_slice())) {
         return Err(MassMatrixError::NonFinite);
     }
     // `l[j]` is column j of M (column-major storage); the factorization
