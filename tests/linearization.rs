@@ -54,6 +54,7 @@ impl SplitMix64 {
     power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
     dissipation = 0.5 * cx * dt(x).powi(2) + 0.5 * cd * (dt(rod1).norm_squared() + dt(rod2).norm_squared()),
+    jacobians,
 )]
 #[derive(Debug, Clone, Copy)]
 struct Everything {
@@ -114,6 +115,21 @@ fn worst_jacobian_error<S: System<3, 2>>(sys: &S, seed: u64) -> f64 {
 
 #[test]
 fn symbolic_jacobians_match_finite_differences() {
+    // Both systems declare `jacobians`: `jacobians` is the symbolic one, the
+    // same as the inherent `forcing_jacobians` that only that option emits.
+    let (q, v, u) = (
+        Vector3::new(0.1, 0.2, -0.3),
+        Vector3::new(0.4, -0.5, 0.6),
+        SVector::<f64, 2>::new(1.0, 2.0),
+    );
+    let (fq, fv, fu) = EVERYTHING.forcing_jacobians(0.7, &q, &v, &u);
+    let j = EVERYTHING.jacobians(0.7, &q, &v, &u);
+    assert_eq!((j.forcing_q, j.forcing_v, j.forcing_u), (fq, fv, fu));
+    let (fq, ..) = BrickRods::default().forcing_jacobians(0.7, &q, &v, &u);
+    assert_eq!(
+        BrickRods::default().jacobians(0.7, &q, &v, &u).forcing_q,
+        fq
+    );
     let brick = worst_jacobian_error(&BrickRods::default(), 3);
     let everything = worst_jacobian_error(&EVERYTHING, 5);
     eprintln!("worst relative |symbolic − FD|: brick-rod {brick:e}, damped burning {everything:e}");
@@ -208,4 +224,39 @@ fn brick_rod_frequencies_from_the_symbolic_linearization() {
     );
     // Symbolic A, then a 6 × 6 Schur decomposition: a few ulp of ω.
     assert!(err_a < 1e-12 && err_s < 1e-12);
+}
+
+/// A pendulum declared without `jacobians`.
+#[lagrangian(
+    coordinates(theta),
+    inputs(tau),
+    kinetic = 0.5 * m * l * l * dt(theta).powi(2),
+    potential = -m * g * l * theta.cos(),
+    forces = [tau],
+)]
+struct PlainPendulum {
+    m: f64,
+    l: f64,
+    g: f64,
+}
+
+#[test]
+fn without_the_option_jacobians_are_finite_differences() {
+    let p = PlainPendulum {
+        m: 0.8,
+        l: 1.3,
+        g: 9.81,
+    };
+    let (t, q, v, u) = (
+        0.0,
+        SVector::from([0.4]),
+        SVector::from([-1.1]),
+        SVector::from([0.2]),
+    );
+    let fd = finite_difference_jacobians(&p, t, &q, &v, &u, DEFAULT_RELATIVE_STEP);
+    assert_eq!(p.jacobians(t, &q, &v, &u), fd);
+    // ∂f/∂θ = −m g l cos θ, ∂f/∂τ = 1: the differences are right too.
+    let exact = -p.m * p.g * p.l * q[0].cos();
+    assert!((fd.forcing_q[(0, 0)] - exact).abs() < 1e-7 * exact.abs());
+    assert!((fd.forcing_u[(0, 0)] - 1.0).abs() < 1e-7);
 }
