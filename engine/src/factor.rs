@@ -4,8 +4,13 @@
 //! `½·l·f₁ − ½·l·m·g·sin θ₁`; the canonical forms keep them that way so like
 //! terms merge. For evaluation the factored form `l·(½·f₁ − ½·m·g·sin θ₁)` is
 //! cheaper, so this pass rewrites every sum whose terms all share a
-//! non-numeric factor: `Σ kᵢ·C·Rᵢ → C·Σ kᵢ·Rᵢ`, bottom-up, once per node. The
+//! non-numeric factor: `Σ kᵢ·C·Rᵢ → C·Σ kᵢ·Rᵢ`, bottom-up, once per node;
+//! where no factor is shared by all terms, the one shared by the most is
+//! pulled out of those, and so on (`l₀·(sin θ₀·(…) + cos θ₀·(…))`). The
 //! rewrite is exact algebra; values change only by rounding.
+//!
+//! [`distribute_once`] goes the other way, one level, so that terms which
+//! cancel only once multiplied out do cancel before factoring.
 
 use std::collections::BTreeMap;
 

@@ -164,6 +164,15 @@ fn names_declared_twice() {
         ),
         "`kinetic` is declared twice",
     );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            jacobians,
+            jacobians
+        ),
+        "`jacobians` is declared twice",
+    );
 }
 
 #[test]
