@@ -1,6 +1,7 @@
-//! Times the expansion of an N-link pendulum declaration, written out link by
-//! link and with the indexed syntax (`coordinates(theta[N])`, `scan`, `sum`),
-//! and prints the emitted operation counts of both, which must agree.
+//! Times the expansion of the brick-rod declaration, and of an N-link
+//! pendulum declaration written out link by link and with the indexed syntax
+//! (`coordinates(theta[N])`, `scan`, `sum`), and prints the emitted operation
+//! counts (the two pendulum forms must agree).
 //!
 //! `cargo run --release -p lagrangian-engine --example npendulum_expand`
 use std::time::Instant;
@@ -98,11 +99,44 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
+/// The brick-rod of `src/models/brick_rod/generated.rs`, with symbolic
+/// Jacobians as declared there.
+fn brick_rod() -> (TokenStream, TokenStream) {
+    let attr = quote! {
+        coordinates(x, theta1, theta2),
+        inputs(f1, f2),
+        let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 4.0 * l],
+        let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 4.0 * l],
+        let j = mr * (3.0 * r * r + l * l) / 12.0,
+        kinetic = 0.5 * mb * dt(x).powi(2)
+            + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
+            + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
+        potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
+        power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
+            + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
+        jacobians,
+    };
+    let item = quote!(
+        pub struct BrickRods {
+            pub mb: f64,
+            pub w: f64,
+            pub l: f64,
+            pub r: f64,
+            pub mr: f64,
+            pub g: f64,
+        }
+    );
+    (attr, item)
+}
+
 fn main() {
     if std::env::args().nth(1).as_deref() == Some("show") {
         show(3);
         return;
     }
+    let (attr, item) = brick_rod();
+    let (time, ops, bytes) = measure(&attr, &item);
+    println!("brick-rod: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes");
     let mut fits: [Vec<(f64, f64)>; 3] = Default::default();
     for n in [2usize, 3, 5, 10, 20, 40] {
         let (attr, item) = declaration(n);
