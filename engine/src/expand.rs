@@ -1,6 +1,6 @@
 //! From the attribute and the struct to generated code.
 //!
-//! Stages: [`crate::parse`] reads the attribute; [`Model::new`] checks the
+//! Stages: [`crate::parse`] reads the attribute; `Model::new` checks the
 //! struct and every name; lowering turns each declaration into the DAG
 //! (errors collected, each at its token); [`crate::lagrange`] derives the
 //! equations; this module emits the functions, the constants and the

@@ -42,7 +42,7 @@ pub struct Declaration {
 /// The derived equations of motion.
 #[derive(Debug, Clone)]
 pub struct Equations {
-    /// M[i][j], symmetric (the same id at [i][j] and [j][i]).
+    /// `M[i][j]`, symmetric (the same id at `[i][j]` and `[j][i]`).
     pub mass: Vec<Vec<Id>>,
     /// f with M q̈ = f.
     pub forcing: Vec<Id>,
@@ -63,7 +63,7 @@ pub enum DeriveError {
     KineticDependsOnInput,
     /// V depends on a velocity or an input.
     PotentialDependsOn(&'static str),
-    /// M[i][j] depends on the velocities: T is not quadratic in q̇.
+    /// `M[i][j]` depends on the velocities: T is not quadratic in q̇.
     KineticNotQuadratic {
         /// Row.
         i: usize,
@@ -225,7 +225,7 @@ pub struct Jacobians {
     pub forcing_v: Vec<Vec<Id>>,
     /// ∂fᵢ/∂u_k at `[i][k]`.
     pub forcing_u: Vec<Vec<Id>>,
-    /// ∂M[i][j]/∂q_k at `[k][i][j]` (symmetric in i, j: same ids).
+    /// `∂M[i][j]/∂q_k` at `[k][i][j]` (symmetric in i, j: same ids).
     pub mass_q: Vec<Vec<Vec<Id>>>,
 }
 

@@ -8,8 +8,8 @@
 //! - [`lagrange`]: Lagrange's equation, giving M(t, q) and f(t, q, q̇, u);
 //! - [`factor`]: common factors pulled out of sums before emission;
 //! - [`emit`]: straight-line programs (CSE) and their Rust rendering;
-//! - [`print`]: the equations as readable text and as LaTeX;
-//! - [`parse`], [`lower`], [`expand`]: the `#[lagrangian]` attribute, from
+//! - [`mod@print`]: the equations as readable text and as LaTeX;
+//! - [`parse`], [`lower`], [`mod@expand`]: the `#[lagrangian]` attribute, from
 //!   tokens to a model to generated code.
 #![warn(missing_docs)]
 

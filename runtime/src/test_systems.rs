@@ -174,7 +174,7 @@ impl<const N: usize, const M: usize> Input<N, M> for ZeroInput {
 }
 
 /// A piecewise-constant input: `values[0]` before `times[0]`, `values[i]` on
-/// [times[i-1], times[i]) (right-continuous), the last value after the last
+/// `[times[i-1], times[i])` (right-continuous), the last value after the last
 /// time. `values.len()` must be `times.len() + 1`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PiecewiseConstant<const M: usize> {
