@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Reproduces the SymPy / CasADi anchors of the N-link pendulum
-# (/work/shared/anchors, see its README.md) for comparison with
+# (../shared/anchors beside the project, see its README.md) for comparison with
 # `cargo bench -p lagrangian-bench --bench npendulum`.
 #
 #   benches/anchors.sh [N ...]          default: 3 10 20
 #
 # Environment:
-#   ANCHORS_SRC  the anchors folder            (default /work/shared/anchors)
+#   ANCHORS_SRC  the anchors folder            (default ../shared/anchors, beside the project)
 #   ANCHORS_DIR  a writable working copy to reuse (with .venv inside); if unset,
 #                the folder is copied to a fresh temp dir and a venv is made
 #                there with `pip install sympy numpy scipy casadi`
@@ -24,7 +24,7 @@
 # get "same run" ratios.
 set -euo pipefail
 
-SRC=${ANCHORS_SRC:-/work/shared/anchors}
+SRC=${ANCHORS_SRC:-$(cd "$(dirname "$0")/.." && pwd)/../shared/anchors}
 LAGRANGE_MAX=${LAGRANGE_MAX:-10}
 REBENCH_RUNS=${REBENCH_RUNS:-3}
 if [ $# -gt 0 ]; then NS=("$@"); else NS=(3 10 20); fi
