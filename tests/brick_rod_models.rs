@@ -9,35 +9,11 @@ use lagrangian::System;
 use lagrangian::models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler, hand_written};
 use lagrangian::nalgebra::{DMatrix, Matrix3, SMatrix, Vector2, Vector3};
 
+mod support;
+use support::SplitMix64;
+
 const SAMPLES: usize = 2000;
 const EPS: f64 = f64::EPSILON;
-
-/// SplitMix64 (Steele, Lea, Flood 2014): a tiny, well-mixed seeded generator.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// Log-uniform in [lo, hi], for scale parameters.
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (self.uniform(lo.ln(), hi.ln())).exp()
-    }
-}
 
 struct Sample {
     p: BrickRodParams,

@@ -16,20 +16,8 @@
 use lagrangian::models::brick_rod::BurningBrickRods;
 use lagrangian::nalgebra::{SVector, Vector3};
 
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod support;
+use support::SplitMix64;
 
 /// Engine against hand, relative to the sum of the absolute values of the
 /// hand terms widened by |M| |q̇|² for the ∂L/∂q − (∂p/∂q) q̇ terms that the

@@ -12,20 +12,8 @@ use lagrangian::System;
 use lagrangian::models::brick_rod::{self, BrickRodParams, BrickRods, HandWritten};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod support;
+use support::SplitMix64;
 
 const TOL: f64 = 1e-12;
 const SAMPLES: usize = 5000;

@@ -21,22 +21,10 @@ use lagrangian::runtime::linearize::{finite_difference_jacobians, linearize};
 use lagrangian::runtime::modal::DEFAULT_RELATIVE_STEP;
 use lagrangian::{System, lagrangian};
 
+mod support;
+use support::SplitMix64;
+
 const FD_TOL: f64 = 1e-7;
-
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 /// A brick-rod with damping and burning rods: every kind of term (velocity-
 /// dependent forces, explicit time) in one system.
