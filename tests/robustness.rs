@@ -18,9 +18,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use app::{AppError, Options};
-use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::integrate::Method;
-use lagrangian::runtime::test_systems::{HarmonicOscillator, ZeroInput};
+use lagrangian::runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
 use lagrangian::runtime::{CsvSink, CsvWriter, MassMatrixError, SimError, Solver, System};
 
 type V1 = SVector<f64, 1>;
@@ -106,36 +106,6 @@ fn simulation_error(e: &AppError) -> (&'static str, &SimError) {
     }
 }
 
-/// A one-coordinate system given by functions of (t, q) for its mass and
-/// its force.
-struct Custom {
-    mass: fn(f64, f64) -> f64,
-    force: fn(f64, f64) -> f64,
-}
-
-impl System<1, 1> for Custom {
-    const COORDINATES: [&'static str; 1] = ["x"];
-    const INPUTS: [&'static str; 1] = ["u"];
-    fn mass_matrix(&self, t: f64, q: &V1) -> SMatrix<f64, 1, 1> {
-        SMatrix::<f64, 1, 1>::new((self.mass)(t, q[0]))
-    }
-    fn forcing(&self, t: f64, q: &V1, _v: &V1, u: &V1) -> V1 {
-        v1((self.force)(t, q[0]) + u[0])
-    }
-    fn kinetic_energy(&self, t: f64, q: &V1, v: &V1) -> f64 {
-        0.5 * (self.mass)(t, q[0]) * v[0] * v[0]
-    }
-    fn potential_energy(&self, _t: f64, _q: &V1) -> f64 {
-        0.0
-    }
-    fn generalized_forces(&self, _t: f64, _q: &V1, _v: &V1, u: &V1) -> V1 {
-        *u
-    }
-    fn momenta(&self, t: f64, q: &V1, v: &V1) -> V1 {
-        v * (self.mass)(t, q[0])
-    }
-}
-
 /// Streams a run of `system` under `input` to a CSV in a fresh directory;
 /// checks that it fails, that the directory is empty afterwards (no CSV, no
 /// temporary file) and returns the error's message.
@@ -213,7 +183,7 @@ fn mass_matrix_turning_singular_is_reported_with_its_time() {
     // fixed step lands on a stage past t = 2 and the factorization refuses
     // it; the adaptive one sees q̈ = f/m grow without bound as m → 0 and its
     // step collapse just before t = 2.
-    let system = Custom {
+    let system = FnSystem {
         mass: |t, _| 1.0 - 0.5 * t,
         force: |_, q| -q,
     };
@@ -251,7 +221,7 @@ fn mass_matrix_turning_singular_is_reported_with_its_time() {
 #[test]
 fn blow_up_is_reported_through_the_runtime() {
     // q̈ = q² from q = 1 at rest escapes to infinity in finite time (t ≈ 2.97).
-    let system = Custom {
+    let system = FnSystem {
         mass: |_, _| 1.0,
         force: |_, q| q * q,
     };

@@ -1,11 +1,57 @@
 //! Shared test problems with known answers, for tests, benches and examples.
 //!
-//! Both systems have one coordinate and one input (a force or a torque), so a
+//! The systems have one coordinate and one input (a force or a torque), so a
 //! test can drive them with [`ZeroInput`], [`PiecewiseConstant`] or a closure.
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::{Input, System};
+
+/// A one-coordinate system given by functions of (t, q): mass m(t, q) and
+/// force F(t, q), with m q̈ = F + u and T = ½ m q̇², V = 0. For failure cases:
+/// a mass that turns singular, a force that blows up.
+#[derive(Debug, Clone, Copy)]
+pub struct FnSystem {
+    /// m(t, q).
+    pub mass: fn(f64, f64) -> f64,
+    /// F(t, q).
+    pub force: fn(f64, f64) -> f64,
+}
+
+impl System<1, 1> for FnSystem {
+    const COORDINATES: [&'static str; 1] = ["x"];
+    const INPUTS: [&'static str; 1] = ["u"];
+    fn mass_matrix(&self, t: f64, q: &SVector<f64, 1>) -> SMatrix<f64, 1, 1> {
+        SMatrix::<f64, 1, 1>::new((self.mass)(t, q[0]))
+    }
+    fn forcing(
+        &self,
+        t: f64,
+        q: &SVector<f64, 1>,
+        _v: &SVector<f64, 1>,
+        u: &SVector<f64, 1>,
+    ) -> SVector<f64, 1> {
+        SVector::<f64, 1>::new((self.force)(t, q[0]) + u[0])
+    }
+    fn kinetic_energy(&self, t: f64, q: &SVector<f64, 1>, v: &SVector<f64, 1>) -> f64 {
+        0.5 * (self.mass)(t, q[0]) * v[0] * v[0]
+    }
+    fn potential_energy(&self, _t: f64, _q: &SVector<f64, 1>) -> f64 {
+        0.0
+    }
+    fn generalized_forces(
+        &self,
+        _t: f64,
+        _q: &SVector<f64, 1>,
+        _v: &SVector<f64, 1>,
+        u: &SVector<f64, 1>,
+    ) -> SVector<f64, 1> {
+        *u
+    }
+    fn momenta(&self, t: f64, q: &SVector<f64, 1>, v: &SVector<f64, 1>) -> SVector<f64, 1> {
+        v * (self.mass)(t, q[0])
+    }
+}
 
 /// Mass on a spring, m q̈ + k q = F, with F the input.
 #[derive(Debug, Clone, Copy, PartialEq)]

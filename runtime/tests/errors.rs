@@ -2,9 +2,9 @@
 //! state, and never a panic.
 
 use lagrangian_runtime::integrate::{Method, Output, Solver};
-use lagrangian_runtime::test_systems::{HarmonicOscillator, ZeroInput};
-use lagrangian_runtime::{MassMatrixError, Sample, SimError, System};
-use nalgebra::{SMatrix, SVector};
+use lagrangian_runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
+use lagrangian_runtime::{MassMatrixError, Sample, SimError};
+use nalgebra::SVector;
 
 type V1 = SVector<f64, 1>;
 
@@ -28,35 +28,6 @@ const METHODS: [Method; 3] = [
     Method::GaussLegendre { dt: 0.01 },
 ];
 
-/// A one-coordinate system given by closures for the mass and the forcing.
-struct Custom {
-    mass: fn(f64, f64) -> f64,
-    force: fn(f64, f64) -> f64,
-}
-
-impl System<1, 1> for Custom {
-    const COORDINATES: [&'static str; 1] = ["x"];
-    const INPUTS: [&'static str; 1] = ["u"];
-    fn mass_matrix(&self, t: f64, q: &V1) -> SMatrix<f64, 1, 1> {
-        SMatrix::<f64, 1, 1>::new((self.mass)(t, q[0]))
-    }
-    fn forcing(&self, t: f64, q: &V1, _v: &V1, u: &V1) -> V1 {
-        s1((self.force)(t, q[0]) + u[0])
-    }
-    fn kinetic_energy(&self, t: f64, q: &V1, v: &V1) -> f64 {
-        0.5 * (self.mass)(t, q[0]) * v[0] * v[0]
-    }
-    fn potential_energy(&self, _t: f64, _q: &V1) -> f64 {
-        0.0
-    }
-    fn generalized_forces(&self, _t: f64, _q: &V1, _v: &V1, u: &V1) -> V1 {
-        *u
-    }
-    fn momenta(&self, t: f64, q: &V1, v: &V1) -> V1 {
-        v * (self.mass)(t, q[0])
-    }
-}
-
 fn solver(method: Method, t_end: f64) -> Solver {
     Solver::builder()
         .method(method)
@@ -69,7 +40,7 @@ fn solver(method: Method, t_end: f64) -> Solver {
 // at or after t = 2, so within one step (0.01) after it, with the stage state.
 #[test]
 fn singular_mass_matrix_is_reported_when_it_happens() {
-    let system = Custom {
+    let system = FnSystem {
         mass: |t, _| 1.0 - 0.5 * t,
         force: |_, _| 0.0,
     };
@@ -199,7 +170,7 @@ fn invalid_options_are_named() {
 // stop converging. Never a panic, and always before t_end = 10.
 #[test]
 fn blow_up_is_an_error_not_a_panic() {
-    let system = Custom {
+    let system = FnSystem {
         mass: |_, _| 1.0,
         force: |_, q| q * q,
     };
