@@ -3,7 +3,9 @@
 
 mod io_support;
 
-use io_support::{BrickRod, Spring, rk4};
+use lagrangian_runtime::test_systems::HarmonicOscillator;
+
+use io_support::{BrickRod, rk4};
 use lagrangian_runtime::System;
 use lagrangian_runtime::input::{BangCoastBang, Input, ProfileError, SwingFree};
 use nalgebra::SVector;
@@ -249,7 +251,10 @@ fn swing_free_errors_name_the_numbers() {
     );
 
     // A spring has an oscillatory mode but no rigid one: a coast is fine, a distance is not.
-    let spring = Spring { k: 4.0 };
+    let spring = HarmonicOscillator {
+        mass: 1.0,
+        stiffness: 4.0,
+    };
     let p = SwingFree::builder(1.0).coast(2.0).build(&spring).unwrap();
     assert!(rel(p.burn(), std::f64::consts::PI) < MODAL_TOL);
     assert_eq!(p.displacement(), None);

@@ -10,7 +10,9 @@
 
 mod io_support;
 
-use io_support::{BrickRod, Spring};
+use lagrangian_runtime::test_systems::HarmonicOscillator;
+
+use io_support::BrickRod;
 use lagrangian_runtime::modal::{ModeKind, linearize};
 use nalgebra::{SMatrix, SVector};
 use std::f64::consts::{PI, TAU};
@@ -165,7 +167,10 @@ fn inverted_rods_are_unstable() {
 #[test]
 fn spring_has_one_oscillatory_mode() {
     let lin = linearize(
-        &Spring { k: 4.0 },
+        &HarmonicOscillator {
+            mass: 1.0,
+            stiffness: 4.0,
+        },
         0.0,
         &SVector::zeros(),
         &SVector::zeros(),

@@ -2,9 +2,11 @@
 
 mod io_support;
 
+use lagrangian_runtime::test_systems::HarmonicOscillator;
+
 use std::path::{Path, PathBuf};
 
-use io_support::{BrickRod, Spring, rk4};
+use io_support::{BrickRod, rk4};
 use lagrangian_runtime::input::BangCoastBang;
 use lagrangian_runtime::trajectory::{Recorder, RowBuilder, Trajectory};
 use lagrangian_runtime::{CsvError, CsvSink, CsvWriter, Sample, System};
@@ -95,7 +97,10 @@ fn energy_balance_arithmetic_on_known_samples() {
 /// unit spring k = 4 (no input: the balance is exact up to rounding).
 #[test]
 fn extremes_of_an_exact_solution() {
-    let spring = Spring { k: 4.0 };
+    let spring = HarmonicOscillator {
+        mass: 1.0,
+        stiffness: 4.0,
+    };
     let input = |_: f64, _: &SVector<f64, 1>, _: &SVector<f64, 1>| SVector::<f64, 1>::zeros();
     let mut recorder = Recorder::new(&spring, &input);
     let n = 1000;
@@ -183,7 +188,10 @@ fn record_methods_fit_the_sink_bound() {
         };
         sink(&s).map_err(Into::into)
     }
-    let spring = Spring { k: 1.0 };
+    let spring = HarmonicOscillator {
+        mass: 1.0,
+        stiffness: 1.0,
+    };
     let input = BangCoastBang::<1>::new(1.0, 1.0, 1.0).unwrap();
     let mut recorder = Recorder::new(&spring, &input);
     drive(|s| recorder.record(s)).unwrap();

@@ -107,55 +107,6 @@ impl System<3, 2> for BrickRod {
     }
 }
 
-/// A unit mass on a spring of stiffness `k`, pushed by one force: one
-/// oscillatory mode and no rigid mode.
-#[derive(Debug, Clone, Copy)]
-pub struct Spring {
-    /// Stiffness, N/m.
-    pub k: f64,
-}
-
-impl System<1, 1> for Spring {
-    const COORDINATES: [&'static str; 1] = ["x"];
-    const INPUTS: [&'static str; 1] = ["f"];
-
-    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>) -> SMatrix<f64, 1, 1> {
-        SMatrix::identity()
-    }
-
-    fn forcing(
-        &self,
-        _t: f64,
-        q: &SVector<f64, 1>,
-        _v: &SVector<f64, 1>,
-        u: &SVector<f64, 1>,
-    ) -> SVector<f64, 1> {
-        u - q * self.k
-    }
-
-    fn kinetic_energy(&self, _t: f64, _q: &SVector<f64, 1>, v: &SVector<f64, 1>) -> f64 {
-        0.5 * v[0] * v[0]
-    }
-
-    fn potential_energy(&self, _t: f64, q: &SVector<f64, 1>) -> f64 {
-        0.5 * self.k * q[0] * q[0]
-    }
-
-    fn generalized_forces(
-        &self,
-        _t: f64,
-        _q: &SVector<f64, 1>,
-        _v: &SVector<f64, 1>,
-        u: &SVector<f64, 1>,
-    ) -> SVector<f64, 1> {
-        *u
-    }
-
-    fn momenta(&self, _t: f64, _q: &SVector<f64, 1>, v: &SVector<f64, 1>) -> SVector<f64, 1> {
-        *v
-    }
-}
-
 /// A state together with the work done so far: y = (q, q̇, W).
 type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>, f64);
 
