@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Compile time of the code `#[lagrangian]` emits for the N-link pendulum
-# (the declaration of tests/n_pendulum.rs), in release, for N = 2 3 5 10 20.
+# (the declaration of src/models/n_pendulum.rs), in release, for N = 2 3 5
+# 10 20, and for the brick-rod (the declaration of
+# src/models/brick_rod/generated.rs, read from that file).
 #
 #   benches/compile_time.sh [N ...]         default: 2 3 5 10 20
+#   BRICK=0 benches/compile_time.sh ...     without the brick-rod
 #
 # Writes a temp workspace (WORK, default a mktemp dir) of crates depending on
 # `lagrangian` by path (LAGRANGIAN, default the repo this script is in), with
@@ -31,6 +34,9 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 LAGRANGIAN=${LAGRANGIAN:-$(cd "$HERE/.." && pwd)}
 REPS=${REPS:-5}
 if [ $# -gt 0 ]; then NS=("$@"); else NS=(2 3 5 10 20); fi
+# Cases built and timed: each N, and `brick` for the brick-rod.
+CASES=("${NS[@]}")
+[ "${BRICK:-1}" = 1 ] && CASES+=(brick)
 WORK=${WORK:-$(mktemp -d)}
 export CARGO_TARGET_DIR=${CT_TARGET_DIR:-$WORK/target}
 mkdir -p "$WORK"
@@ -38,7 +44,7 @@ cd "$WORK"
 echo "workspace: $WORK, target: $CARGO_TARGET_DIR" >&2
 
 members=()
-for n in "${NS[@]}"; do members+=("\"macro_$n\"" "\"emitted_$n\""); done
+for n in "${CASES[@]}"; do members+=("\"macro_$n\"" "\"emitted_$n\""); done
 members+=("\"empty\"" "\"dump\"")
 {
     echo "[workspace]"
@@ -82,11 +88,12 @@ RS
 # A non-generic, non-inline caller of every generated method: the generated
 # methods are #[inline], so a library that does not call them never sends
 # them to LLVM; this makes the crate compile all of the emitted code.
-exercise_of() { # n
+exercise_of() { # n [struct name, inputs]
+    local name=${2:-Pendulum$1} k=${3:-0}
     cat <<RS
-pub fn exercise(s: &Pendulum$1, q: &lagrangian::nalgebra::SVector<f64, $1>, v: &lagrangian::nalgebra::SVector<f64, $1>) {
+pub fn exercise(s: &$name, q: &lagrangian::nalgebra::SVector<f64, $1>, v: &lagrangian::nalgebra::SVector<f64, $1>) {
     use std::hint::black_box;
-    let u = lagrangian::nalgebra::SVector::<f64, 0>::zeros();
+    let u = lagrangian::nalgebra::SVector::<f64, $k>::zeros();
     black_box(s.mass_matrix(0.0, q));
     black_box(s.forcing(0.0, q, v, &u));
     black_box(s.mass_matrix_and_forcing(0.0, q, v, &u));
@@ -116,33 +123,52 @@ for n in "${NS[@]}"; do
         exercise_of "$n"
     } | crate "macro_$n" "" lib.rs
 done
+BRICK_SRC="$LAGRANGIAN/src/models/brick_rod/generated.rs"
+# The brick-rod's attribute and struct, as declared in the library (without
+# `crate = crate`, which only the library itself needs), and the struct alone.
+brick_declaration() { awk '/^#\[lagrangian\(/ { p = 1 } p { print } p && /^}/ { exit }' "$BRICK_SRC" | grep -v 'crate = crate'; }
+brick_struct() { awk '/^#\[derive/ { p = 1 } p { print } p && /^}/ { exit }' "$BRICK_SRC"; }
+if [[ " ${CASES[*]} " == *" brick "* ]]; then
+    {
+        echo "use lagrangian::lagrangian;"
+        brick_declaration
+        exercise_of 3 BrickRods 2
+    } | crate macro_brick "" lib.rs
+fi
 struct_of 1 | crate empty "" lib.rs
 deps=""
-for n in "${NS[@]}"; do deps+="macro_$n = { path = \"../macro_$n\" }"$'\n'; done
+for n in "${CASES[@]}"; do deps+="macro_$n = { path = \"../macro_$n\" }"$'\n'; done
 {
     echo "fn main() {"
     echo "    let dir = std::env::args().nth(1).expect(\"output dir\");"
-    for n in "${NS[@]}"; do
-        echo "    std::fs::write(format!(\"{dir}/generated_$n.rs\"), macro_$n::Pendulum$n::GENERATED_RUST).unwrap();"
+    for n in "${CASES[@]}"; do
+        ty=Pendulum$n
+        [ "$n" = brick ] && ty=BrickRods
+        echo "    std::fs::write(format!(\"{dir}/generated_$n.rs\"), macro_$n::$ty::GENERATED_RUST).unwrap();"
     done
     echo "}"
 } | crate dump "$deps" main.rs
-for n in "${NS[@]}"; do
+for n in "${CASES[@]}"; do
     [ -f "emitted_$n/src/lib.rs" ] || echo "" | crate "emitted_$n" "" lib.rs
 done
 
 echo "building dependencies and the GENERATED_RUST dump (once)..." >&2
 cargo build --release -q -p dump -p empty
 "$CARGO_TARGET_DIR/release/dump" "$WORK"
-for n in "${NS[@]}"; do
+for n in "${CASES[@]}"; do
     {
         echo "#![allow(warnings, clippy::all)]"
-        struct_of "$n"
-        exercise_of "$n"
+        if [ "$n" = brick ]; then
+            brick_struct
+            exercise_of 3 BrickRods 2
+        else
+            struct_of "$n"
+            exercise_of "$n"
+        fi
         cat "generated_$n.rs"
     } > "emitted_$n/src/lib.rs"
 done
-for n in "${NS[@]}"; do cargo build --release -q -p "emitted_$n"; done
+for n in "${CASES[@]}"; do cargo build --release -q -p "emitted_$n"; done
 
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 time_crate() { # crate -> median seconds of REPS rebuilds
@@ -158,7 +184,7 @@ time_crate() { # crate -> median seconds of REPS rebuilds
 
 declare -A T_MACRO T_EMIT SIZE
 t_empty=$(time_crate empty)
-for n in "${NS[@]}"; do
+for n in "${CASES[@]}"; do
     T_MACRO[$n]=$(time_crate "macro_$n")
     T_EMIT[$n]=$(time_crate "emitted_$n")
     SIZE[$n]=$(wc -c < "generated_$n.rs")
@@ -169,7 +195,7 @@ echo "cargo build --release of one crate, median of $REPS (machine: $(nproc) cor
 echo
 echo "| N | #[lagrangian] struct (expansion + compile) | emitted code alone (GENERATED_RUST) | expansion (difference) | GENERATED_RUST size | empty crate |"
 echo "| --- | --- | --- | --- | --- | --- |"
-for n in "${NS[@]}"; do
+for n in "${CASES[@]}"; do
     printf "| %s | %.2f s | %.2f s | %.2f s | %s kB | %.2f s |\n" "$n" "${T_MACRO[$n]}" "${T_EMIT[$n]}" \
         "$(echo "${T_MACRO[$n]} - ${T_EMIT[$n]}" | bc -l)" "$(echo "scale=1; ${SIZE[$n]} / 1000" | bc -l)" "$t_empty"
 done
@@ -180,7 +206,7 @@ if [ "${TIME_PASSES:-0}" = 1 ]; then
     echo
     echo "| crate | expand_crate | LLVM_passes | codegen_crate | link | total |"
     echo "| --- | --- | --- | --- | --- | --- |"
-    for c in empty $(for n in "${NS[@]}"; do echo "macro_$n emitted_$n"; done); do
+    for c in empty $(for n in "${CASES[@]}"; do echo "macro_$n emitted_$n"; done); do
         touch "$c/src/lib.rs"
         tp=$(RUSTC_BOOTSTRAP=1 cargo rustc --release -q -p "$c" -- -Z time-passes 2>&1 || true)
         pass() { echo "$tp" | awk -v p="$1" '$NF == p { sub(";", "", $2); print $2; exit }'; }

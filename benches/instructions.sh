@@ -25,7 +25,8 @@ row() {
     echo "$1 $base $full $2" | awk '{ printf "%-38s %.1f\n", $1, ($3 - $2) / $4 }'
 }
 printf "%-38s %s\n" evaluator "instructions/call"
-for e in generated hand generated-combined hand-combined generated-accelerations hand-accelerations; do
+for e in generated hand generated-combined hand-combined generated-accelerations hand-accelerations \
+    generated-call hand-call generated-combined-call hand-combined-call; do
     row "$e" "$N"
 done
 pendulum="generated-combined generated-separate generated-accelerations closed closed-accelerations"

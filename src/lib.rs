@@ -12,6 +12,6 @@ pub mod models;
 
 #[doc(hidden)]
 pub mod __private {
-    pub use lagrangian_runtime::{Jacobians, MassMatrixError, System, solve_spd};
+    pub use lagrangian_runtime::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
     pub use nalgebra;
 }

@@ -20,6 +20,7 @@ use crate::lagrange::{self, Declaration, DeriveError, Equations, Forces, Jacobia
 use crate::lower::{Lowerer, Value};
 use crate::parse::{Attr, ConstDecl, Decl, NameDecl, Size};
 use crate::print::{self, Names, Style};
+use crate::solve::SpdSolve;
 
 /// Expands `#[lagrangian(attr)] item`: the entry point of the proc-macro.
 /// Never panics on any input; errors become `compile_error!`s.
@@ -127,6 +128,12 @@ impl Elem {
 
 /// The most elements an indexed name may have.
 pub const MAX_INDEXED: usize = 10_000;
+
+/// Largest written-out solve M q̈ = f, in floating-point operations, that
+/// `accelerations` emits; bigger systems call the runtime's Cholesky loop.
+/// A dense M takes 3,650 operations at N = 20 and 25,300 at N = 40
+/// (`engine/tests/solve.rs`).
+pub const MAX_WRITTEN_SOLVE_OPS: usize = 6_000;
 
 /// Expands declared names into elements, resolving lengths; false if a
 /// length was in error.
@@ -649,6 +656,34 @@ impl Derived {
             .collect()
     }
 
+    /// The entries M(i, j), i ≥ j, column by column, then f: what the
+    /// written-out solve in `accelerations` reads.
+    fn solve_roots(&self) -> Vec<Id> {
+        let n = self.model.coords.len();
+        let eq = &self.equations;
+        let mut roots: Vec<Id> = (0..n)
+            .flat_map(|j| (j..n).map(move |i| (i, j)))
+            .map(|(i, j)| eq.mass[i][j])
+            .collect();
+        roots.extend(&eq.forcing);
+        roots
+    }
+
+    /// The written-out solve M q̈ = f for this M's sparsity pattern, or `None`
+    /// when it would take more than [`MAX_WRITTEN_SOLVE_OPS`] operations and
+    /// `accelerations` calls the runtime's factorization loop instead.
+    pub fn solve_plan(&self) -> Option<SpdSolve> {
+        let n = self.model.coords.len();
+        // The factorization alone is about n³/3 operations; skip planning
+        // systems that are certainly over.
+        if n * n * n / 3 > MAX_WRITTEN_SOLVE_OPS {
+            return None;
+        }
+        let mass = &self.equations.mass;
+        let plan = SpdSolve::plan(n, &|i, j| !self.graph.is_zero(mass[i][j]));
+        (plan.op_count() <= MAX_WRITTEN_SOLVE_OPS).then_some(plan)
+    }
+
     /// Straight-line programs of the generated functions, for inspection
     /// (op counts, benchmarks): `(name, program)`.
     pub fn programs(&self) -> Vec<(&'static str, Program)> {
@@ -678,6 +713,10 @@ impl Derived {
                 Program::optimized(&self.graph, &eq.forces),
             ),
             ("momenta", Program::optimized(&self.graph, &eq.momenta)),
+            (
+                "accelerations (M and f)",
+                Program::optimized(&self.graph, &self.solve_roots()),
+            ),
         ]
     }
 
@@ -863,6 +902,32 @@ impl Derived {
                 }
             },
         };
+        let accelerations = match self.solve_plan() {
+            Some(plan) => gen_fn(
+                "accelerations",
+                "The accelerations q̈ = M⁻¹ f, by an LDLᵀ factorization written out for\n\
+                 this M's dimension and zero entries; an error, never NaN, when M is not\n\
+                 positive definite or M, f are not finite.",
+                &self.solve_roots(),
+                Ret::Accelerations(&plan),
+                Args::Inputs,
+            ),
+            None => quote! {
+                /// The accelerations q̈ = M⁻¹ f by Cholesky factorization; an error,
+                /// never NaN, when M is not positive definite or not finite.
+                #[inline]
+                pub fn accelerations(
+                    &self,
+                    #t: f64,
+                    #q: &#na::SVector<f64, #nl>,
+                    #v: &#na::SVector<f64, #nl>,
+                    #u: &#na::SVector<f64, #kl>,
+                ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
+                    let (m, f) = self.mass_matrix_and_forcing(#t, #q, #v, #u);
+                    #krate::__private::solve_spd(m, f)
+                }
+            },
+        };
         let trait_impl = sigs.trait_impl(
             name,
             krate,
@@ -883,19 +948,7 @@ impl Derived {
                 #forces
                 #momenta
                 #jacobians
-                /// The accelerations q̈ = M⁻¹ f by Cholesky factorization; an error,
-                /// never NaN, when M is not positive definite or not finite.
-                #[inline]
-                pub fn accelerations(
-                    &self,
-                    #t: f64,
-                    #q: &#na::SVector<f64, #nl>,
-                    #v: &#na::SVector<f64, #nl>,
-                    #u: &#na::SVector<f64, #kl>,
-                ) -> ::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError> {
-                    let (m, f) = self.mass_matrix_and_forcing(#t, #q, #v, #u);
-                    #krate::__private::solve_spd(m, f)
-                }
+                #accelerations
             }
             #trait_impl
         }
@@ -964,7 +1017,10 @@ impl Derived {
             prefix: "tmp",
         };
         let (stmts, outs) = renderer.render_with_bindings(&program, Some(&bind));
-        let uses_arg = |pred: fn(&Sym) -> bool| used.iter().any(pred);
+        // A failed written-out solve recomputes M and f to say which failure
+        // it was, so it reads every argument.
+        let all_args = matches!(ret, Ret::Accelerations(_));
+        let uses_arg = |pred: fn(&Sym) -> bool| all_args || used.iter().any(pred);
         let arg = |id: &Ident, used: bool| {
             if used {
                 id.clone()
@@ -1030,6 +1086,45 @@ impl Derived {
                     quote!([#(#ms),*]),
                 )
             }
+            Ret::Accelerations(plan) => {
+                let tri = |i: usize, j: usize| j * n - j * (j + 1) / 2 + i;
+                let ntri = n * (n + 1) / 2;
+                // Each entry is read once by the plan, so inlined expressions
+                // are not duplicated.
+                // Every failed check leaves the block for one failure path.
+                let label = syn::Lifetime::new("'ldl_failed", Span::mixed_site());
+                let fail = quote!(break #label;);
+                let (solve, sol) = plan.render(
+                    &|i, j| outs[tri(i, j)].clone(),
+                    &|i| outs[ntri + i].clone(),
+                    &fail,
+                    "ldl",
+                );
+                let s = columns(&sol, n);
+                let finite = sol.iter().enumerate().map(|(i, a)| {
+                    if i == 0 {
+                        quote!(#a.is_finite())
+                    } else {
+                        quote!(&& #a.is_finite())
+                    }
+                });
+                let finite: TokenStream = finite.collect();
+                (
+                    quote!(::core::result::Result<#na::SVector<f64, #nl>, #krate::__private::MassMatrixError>),
+                    quote!({
+                        #label: {
+                            #solve
+                            if !(#finite) {
+                                break #label;
+                            }
+                            return ::core::result::Result::Ok(#na::SVector::<f64, #nl>::from_array_storage(#s));
+                        }
+                        ::core::result::Result::Err(#krate::__private::solve_failure(
+                            self.mass_matrix_and_forcing(#t, #q, #v, #u),
+                        ))
+                    }),
+                )
+            }
             Ret::MatrixVector => {
                 let (mo, fo) = outs.split_at(n * n);
                 let ms = columns(mo, n);
@@ -1057,7 +1152,10 @@ impl Derived {
 }
 
 #[derive(Clone, Copy)]
-enum Ret {
+enum Ret<'a> {
+    /// `Result<q̈, MassMatrixError>` by the written-out solve; the roots are
+    /// [`Derived::solve_roots`].
+    Accelerations(&'a SpdSolve),
     Scalar,
     Vector,
     Matrix,

@@ -9,6 +9,7 @@
 //! - [`factor`]: common factors pulled out of sums before emission;
 //! - [`emit`]: straight-line programs (CSE) and their Rust rendering;
 //! - [`mod@print`]: the equations as readable text and as LaTeX;
+//! - [`solve`]: the solve M q̈ = f written out for one sparsity pattern;
 //! - [`parse`], [`lower`], [`mod@expand`]: the `#[lagrangian]` attribute, from
 //!   tokens to a model to generated code.
 #![warn(missing_docs)]
@@ -22,5 +23,6 @@ pub mod lagrange;
 pub mod lower;
 pub mod parse;
 pub mod print;
+pub mod solve;
 
 pub use expand::{Derived, expand, expand_checked};

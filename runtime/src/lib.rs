@@ -20,5 +20,5 @@ pub use error::{RunError, SimError};
 pub use input::{BangCoastBang, Input, ProfileError, SwingFree};
 pub use integrate::{Method, Output, Solver, SolverBuilder, Stats};
 pub use sample::Sample;
-pub use system::{Jacobians, MassMatrixError, System, solve_spd};
+pub use system::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
 pub use trajectory::{Recorder, Row, RowBuilder, Trajectory};

@@ -190,6 +190,25 @@ pub fn solve_spd<const N: usize>(
     }
 }
 
+/// Which failure a written-out solve of M q̈ = f met, given M and f: not
+/// finite when any entry is NaN or infinite, otherwise not positive definite.
+///
+/// The solve that `#[lagrangian]` writes out checks only its pivots and its
+/// result (a non-finite entry always reaches one of them), and calls this,
+/// with M and f recomputed, to tell the two apart; it gives the error
+/// [`solve_spd`] would.
+#[cold]
+#[inline(never)]
+pub fn solve_failure<const N: usize>(
+    (m, f): (SMatrix<f64, N, N>, SVector<f64, N>),
+) -> MassMatrixError {
+    if m.iter().chain(f.iter()).all(|x| x.is_finite()) {
+        MassMatrixError::NotPositiveDefinite
+    } else {
+        MassMatrixError::NonFinite
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,7 +10,9 @@
 //!
 //! Evaluators: the brick-rod ones (`generated`, `hand`, `generated-combined`,
 //! `hand-combined`, `generated-accelerations`, `hand-accelerations`, over the
-//! 64 states of `brick_rod_states`) and, for the N-link pendulum at N = 10
+//! 64 states of `brick_rod_states`; `generated-call`, `hand-call`,
+//! `generated-combined-call` and `hand-combined-call` are the M + f ones
+//! behind a call that is never inlined) and, for the N-link pendulum at N = 10
 //! and 20 (`npendulum10-…`, `npendulum20-…`, over the 8 states of
 //! `npendulum_systems::setup`, as `benches/npendulum.rs`):
 //! `-generated-combined` (`mass_matrix_and_forcing`), `-generated-separate`
@@ -26,7 +28,10 @@ use std::hint::black_box;
 
 use lagrangian::System;
 use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
-use lagrangian::nalgebra::SVector;
+use lagrangian::nalgebra::{SMatrix, SVector};
+
+type V3 = SVector<f64, 3>;
+type V2 = SVector<f64, 2>;
 use lagrangian_bench::brick_rod_states;
 use lagrangian_bench::npendulum_closed::ClosedPendulum;
 use lagrangian_bench::npendulum_systems::{Pendulum10, Pendulum20, setup};
@@ -70,9 +75,48 @@ fn brick_rod(which: &str, iterations: usize) {
             "hand-accelerations" => {
                 black_box(black_box(&hand).accelerations(0.0, q, v, u).ok());
             }
+            // The same evaluators behind a call the optimizer cannot inline,
+            // so both sides get the same calling code around them.
+            "generated-call" => {
+                black_box(separate_generated(&generated, q, v, u));
+            }
+            "hand-call" => {
+                black_box(separate_hand(&p, q, v, u));
+            }
+            "generated-combined-call" => {
+                black_box(combined_generated(&generated, q, v, u));
+            }
+            "hand-combined-call" => {
+                black_box(combined_hand(&p, q, v, u));
+            }
             other => unknown(other),
         }
     }
+}
+
+type Mf = (SMatrix<f64, 3, 3>, SVector<f64, 3>);
+
+#[inline(never)]
+fn separate_generated(s: &BrickRods, q: &V3, v: &V3, u: &V2) -> Mf {
+    (s.mass_matrix(0.0, q), s.forcing(0.0, q, v, u))
+}
+
+#[inline(never)]
+fn separate_hand(p: &BrickRodParams, q: &V3, v: &V3, u: &V2) -> Mf {
+    (
+        hand_written::mass_matrix(p, q),
+        hand_written::forcing(p, q, v, u),
+    )
+}
+
+#[inline(never)]
+fn combined_generated(s: &BrickRods, q: &V3, v: &V3, u: &V2) -> Mf {
+    s.mass_matrix_and_forcing(0.0, q, v, u)
+}
+
+#[inline(never)]
+fn combined_hand(p: &BrickRodParams, q: &V3, v: &V3, u: &V2) -> Mf {
+    hand_written::mass_matrix_and_forcing(p, q, v, u)
 }
 
 fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
