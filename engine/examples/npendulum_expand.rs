@@ -64,12 +64,26 @@ fn indexed_declaration(n: usize) -> (TokenStream, TokenStream) {
     (attr, item)
 }
 
-/// Median expansion time over five runs, the M+f op count and the size of
-/// the emitted tokens (bytes of their text).
-fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize, usize) {
+/// The operations of the generated `accelerations`: its program for M's
+/// lower triangle and f, plus the written-out solve (`None` when the system
+/// is too big for one and the runtime's loop solves it).
+fn accelerations_ops(d: &lagrangian_engine::Derived) -> Option<usize> {
+    let program = d
+        .programs()
+        .into_iter()
+        .find(|(name, _)| *name == "accelerations (M and f)")
+        .map(|(_, p)| p.op_count())
+        .unwrap();
+    d.solve_plan().map(|plan| program + plan.op_count())
+}
+
+/// Median expansion time over five runs, the M+f op count, the size of the
+/// emitted tokens (bytes of their text) and the q̈ op count.
+fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize, usize, Option<usize>) {
     let mut times = Vec::new();
     let mut ops = 0;
     let mut bytes = 0;
+    let mut qdd = None;
     for _ in 0..5 {
         let t = Instant::now();
         let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
@@ -84,9 +98,10 @@ fn measure(attr: &TokenStream, item: &TokenStream) -> (f64, usize, usize) {
             .map(|(_, p)| p.op_count())
             .unwrap();
         bytes = toks.to_string().len();
+        qdd = accelerations_ops(&d);
     }
     times.sort_by(f64::total_cmp);
-    (times[2], ops, bytes)
+    (times[2], ops, bytes, qdd)
 }
 
 /// Least-squares slope of log y against log x: the exponent p of y ~ xᵖ.
@@ -129,23 +144,34 @@ fn brick_rod() -> (TokenStream, TokenStream) {
     (attr, item)
 }
 
+fn qdd_text(qdd: Option<usize>) -> String {
+    match qdd {
+        Some(ops) => format!("q̈ ops {ops} (solve written out)"),
+        None => "q̈ by the runtime's Cholesky loop".into(),
+    }
+}
+
 fn main() {
     if std::env::args().nth(1).as_deref() == Some("show") {
         show(3);
         return;
     }
     let (attr, item) = brick_rod();
-    let (time, ops, bytes) = measure(&attr, &item);
-    println!("brick-rod: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes");
+    let (time, ops, bytes, qdd) = measure(&attr, &item);
+    println!(
+        "brick-rod: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes, {}",
+        qdd_text(qdd)
+    );
     let mut fits: [Vec<(f64, f64)>; 3] = Default::default();
     for n in [2usize, 3, 5, 10, 20, 40] {
         let (attr, item) = declaration(n);
-        let (time, ops, bytes) = measure(&attr, &item);
+        let (time, ops, bytes, _) = measure(&attr, &item);
         let (iattr, iitem) = indexed_declaration(n);
-        let (itime, iops, _) = measure(&iattr, &iitem);
+        let (itime, iops, _, qdd) = measure(&iattr, &iitem);
         println!(
             "N = {n:2}: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes; \
-             indexed syntax: {itime:.4} s, M+f ops {iops}"
+             indexed syntax: {itime:.4} s, M+f ops {iops}; {}",
+            qdd_text(qdd)
         );
         assert_eq!(ops, iops, "the two declarations differ");
         if n >= 5 {
