@@ -135,6 +135,10 @@ pub const MAX_INDEXED: usize = 10_000;
 /// (`engine/tests/solve.rs`).
 pub const MAX_WRITTEN_SOLVE_OPS: usize = 6_000;
 
+/// Most coordinates for which a written-out solve is planned at all (a
+/// sparse M can stay under [`MAX_WRITTEN_SOLVE_OPS`] far past a dense one).
+pub const MAX_PLANNED_COORDINATES: usize = 200;
+
 /// Expands declared names into elements, resolving lengths; false if a
 /// length was in error.
 fn elements(list: &[NameDecl], consts: &[ConstDecl], errors: &mut Errors) -> (Vec<Elem>, bool) {
@@ -674,9 +678,8 @@ impl Derived {
     /// `accelerations` calls the runtime's factorization loop instead.
     pub fn solve_plan(&self) -> Option<SpdSolve> {
         let n = self.model.coords.len();
-        // The factorization alone is about n³/3 operations; skip planning
-        // systems that are certainly over.
-        if n * n * n / 3 > MAX_WRITTEN_SOLVE_OPS {
+        // Planning costs O(n³) steps of bookkeeping, whatever the pattern.
+        if n > MAX_PLANNED_COORDINATES {
             return None;
         }
         let mass = &self.equations.mass;

@@ -234,3 +234,67 @@ fn plans_are_deterministic() {
         assert_eq!(plan_for(&nz), plan_for(&nz));
     }
 }
+
+/// Through the whole expansion: which systems get a written-out solve.
+mod expansion {
+    use lagrangian_engine::Derived;
+    use proc_macro2::TokenStream;
+    use quote::quote;
+
+    fn derived(attr: TokenStream, item: TokenStream) -> Derived {
+        match Derived::new(attr, item) {
+            Ok(d) => d,
+            Err(f) => panic!("unexpected error: {}", f.error),
+        }
+    }
+
+    fn pendulum(n: usize) -> Derived {
+        derived(
+            quote! {
+                const N = #n,
+                coordinates(theta[N]),
+                let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
+                    prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
+                }),
+                kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
+                potential = sum(0..N, |i| m[i] * g * p[i][1]),
+            },
+            quote!(struct P { m: [f64; #n], l: [f64; #n], g: f64 }),
+        )
+    }
+
+    #[test]
+    fn the_dense_pendulum_is_written_out_to_n_20_and_not_at_40() {
+        let plan = pendulum(20).solve_plan().expect("written out at N = 20");
+        assert_eq!(plan.op_count(), 3650);
+        assert!(pendulum(40).solve_plan().is_none());
+        let text = pendulum(40).generate().to_string();
+        assert!(
+            text.contains("solve_spd"),
+            "N = 40 calls the runtime's loop"
+        );
+    }
+
+    #[test]
+    fn a_long_chain_with_a_diagonal_mass_matrix_is_written_out() {
+        // 150 masses on springs in a row: M is diagonal, so the solve is one
+        // division and one product per mass whatever N is.
+        let d = derived(
+            quote! {
+                const N = 150,
+                coordinates(x[N]),
+                kinetic = sum(0..N, |i| 0.5 * m[i] * dt(x[i]).powi(2)),
+                potential = sum(1..N, |i| 0.5 * k * (x[i] - x[i - 1]).powi(2)),
+            },
+            quote!(
+                struct Chain {
+                    m: [f64; 150],
+                    k: f64,
+                }
+            ),
+        );
+        let plan = d.solve_plan().expect("a diagonal M is written out");
+        assert_eq!(plan.op_count(), 2 * 150);
+        assert!(!d.generate().to_string().contains("solve_spd"));
+    }
+}
