@@ -9,6 +9,11 @@
 //! - M = ∂²T/∂q̇²;
 //! - f = Q + ∂L/∂q − (∂²L/∂q̇∂q) q̇ − ∂²L/∂q̇∂t, with L = T − V.
 //!
+//! The q̈ of the solve `accelerations` writes out (`solve.rs`, run on the
+//! engine's M and f) must solve the oracle's M q̈ = f to a residual bound
+//! stated where it is checked; a 1e-8 relative error in one component of q̈
+//! fails it.
+//!
 //! # What is generated
 //!
 //! 1 to 4 coordinates `q0..`, 0 to 2 inputs `u0..`, and scalar `f64` fields
@@ -853,6 +858,8 @@ struct Stats {
     worst_mass: f64,
     worst_forcing: f64,
     worst_other: f64,
+    /// Worst q̈ residual as a fraction of its bound.
+    worst_accel: f64,
 }
 
 fn check(
@@ -953,6 +960,41 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
                 &mut s.worst_forcing,
             )?;
         }
+        // q̈ by the solve `accelerations` writes out, from the engine's M and
+        // f (a structurally zero entry read would be NaN and fail), solves
+        // the oracle's M q̈ = f: row i's residual is within TOL of the
+        // oracle's scales (M and f agree to that) plus 1e-13 of |M||q̈| + |f|
+        // (a backward-stable solve, n ≤ 4), whatever the conditioning.
+        let plan = d.solve_plan().expect("n ≤ 4 is always written out");
+        let mass = |i: usize, j: usize| {
+            let id = eq.mass[i][j];
+            if g.is_zero(id) { f64::NAN } else { at(id) }
+        };
+        let f: Vec<f64> = eq.forcing.iter().map(|&id| at(id)).collect();
+        let Ok(a) = plan.eval(&mass, &f) else {
+            return Err(TestCaseError::fail(ctx("the written-out solve failed")));
+        };
+        for i in 0..n {
+            let residual =
+                (0..n).map(|j| want.mass[i][j].0 * a[j]).sum::<f64>() - want.forcing[i].0;
+            let scale =
+                (0..n).map(|j| want.mass[i][j].1 * a[j].abs()).sum::<f64>() + want.forcing[i].1;
+            let size = (0..n)
+                .map(|j| (want.mass[i][j].0 * a[j]).abs())
+                .sum::<f64>()
+                + want.forcing[i].0.abs();
+            let bound = TOL * scale + 1e-13 * size;
+            // Written so that a NaN fails.
+            let within = residual.abs() <= bound;
+            if !within {
+                return Err(TestCaseError::fail(ctx(&format!(
+                    "q̈ residual of row {i}: {residual:e} > {bound:e} (q̈ = {a:?})"
+                ))));
+            }
+            if bound > 0.0 {
+                s.worst_accel = s.worst_accel.max(residual.abs() / bound);
+            }
+        }
     }
     Ok(())
 }
@@ -976,7 +1018,7 @@ fn random_systems_match_automatic_differentiation() {
     eprintln!(
         "oracle (seed {seed}): {} systems ({:?} with 1..=4 coordinates), {} states, {} rejected, \
          largest graph {} nodes; worst |engine - oracle|/scale: M {:.1e}, f {:.1e}, \
-         Q/T/V {:.1e}; {:.1?}",
+         Q/T/V {:.1e}; worst q̈ residual {:.2} of its bound; {:.1?}",
         s.systems,
         s.by_n,
         s.states,
@@ -985,6 +1027,7 @@ fn random_systems_match_automatic_differentiation() {
         s.worst_mass,
         s.worst_forcing,
         s.worst_other,
+        s.worst_accel,
         start.elapsed()
     );
     if let Err(e) = result {
