@@ -8,7 +8,7 @@ mod support;
 use lagrangian::lagrangian;
 use lagrangian::models::brick_rod::BrickRods;
 use lagrangian::models::n_pendulum::{Pendulum3, Pendulum20};
-use lagrangian::nalgebra::SVector;
+use lagrangian::nalgebra::{SMatrix, SVector};
 use lagrangian::runtime::{MassMatrixError, System, solve_spd};
 use support::SplitMix64;
 
@@ -29,7 +29,7 @@ struct Polar {
 
 /// The residual of a backward-stable solve: |M a − f| within 1e-13 of
 /// |M| |a| + |f| per row (a few n·u, u = 1.1e-16, for n ≤ 20).
-fn assert_solves<const N: usize>(m: &SMatrixN<N>, f: &SVector<f64, N>, a: &SVector<f64, N>) {
+fn assert_solves<const N: usize>(m: &SMatrix<f64, N, N>, f: &SVector<f64, N>, a: &SVector<f64, N>) {
     for i in 0..N {
         let r: f64 = (0..N).map(|j| m[(i, j)] * a[j]).sum::<f64>() - f[i];
         let scale: f64 = (0..N).map(|j| (m[(i, j)] * a[j]).abs()).sum::<f64>() + f[i].abs();
@@ -39,8 +39,6 @@ fn assert_solves<const N: usize>(m: &SMatrixN<N>, f: &SVector<f64, N>, a: &SVect
         );
     }
 }
-
-type SMatrixN<const N: usize> = lagrangian::nalgebra::SMatrix<f64, N, N>;
 
 /// At random states, the written-out solve and `solve_spd` both solve
 /// M q̈ = f to the residual bound above.

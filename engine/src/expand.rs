@@ -674,8 +674,9 @@ impl Derived {
     }
 
     /// The written-out solve M q̈ = f for this M's sparsity pattern, or `None`
-    /// when it would take more than [`MAX_WRITTEN_SOLVE_OPS`] operations and
-    /// `accelerations` calls the runtime's factorization loop instead.
+    /// (and `accelerations` calls the runtime's factorization loop) past
+    /// [`MAX_PLANNED_COORDINATES`] coordinates or [`MAX_WRITTEN_SOLVE_OPS`]
+    /// operations.
     pub fn solve_plan(&self) -> Option<SpdSolve> {
         let n = self.model.coords.len();
         // Planning costs O(n³) steps of bookkeeping, whatever the pattern.
@@ -1092,11 +1093,11 @@ impl Derived {
             Ret::Accelerations(plan) => {
                 let tri = |i: usize, j: usize| j * n - j * (j + 1) / 2 + i;
                 let ntri = n * (n + 1) / 2;
-                // Each entry is read once by the plan, so inlined expressions
-                // are not duplicated.
                 // Every failed check leaves the block for one failure path.
                 let label = syn::Lifetime::new("'ldl_failed", Span::mixed_site());
                 let fail = quote!(break #label;);
+                // Each entry is read once by the plan, so inlined expressions
+                // are not duplicated.
                 let (solve, sol) = plan.render(
                     &|i, j| outs[tri(i, j)].clone(),
                     &|i| outs[ntri + i].clone(),

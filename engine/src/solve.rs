@@ -245,15 +245,14 @@ impl SpdSolve {
         }
     }
 
-    /// Floating-point operations of the plan (multiplications, subtractions,
-    /// divisions), not counting the checks.
+    /// Floating-point operations of the plan (a multiplication and a
+    /// subtraction per product, or a negation for the first product of a
+    /// filled-in entry; one per other step), not counting the checks.
     pub fn op_count(&self) -> usize {
         self.steps
             .iter()
             .map(|s| match s {
-                Step::Reduce { terms, base, .. } => {
-                    2 * terms.len() - usize::from(*base == Value::Zero && !terms.is_empty())
-                }
+                Step::Reduce { terms, .. } => 2 * terms.len(),
                 Step::Mul { .. } | Step::Pivot { .. } => 1,
             })
             .sum()

@@ -48,9 +48,9 @@ fn reference_solve(m: &[Vec<f64>], f: &[f64]) -> Vec<f64> {
     x
 }
 
-/// A random symmetric positive definite M with zeros where `pattern` says:
-/// either diagonally dominant, or Bᵀ D B for B unit lower triangular with the
-/// fill-free zeros of an arrow (so the pattern survives), scaled by 10^±3.
+/// A random symmetric positive definite M = S A S and its pattern: A
+/// strictly diagonally dominant with each off-diagonal entry nonzero with
+/// probability `density`, S diagonal with entries 10^±3.
 fn random_spd(rng: &mut Rng, n: usize, density: f64) -> (Vec<Vec<f64>>, Vec<Vec<bool>>) {
     let mut m = vec![vec![0.0; n]; n];
     let mut nz = vec![vec![false; n]; n];
@@ -120,11 +120,11 @@ fn agrees_with_a_dense_solve_on_random_sparse_matrices() {
                 let a = plan.eval(&mass, &f).expect("positive definite");
                 check_residual(&m, &f, &a);
                 let x = reference_solve(&m, &f);
-                // Both solutions are backward stable; they differ by at most
-                // cond(M)·(backward error). The diagonally dominant part keeps
-                // cond(D⁻½ M D⁻½) below ~2n; the scaling S cancels in the
-                // relative error of each component only partly, so compare
-                // the residuals, and the components loosely.
+                // Each diagonal of A exceeds its row's other entries by at least
+                // 0.01, so cond(A) ≤ ~200 n (Gershgorin), and LDLᵀ commutes
+                // with the scaling S: each component of `a` is good to about
+                // cond(A)·n·u ≈ 3e-12 at n = 12. 1e-9 leaves room for the
+                // reference, whose partial pivoting is not scaling-invariant.
                 for i in 0..n {
                     let tol = 1e-9 * (x[i].abs() + a[i].abs()).max(1e-300);
                     assert!(
