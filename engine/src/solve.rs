@@ -6,8 +6,10 @@
 //! entries of M that are structurally zero. The plan
 //!
 //! 1. orders the coordinates by greedy minimum degree on the pattern of M
-//!    (ties by declaration order), so an arrow-shaped M, a base coupled to
-//!    bodies that do not couple to each other, has no fill-in;
+//!    (ties to the node with fewer couplings in M, then by declaration
+//!    order), so an arrow-shaped M, a base coupled to bodies that do not
+//!    couple to each other, has no fill-in and its tips' pivots are
+//!    independent;
 //! 2. finds the fill of L symbolically and writes a step only for entries that
 //!    can be nonzero;
 //! 3. uses LDLᵀ: the one division per column 1/dⱼ replaces Cholesky's square
