@@ -19,6 +19,15 @@
 //!
 //! The plan is plain data: [`SpdSolve::eval`] interprets it (for tests) and
 //! [`SpdSolve::render`] writes it as Rust; both read the same steps.
+//!
+//! Checking only the pivots and the solution catches every non-finite M or f
+//! (the generated code then asks the runtime which of the two failures it
+//! was). A NaN in M(i, j), i ≥ j, reaches dᵢ. An infinite M(i, j), i > j,
+//! makes L(i, j) infinite, and dᵢ subtracts L(i, j)² dⱼ = +∞ (every term it
+//! subtracts is a square times a positive pivot), so dᵢ is −∞ or NaN. An
+//! infinite diagonal is an infinite pivot. A non-finite fᵢ makes yᵢ and then
+//! some component of q̈ non-finite, since every pivot and multiplier it meets
+//! is finite.
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
