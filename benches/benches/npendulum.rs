@@ -5,6 +5,10 @@
 //! against the hand-written closed form of `lagrangian_bench::npendulum_closed`
 //! (M + f, and q̈ by nalgebra's Cholesky), measured in the same run.
 //!
+//! `generated_combined_call` and `generated_call` run the same evaluators
+//! behind a call that is never inlined, writing through a reference, as the
+//! anchors' C harness calls its evaluator.
+//!
 //! Each iteration evaluates `STATES` fixed states; divide the times by
 //! `STATES` for one call. Every output (all of M, f and q̈) goes through
 //! `black_box`, so the optimizer cannot drop the entries nobody reads once a
@@ -115,6 +119,17 @@ fn bench_n<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
             }
         })
     });
+    // As the anchors' C harness runs its evaluator: a call that is never
+    // inlined, writing M and f through a reference.
+    let mut out = (SMatrix::<f64, N, N>::zeros(), SVector::<f64, N>::zeros());
+    group.bench_function("generated_combined_call", |b| {
+        b.iter(|| {
+            for (q, v) in &states {
+                combined_call(black_box(&generated), q, v, &u, &mut out);
+                black_box(&out);
+            }
+        })
+    });
     group.finish();
 
     let mut group = c.benchmark_group(format!("{name}_accelerations_x{STATES}"));
@@ -138,7 +153,40 @@ fn bench_n<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
             }
         })
     });
+    let mut out = SVector::<f64, N>::zeros();
+    group.bench_function("generated_call", |b| {
+        b.iter(|| {
+            for (q, v) in &states {
+                accelerations_call(black_box(&generated), q, v, &u, &mut out);
+                black_box(&out);
+            }
+        })
+    });
     group.finish();
+}
+
+/// `mass_matrix_and_forcing` behind a call the optimizer cannot inline.
+#[inline(never)]
+fn combined_call<const N: usize, S: System<N, 0>>(
+    s: &S,
+    q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+    u: &SVector<f64, 0>,
+    out: &mut (SMatrix<f64, N, N>, SVector<f64, N>),
+) {
+    *out = s.mass_matrix_and_forcing(0.0, q, v, u);
+}
+
+/// `accelerations` behind a call the optimizer cannot inline.
+#[inline(never)]
+fn accelerations_call<const N: usize, S: System<N, 0>>(
+    s: &S,
+    q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+    u: &SVector<f64, 0>,
+    out: &mut SVector<f64, N>,
+) {
+    *out = s.accelerations(0.0, q, v, u).expect("positive definite");
 }
 
 fn bench(c: &mut Criterion) {
