@@ -1018,7 +1018,7 @@ fn random_systems_match_automatic_differentiation() {
     eprintln!(
         "oracle (seed {seed}): {} systems ({:?} with 1..=4 coordinates), {} states, {} rejected, \
          largest graph {} nodes; worst |engine - oracle|/scale: M {:.1e}, f {:.1e}, \
-         Q/T/V {:.1e}; worst q̈ residual {:.2} of its bound; {:.1?}",
+         Q/T/V {:.1e}; worst q̈ residual {:.1e} of its bound; {:.1?}",
         s.systems,
         s.by_n,
         s.states,
