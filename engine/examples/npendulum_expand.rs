@@ -6,6 +6,10 @@
 //! `cargo run --release -p lagrangian-engine --example npendulum_expand`
 use std::time::Instant;
 
+/// The same system in the indexed syntax.
+#[path = "../tests/common/pendulum.rs"]
+mod pendulum;
+
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -39,28 +43,6 @@ fn declaration(n: usize) -> (TokenStream, TokenStream) {
         potential = #(#pot)+*,
     };
     let item = quote!(pub struct P { #(pub #m: f64,)* #(pub #l: f64,)* pub g: f64 });
-    (attr, item)
-}
-
-/// The same system in the indexed syntax.
-fn indexed_declaration(n: usize) -> (TokenStream, TokenStream) {
-    let n = proc_macro2::Literal::usize_unsuffixed(n);
-    let attr = quote! {
-        const N = #n,
-        coordinates(theta[N]),
-        let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
-            prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
-        }),
-        kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
-        potential = sum(0..N, |i| m[i] * g * p[i][1]),
-    };
-    let item = quote!(
-        pub struct P {
-            pub m: [f64; N],
-            pub l: [f64; N],
-            pub g: f64,
-        }
-    );
     (attr, item)
 }
 
@@ -166,7 +148,7 @@ fn main() {
     for n in [2usize, 3, 5, 10, 20, 40] {
         let (attr, item) = declaration(n);
         let (time, ops, bytes, _) = measure(&attr, &item);
-        let (iattr, iitem) = indexed_declaration(n);
+        let (iattr, iitem) = pendulum::indexed_pendulum(n);
         let (itime, iops, _, qdd) = measure(&iattr, &iitem);
         println!(
             "N = {n:2}: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes; \

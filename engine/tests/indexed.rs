@@ -4,6 +4,9 @@
 //! Values are compared by evaluating the derived graphs; errors by message
 //! (their spans are checked by the root crate's `tests/ui`).
 
+#[path = "common/pendulum.rs"]
+mod pendulum;
+
 use lagrangian_engine::Derived;
 use lagrangian_engine::expr::{Id, Sym};
 use proc_macro2::TokenStream;
@@ -67,25 +70,8 @@ fn op_count(d: &Derived) -> usize {
 
 /// The N-link pendulum in the indexed syntax.
 fn indexed_pendulum(n: usize) -> Derived {
-    let n = proc_macro2::Literal::usize_unsuffixed(n);
-    derived(
-        quote! {
-            const N = #n,
-            coordinates(theta[N]),
-            let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
-                prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
-            }),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
-            potential = sum(0..N, |i| m[i] * g * p[i][1]),
-        },
-        quote!(
-            pub struct P {
-                pub m: [f64; N],
-                pub l: [f64; N],
-                pub g: f64,
-            }
-        ),
-    )
+    let (attr, item) = pendulum::indexed_pendulum(n);
+    derived(attr, item)
 }
 
 /// The same pendulum written out link by link, with the parameters in the

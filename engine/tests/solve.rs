@@ -5,6 +5,9 @@
 // Index loops read as the matrix algebra they implement.
 #![allow(clippy::needless_range_loop)]
 
+#[path = "common/pendulum.rs"]
+mod pendulum;
+
 use lagrangian_engine::solve::{SolveFailure, SpdSolve, Value};
 
 /// SplitMix64, numbers in [-1, 1).
@@ -249,18 +252,8 @@ mod expansion {
     }
 
     fn pendulum(n: usize) -> Derived {
-        derived(
-            quote! {
-                const N = #n,
-                coordinates(theta[N]),
-                let p = scan(0..N, [0.0, 0.0, 0.0], |prev, i| {
-                    prev + l[i] * [theta[i].sin(), -theta[i].cos(), 0.0]
-                }),
-                kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
-                potential = sum(0..N, |i| m[i] * g * p[i][1]),
-            },
-            quote!(struct P { m: [f64; #n], l: [f64; #n], g: f64 }),
-        )
+        let (attr, item) = super::pendulum::indexed_pendulum(n);
+        derived(attr, item)
     }
 
     #[test]
