@@ -133,3 +133,55 @@ fn failures_are_the_errors_solve_spd_gives() {
         MassMatrixError::NotPositiveDefinite
     );
 }
+
+/// `mass_matrix` and `forcing` (and the M and f that `accelerations` solves)
+/// are cut from the one program of `mass_matrix_and_forcing`
+/// (`Program::restrict`), so the first two agree to the bit with it. (A lone `sin` or
+/// `cos` stands where the combined program calls `sin_cos`; glibc computes
+/// both the same way.)
+fn same_bits<const N: usize, const K: usize, S: System<N, K>>(
+    s: &S,
+    rng: &mut SplitMix64,
+    states: usize,
+) {
+    for _ in 0..states {
+        let q = rng.vector::<N>(-3.0, 3.0);
+        let v = rng.vector::<N>(-2.0, 2.0);
+        let u = rng.vector::<K>(-5.0, 5.0);
+        let t = rng.uniform(0.0, 10.0);
+        let (m, f) = s.mass_matrix_and_forcing(t, &q, &v, &u);
+        let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(s.mass_matrix(t, &q).as_slice()),
+            bits(m.as_slice()),
+            "M at q = {q:?}"
+        );
+        assert_eq!(
+            bits(s.forcing(t, &q, &v, &u).as_slice()),
+            bits(f.as_slice()),
+            "f at q = {q:?}"
+        );
+    }
+}
+
+#[test]
+fn separate_and_combined_functions_agree_to_the_bit() {
+    let mut rng = SplitMix64(7);
+    same_bits(&BrickRods::default(), &mut rng, 200);
+    same_bits(&Polar { m: 2.0, k: 3.0 }, &mut rng, 200);
+    same_bits(
+        &Pendulum3 {
+            m: [1.0, 0.5, 2.0],
+            l: [1.0, 0.7, 0.4],
+            g: 9.81,
+        },
+        &mut rng,
+        200,
+    );
+    let p20 = Pendulum20 {
+        m: std::array::from_fn(|i| 0.5 + 0.1 * i as f64),
+        l: std::array::from_fn(|i| 1.0 - 0.02 * i as f64),
+        g: 9.81,
+    };
+    same_bits(&p20, &mut rng, 50);
+}

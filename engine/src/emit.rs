@@ -313,6 +313,78 @@ impl Program {
         self.uses = uses;
     }
 
+    /// The part of the program that computes the outputs `keep` (indices
+    /// into [`Program::outputs`], in the order given): the same `let`s in the
+    /// same order, less those no kept output needs. A `sin_cos` of which one
+    /// half is needed becomes that `sin` or `cos`. Each kept output is
+    /// computed by exactly the operations that compute it here, so its value
+    /// is the same to the bit (given a libm whose `sin` and `cos` agree with
+    /// its `sincos`, as glibc's do).
+    pub fn restrict(&self, keep: &[usize]) -> Program {
+        let outputs: Vec<Operand> = keep.iter().map(|&k| self.outputs[k]).collect();
+        let mut needed = vec![false; self.locals];
+        let mark = |o: &Operand, needed: &mut Vec<bool>| {
+            if let Operand::Local(l) = o {
+                needed[*l] = true;
+            }
+        };
+        outputs.iter().for_each(|o| mark(o, &mut needed));
+        // Lets come after what they read, so one backward sweep suffices.
+        for l in self.lets.iter().rev() {
+            if l.targets.iter().any(|&t| needed[t]) {
+                l.op.for_each_operand(&mut |o| mark(o, &mut needed));
+            }
+        }
+        let mut lets = Vec::new();
+        for l in &self.lets {
+            let used: Vec<usize> = l.targets.iter().copied().filter(|&t| needed[t]).collect();
+            match (&l.op, used.as_slice()) {
+                (_, []) => {}
+                (Op::SinCos(a), [one]) => {
+                    let f = if *one == l.targets[0] {
+                        Func::Sin
+                    } else {
+                        Func::Cos
+                    };
+                    lets.push(Let {
+                        targets: vec![*one],
+                        op: Op::Func(f, *a),
+                    });
+                }
+                _ => lets.push(l.clone()),
+            }
+        }
+        let mut uses = vec![0usize; self.locals];
+        let mut read = vec![false; self.symbols.len()];
+        let mut count = |o: &Operand| match o {
+            Operand::Local(l) => uses[*l] += 1,
+            Operand::Sym(s) => {
+                if let Some(i) = self.symbols.iter().position(|x| x == s) {
+                    read[i] = true;
+                }
+            }
+            Operand::Num(_) => {}
+        };
+        for l in &lets {
+            l.op.for_each_operand(&mut count);
+        }
+        outputs.iter().for_each(&mut count);
+        let symbols = self
+            .symbols
+            .iter()
+            .zip(&read)
+            .filter(|(_, r)| **r)
+            .map(|(s, _)| *s)
+            .collect();
+        Program {
+            lets,
+            locals: self.locals,
+            outputs,
+            uses,
+            symbols,
+        }
+    }
+
     /// Evaluates the program.
     pub fn eval(&self, env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
         let mut v = vec![0.0; self.locals];

@@ -660,17 +660,28 @@ impl Derived {
             .collect()
     }
 
-    /// The entries M(i, j), i ≥ j, column by column, then f: what the
-    /// written-out solve in `accelerations` reads.
-    fn solve_roots(&self) -> Vec<Id> {
+    /// The program of `mass_matrix_and_forcing` (M column by column, then
+    /// f), and from it, by [`Program::restrict`], those of `mass_matrix`,
+    /// `forcing` and `accelerations` (M(i, j), i ≥ j, column by column, then
+    /// f: what the written-out solve reads). One optimization serves all
+    /// four, and each gives the same values to the bit.
+    fn mass_and_forcing_programs(&self) -> MassForcingPrograms {
         let n = self.model.coords.len();
-        let eq = &self.equations;
-        let mut roots: Vec<Id> = (0..n)
-            .flat_map(|j| (j..n).map(move |i| (i, j)))
-            .map(|(i, j)| eq.mass[i][j])
+        let mut roots = self.mass_roots();
+        roots.extend(&self.equations.forcing);
+        let both = Program::optimized(&self.graph, &roots);
+        let mass: Vec<usize> = (0..n * n).collect();
+        let forcing: Vec<usize> = (n * n..n * n + n).collect();
+        let mut solve: Vec<usize> = (0..n)
+            .flat_map(|j| (j..n).map(move |i| j * n + i))
             .collect();
-        roots.extend(&eq.forcing);
-        roots
+        solve.extend(&forcing);
+        MassForcingPrograms {
+            mass: both.restrict(&mass),
+            forcing: both.restrict(&forcing),
+            accelerations: both.restrict(&solve),
+            both,
+        }
     }
 
     /// The written-out solve M q̈ = f for this M's sparsity pattern, or `None`
@@ -692,18 +703,11 @@ impl Derived {
     /// (op counts, benchmarks): `(name, program)`.
     pub fn programs(&self) -> Vec<(&'static str, Program)> {
         let eq = &self.equations;
-        let mut mf = self.mass_roots();
-        mf.extend(&eq.forcing);
+        let mf = self.mass_and_forcing_programs();
         vec![
-            (
-                "mass_matrix",
-                Program::optimized(&self.graph, &self.mass_roots()),
-            ),
-            ("forcing", Program::optimized(&self.graph, &eq.forcing)),
-            (
-                "mass_matrix_and_forcing",
-                Program::optimized(&self.graph, &mf),
-            ),
+            ("mass_matrix", mf.mass),
+            ("forcing", mf.forcing),
+            ("mass_matrix_and_forcing", mf.both),
             (
                 "kinetic_energy",
                 Program::optimized(&self.graph, &[eq.kinetic]),
@@ -717,10 +721,7 @@ impl Derived {
                 Program::optimized(&self.graph, &eq.forces),
             ),
             ("momenta", Program::optimized(&self.graph, &eq.momenta)),
-            (
-                "accelerations (M and f)",
-                Program::optimized(&self.graph, &self.solve_roots()),
-            ),
+            ("accelerations (M and f)", mf.accelerations),
         ]
     }
 
@@ -787,28 +788,33 @@ impl Derived {
         force_doc.push_str("```");
 
         let gen_fn = |fname: &str, doc: &str, roots: &[Id], ret: Ret, args: Args| {
-            self.function(fname, doc, roots, ret, args)
+            self.function(
+                fname,
+                doc,
+                &Program::optimized(&self.graph, roots),
+                ret,
+                args,
+            )
         };
-        let mass = gen_fn(
+        let mf = self.mass_and_forcing_programs();
+        let mass = self.function(
             "mass_matrix",
             &mass_doc,
-            &self.mass_roots(),
+            &mf.mass,
             Ret::Matrix,
             Args::Positions,
         );
-        let forcing = gen_fn(
+        let forcing = self.function(
             "forcing",
             &force_doc,
-            &eq.forcing,
+            &mf.forcing,
             Ret::Vector,
             Args::Inputs,
         );
-        let mut mf_roots = self.mass_roots();
-        mf_roots.extend(&eq.forcing);
-        let both = gen_fn(
+        let both = self.function(
             "mass_matrix_and_forcing",
             "M and f together, sharing their common subexpressions.",
-            &mf_roots,
+            &mf.both,
             Ret::MatrixVector,
             Args::Inputs,
         );
@@ -907,12 +913,12 @@ impl Derived {
             },
         };
         let accelerations = match self.solve_plan() {
-            Some(plan) => gen_fn(
+            Some(plan) => self.function(
                 "accelerations",
                 "The accelerations q̈ = M⁻¹ f, by an LDLᵀ factorization written out for\n\
                  this M's dimension and zero entries; an error, never NaN, when M is not\n\
                  positive definite or M, f are not finite.",
-                &self.solve_roots(),
+                &mf.accelerations,
                 Ret::Accelerations(&plan),
                 Args::Inputs,
             ),
@@ -958,14 +964,20 @@ impl Derived {
         }
     }
 
-    fn function(&self, fname: &str, doc: &str, roots: &[Id], ret: Ret, args: Args) -> TokenStream {
+    fn function(
+        &self,
+        fname: &str,
+        doc: &str,
+        program: &Program,
+        ret: Ret,
+        args: Args,
+    ) -> TokenStream {
         let m = &self.model;
         let n = m.coords.len();
         let k = m.inputs.len();
         let (nl, kl) = (lit(n), lit(k));
         let krate = &m.krate;
         let na = quote!(#krate::__private::nalgebra);
-        let program = Program::optimized(&self.graph, roots);
         let used: HashSet<Sym> = program.symbols.iter().copied().collect();
         let sigs = Signatures::new(&na, n, k);
         let vel_names = velocity_names(m);
@@ -1020,7 +1032,7 @@ impl Derived {
             symbol: &symbol,
             prefix: "tmp",
         };
-        let (stmts, outs) = renderer.render_with_bindings(&program, Some(&bind));
+        let (stmts, outs) = renderer.render_with_bindings(program, Some(&bind));
         // A failed written-out solve recomputes M and f to say which failure
         // it was, so it reads every argument.
         let all_args = matches!(ret, Ret::Accelerations(_));
@@ -1155,10 +1167,18 @@ impl Derived {
     }
 }
 
+/// The programs of the four functions that compute M and f.
+struct MassForcingPrograms {
+    both: Program,
+    mass: Program,
+    forcing: Program,
+    accelerations: Program,
+}
+
 #[derive(Clone, Copy)]
 enum Ret<'a> {
-    /// `Result<q̈, MassMatrixError>` by the written-out solve; the roots are
-    /// [`Derived::solve_roots`].
+    /// `Result<q̈, MassMatrixError>` by the written-out solve; the program's
+    /// outputs are M(i, j), i ≥ j, column by column, then f.
     Accelerations(&'a SpdSolve),
     Scalar,
     Vector,

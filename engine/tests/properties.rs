@@ -904,6 +904,32 @@ fn program_equals_graph_eval() {
                 );
             }
         }
+        // A restriction to some of the outputs (each alone, every other one)
+        // computes them with the same operations: the same bits, no more
+        // work, and no `let` that no kept output reads.
+        let full: Vec<Vec<f64>> = points.iter().map(|p| optimized.eval(&env_at(p))).collect();
+        let mut subsets: Vec<Vec<usize>> = (0..roots.len()).map(|i| vec![i]).collect();
+        subsets.push((0..roots.len()).step_by(2).collect());
+        for keep in &subsets {
+            let part = optimized.restrict(keep);
+            prop_assert!(part.op_count() <= optimized.op_count());
+            prop_assert!(part.uses.iter().zip(&optimized.uses).all(|(a, b)| a <= b));
+            for l in &part.lets {
+                prop_assert!(l.targets.iter().any(|&t| part.uses[t] > 0), "dead let kept");
+            }
+            for (p, all) in points.iter().zip(&full) {
+                let out = part.eval(&env_at(p));
+                for (&k, &o) in keep.iter().zip(&out) {
+                    prop_assert!(
+                        o.to_bits() == all[k].to_bits() || (o.is_nan() && all[k].is_nan()),
+                        "output {}: restricted {:e}, whole {:e}",
+                        k,
+                        o,
+                        all[k]
+                    );
+                }
+            }
+        }
         Ok(())
     });
 }
