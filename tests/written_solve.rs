@@ -1,7 +1,8 @@
 //! The generated `accelerations`, whose solve of M q̈ = f is written out for
 //! each system (`lagrangian_engine::solve`), against the runtime's
 //! `solve_spd` of the same M and f: the same solutions to rounding, and the
-//! same error for a singular, indefinite or non-finite M or f.
+//! same error for a singular, indefinite or non-finite M or f. Also that
+//! `mass_matrix` and `forcing` give the bits of `mass_matrix_and_forcing`.
 
 mod support;
 
@@ -40,13 +41,18 @@ fn assert_solves<const N: usize>(m: &SMatrix<f64, N, N>, f: &SVector<f64, N>, a:
     }
 }
 
-/// At random states, the written-out solve and `solve_spd` both solve
-/// M q̈ = f to the residual bound above.
-fn agree<const N: usize, const K: usize, S: System<N, K>>(
+/// At random states: the written-out solve and `solve_spd` both solve
+/// M q̈ = f to the residual bound above; and `mass_matrix` and `forcing` give
+/// the bits of `mass_matrix_and_forcing`, since they (and the M and f that
+/// `accelerations` solves) are cut from its one program (`Program::restrict`;
+/// a lone `sin` or `cos` stands where that program calls `sin_cos`, and glibc
+/// computes both the same way).
+fn check<const N: usize, const K: usize, S: System<N, K>>(
     s: &S,
     rng: &mut SplitMix64,
     states: usize,
 ) {
+    let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for _ in 0..states {
         let q = rng.vector::<N>(-3.0, 3.0);
         let v = rng.vector::<N>(-2.0, 2.0);
@@ -57,28 +63,38 @@ fn agree<const N: usize, const K: usize, S: System<N, K>>(
         let b = solve_spd(m, f).expect("positive definite");
         assert_solves(&m, &f, &a);
         assert_solves(&m, &f, &b);
+        assert_eq!(
+            bits(s.mass_matrix(t, &q).as_slice()),
+            bits(m.as_slice()),
+            "M at q = {q:?}"
+        );
+        assert_eq!(
+            bits(s.forcing(t, &q, &v, &u).as_slice()),
+            bits(f.as_slice()),
+            "f at q = {q:?}"
+        );
     }
 }
 
 #[test]
-fn the_written_out_solve_solves_the_same_system_as_solve_spd() {
+fn the_written_out_solve_and_the_m_f_functions_agree_at_random_states() {
     let mut rng = SplitMix64(20261213);
-    agree(&BrickRods::default(), &mut rng, 200);
-    agree(&Polar { m: 2.0, k: 3.0 }, &mut rng, 200);
+    check(&BrickRods::default(), &mut rng, 200);
+    check(&Polar { m: 2.0, k: 3.0 }, &mut rng, 200);
     let mut p3 = Pendulum3 {
         m: [1.0, 0.5, 2.0],
         l: [1.0, 0.7, 0.4],
         g: 9.81,
     };
-    agree(&p3, &mut rng, 200);
+    check(&p3, &mut rng, 200);
     p3.m = [1e-3, 1e3, 1.0];
-    agree(&p3, &mut rng, 200);
+    check(&p3, &mut rng, 200);
     let p20 = Pendulum20 {
         m: std::array::from_fn(|i| 0.5 + 0.1 * i as f64),
         l: std::array::from_fn(|i| 1.0 - 0.02 * i as f64),
         g: 9.81,
     };
-    agree(&p20, &mut rng, 50);
+    check(&p20, &mut rng, 50);
 }
 
 /// The error of the generated `accelerations` is the one `solve_spd` gives
@@ -132,56 +148,4 @@ fn failures_are_the_errors_solve_spd_gives() {
         same_error(&s, [1e-160, 1.0], [1e150, 1.0], 0.0),
         MassMatrixError::NotPositiveDefinite
     );
-}
-
-/// `mass_matrix` and `forcing` (and the M and f that `accelerations` solves)
-/// are cut from the one program of `mass_matrix_and_forcing`
-/// (`Program::restrict`), so the first two agree to the bit with it. (A lone `sin` or
-/// `cos` stands where the combined program calls `sin_cos`; glibc computes
-/// both the same way.)
-fn same_bits<const N: usize, const K: usize, S: System<N, K>>(
-    s: &S,
-    rng: &mut SplitMix64,
-    states: usize,
-) {
-    for _ in 0..states {
-        let q = rng.vector::<N>(-3.0, 3.0);
-        let v = rng.vector::<N>(-2.0, 2.0);
-        let u = rng.vector::<K>(-5.0, 5.0);
-        let t = rng.uniform(0.0, 10.0);
-        let (m, f) = s.mass_matrix_and_forcing(t, &q, &v, &u);
-        let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(
-            bits(s.mass_matrix(t, &q).as_slice()),
-            bits(m.as_slice()),
-            "M at q = {q:?}"
-        );
-        assert_eq!(
-            bits(s.forcing(t, &q, &v, &u).as_slice()),
-            bits(f.as_slice()),
-            "f at q = {q:?}"
-        );
-    }
-}
-
-#[test]
-fn separate_and_combined_functions_agree_to_the_bit() {
-    let mut rng = SplitMix64(7);
-    same_bits(&BrickRods::default(), &mut rng, 200);
-    same_bits(&Polar { m: 2.0, k: 3.0 }, &mut rng, 200);
-    same_bits(
-        &Pendulum3 {
-            m: [1.0, 0.5, 2.0],
-            l: [1.0, 0.7, 0.4],
-            g: 9.81,
-        },
-        &mut rng,
-        200,
-    );
-    let p20 = Pendulum20 {
-        m: std::array::from_fn(|i| 0.5 + 0.1 * i as f64),
-        l: std::array::from_fn(|i| 1.0 - 0.02 * i as f64),
-        g: 9.81,
-    };
-    same_bits(&p20, &mut rng, 50);
 }
