@@ -10,6 +10,11 @@ use std::time::Instant;
 #[path = "../tests/common/pendulum.rs"]
 mod pendulum;
 
+/// The brick-rod of `src/models/brick_rod/generated.rs`, with symbolic
+/// Jacobians as declared there.
+#[path = "../tests/common/brick_rod.rs"]
+mod brick_rod;
+
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -96,36 +101,6 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// The brick-rod of `src/models/brick_rod/generated.rs`, with symbolic
-/// Jacobians as declared there.
-fn brick_rod() -> (TokenStream, TokenStream) {
-    let attr = quote! {
-        coordinates(x, theta1, theta2),
-        inputs(f1, f2),
-        let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 4.0 * l],
-        let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 4.0 * l],
-        let j = mr * (3.0 * r * r + l * l) / 12.0,
-        kinetic = 0.5 * mb * dt(x).powi(2)
-            + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
-            + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
-        potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
-        power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
-            + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-        jacobians,
-    };
-    let item = quote!(
-        pub struct BrickRods {
-            pub mb: f64,
-            pub w: f64,
-            pub l: f64,
-            pub r: f64,
-            pub mr: f64,
-            pub g: f64,
-        }
-    );
-    (attr, item)
-}
-
 fn qdd_text(qdd: Option<usize>) -> String {
     match qdd {
         Some(ops) => format!("q̈ ops {ops} (solve written out)"),
@@ -138,7 +113,7 @@ fn main() {
         show(3);
         return;
     }
-    let (attr, item) = brick_rod();
+    let (attr, item) = brick_rod::brick_rod(true);
     let (time, ops, bytes, qdd) = measure(&attr, &item);
     println!(
         "brick-rod: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes, {}",
