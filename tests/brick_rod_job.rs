@@ -2,34 +2,20 @@
 //! CSV's exact shape, the summary's figures, and every kind of bad scenario
 //! refused with the field named and nothing left in the output directory.
 
+mod support;
+
 #[allow(dead_code)]
 #[path = "../examples/brick_rod/app.rs"]
 mod app;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use app::{AppError, Options};
+use support::Cleanup;
 
 /// A fresh, not yet existing path under the system temp dir.
 fn temp_path(tag: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    let path = std::env::temp_dir().join(format!("brick_rod_job-{}-{tag}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&path);
-    path
-}
-
-/// Removes a temp dir when the test ends, pass or fail.
-struct Cleanup(Vec<PathBuf>);
-
-impl Drop for Cleanup {
-    fn drop(&mut self) {
-        for p in &self.0 {
-            let _ = std::fs::remove_dir_all(p);
-            let _ = std::fs::remove_file(p);
-        }
-    }
+    support::temp_path("brick_rod_job", tag)
 }
 
 /// Writes `text` to a scenario file named `name` in a fresh directory.

@@ -10,18 +10,20 @@
 //! checked finite) and a mass matrix turning singular (the brick-rod's is
 //! positive definite for every valid parameter set).
 
+mod support;
+
 #[allow(dead_code)]
 #[path = "../examples/brick_rod/app.rs"]
 mod app;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use app::{AppError, Options};
 use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::integrate::Method;
 use lagrangian::runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
 use lagrangian::runtime::{CsvSink, CsvWriter, MassMatrixError, SimError, Solver, System};
+use support::Cleanup;
 
 type V1 = SVector<f64, 1>;
 
@@ -39,23 +41,7 @@ const OSC: HarmonicOscillator = HarmonicOscillator {
 
 /// A fresh, not yet existing path under the system temp dir.
 fn temp_path(tag: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    let path = std::env::temp_dir().join(format!("robustness-{}-{tag}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&path);
-    path
-}
-
-/// Removes temp paths when the test ends, pass or fail.
-struct Cleanup(Vec<PathBuf>);
-
-impl Drop for Cleanup {
-    fn drop(&mut self) {
-        for p in &self.0 {
-            let _ = std::fs::remove_dir_all(p);
-            let _ = std::fs::remove_file(p);
-        }
-    }
+    support::temp_path("robustness", tag)
 }
 
 /// Names in a directory, sorted, including hidden ones.

@@ -113,7 +113,7 @@ fn main() {
         show(3);
         return;
     }
-    let (attr, item) = brick_rod::brick_rod(true);
+    let (attr, item) = brick_rod::brick_rod();
     let (time, ops, bytes, qdd) = measure(&attr, &item);
     println!(
         "brick-rod: expansion median {time:.4} s, M+f ops {ops}, emitted {bytes} bytes, {}",

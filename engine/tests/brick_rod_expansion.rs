@@ -7,7 +7,7 @@ use lagrangian_engine::Derived;
 use lagrangian_engine::print::Style;
 
 fn brick_rod() -> Derived {
-    let (attr, item) = declaration::brick_rod(false);
+    let (attr, item) = declaration::brick_rod();
     match Derived::new(attr, item) {
         Ok(d) => d,
         Err(f) => panic!("{}", f.error),

@@ -1,6 +1,10 @@
-//! What several integration tests share: a seeded random-number generator.
+//! What several integration tests share: a seeded random-number generator
+//! and temporary paths that are removed when a test ends.
 //! Each test binary uses some of it, so unused items are allowed.
 #![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lagrangian::nalgebra::SVector;
 
@@ -35,5 +39,27 @@ impl SplitMix64 {
     /// A vector of independent uniforms in [lo, hi).
     pub fn vector<const N: usize>(&mut self, lo: f64, hi: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(lo, hi))
+    }
+}
+
+/// A fresh, not yet existing path under the system temp dir, named after the
+/// test binary (`prefix`), the case (`tag`), the process and a counter.
+pub fn temp_path(prefix: &str, tag: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("{prefix}-{}-{tag}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&path);
+    path
+}
+
+/// Removes temp paths (directories or files) when the test ends, pass or fail.
+pub struct Cleanup(pub Vec<PathBuf>);
+
+impl Drop for Cleanup {
+    fn drop(&mut self) {
+        for p in &self.0 {
+            let _ = std::fs::remove_dir_all(p);
+            let _ = std::fs::remove_file(p);
+        }
     }
 }
