@@ -8,7 +8,9 @@
 
 use std::collections::HashMap;
 
-use crate::expr::{Func, FxHashMap, Graph, Id, Node, Sym};
+use rustc_hash::FxHashMap;
+
+use crate::expr::{Func, Graph, Id, Node, Sym};
 
 /// A registered tangent direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -11,66 +11,19 @@
 //! - a product is `Π fᵢ^eᵢ` with integer exponents, no numeric factor (that lives
 //!   in the enclosing sum), factors merged and sorted, `x·x⁻¹` cancelled;
 //! - functions of constants are folded, `cos(−u) = cos u`, `sin(−u) = −sin u`;
-//! - `k·A·cos²u + k·A·sin²u` becomes `k·A`.
+//! - `k·A·cos²u + k·A·sin²u` becomes `k·A` (the search for such pairs is
+//!   its own algorithm, in `expr/pythagoras.rs`).
 //!
 //! Ids are handed out in creation order, so the same input gives the same
 //! graph and the same output on every build: nothing iterates a hash map.
 
-use std::collections::btree_map::Entry;
-use std::collections::{BTreeMap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+mod pythagoras;
 
-/// FxHash (as in rustc): a fast deterministic hasher for the memo tables,
-/// whose keys are ids and nodes made of ids. Nothing iterates these tables,
-/// so the hasher never shows in the output.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct FxHasher {
-    hash: u64,
-}
+use std::collections::BTreeMap;
 
-impl FxHasher {
-    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+use rustc_hash::FxHashMap;
 
-    fn add(&mut self, x: u64) {
-        self.hash = (self.hash.rotate_left(5) ^ x).wrapping_mul(Self::SEED);
-    }
-}
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            self.add(u64::from_le_bytes(c.try_into().expect("8 bytes")));
-        }
-        let rest = chunks.remainder();
-        if !rest.is_empty() {
-            let mut b = [0u8; 8];
-            b[..rest.len()].copy_from_slice(rest);
-            self.add(u64::from_le_bytes(b));
-        }
-    }
-    fn write_u8(&mut self, i: u8) {
-        self.add(u64::from(i));
-    }
-    fn write_u16(&mut self, i: u16) {
-        self.add(u64::from(i));
-    }
-    fn write_u32(&mut self, i: u32) {
-        self.add(u64::from(i));
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-    fn write_usize(&mut self, i: usize) {
-        self.add(i as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.hash
-    }
-}
-
-/// A `HashMap` with [`FxHasher`].
-pub type FxHashMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+use pythagoras::MulInfos;
 
 /// Index of a node in a [`Graph`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -256,199 +209,6 @@ fn powi_wide(x: f64, e: i64) -> f64 {
     }
 }
 
-/// Terms `k·A·cos²u` and `k·A·sin²u` of one sum.
-struct PythagoreanPair {
-    cos_term: Id,
-    sin_term: Id,
-    /// The factors of `A`.
-    rest: Vec<(Id, i32)>,
-    k: f64,
-}
-
-/// Hashes of a product's factor list, kept for every `Mul` node so that the
-/// search for `k·A·cos²u + k·A·sin²u` costs no more than a probe per term.
-///
-/// Both are sums over the factors (wrapping), so changing one factor's
-/// exponent moves them by a known amount:
-///
-/// - `lin` is `Σ e·R(f)`: equal factor lists have equal `lin`, and the partner
-///   `A·sin²u` of `A·cos²u` has `lin − 2·R(cos u) + 2·R(sin u)`;
-/// - `norm` counts `cos u` and `sin u` as one factor of `u` (their total
-///   exponent, and whether the exponent of `cos u` is odd), so both terms of
-///   a pair have the same `norm`: terms of different `norm` never pair.
-///
-/// Hashes only filter; every match is checked on the factors themselves.
-#[derive(Debug, Clone, Copy)]
-struct MulInfo {
-    lin: u64,
-    norm: u64,
-    /// Some factor is `cos u` with exponent ≥ 2.
-    cos_sq: bool,
-}
-
-/// `splitmix64`'s finalizer: a bijection that scatters ids over 64 bits.
-fn scatter(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// `R(f)` of [`MulInfo::lin`] (and of non-trigonometric factors in `norm`).
-fn factor_hash(f: Id) -> u64 {
-    scatter(u64::from(f.0))
-}
-
-/// The hash of the argument `u` of `sin u` and `cos u` in [`MulInfo::norm`].
-fn trig_hash(u: Id) -> u64 {
-    scatter(u64::from(u.0) ^ 0x5bd1_e995_0000_0000)
-}
-
-/// The hash of an odd exponent of `cos u` in [`MulInfo::norm`].
-fn parity_hash(u: Id) -> u64 {
-    scatter(u64::from(u.0) ^ 0xc2b2_ae35_0000_0000)
-}
-
-/// An exponent as a wrapping multiplier.
-fn wide(e: i32) -> u64 {
-    i64::from(e) as u64
-}
-
-/// Index into `Graph::muls` of a node that is no product.
-const NOT_MUL: u32 = u32::MAX;
-
-/// `factors` (sorted by id) with `d` added to the exponent of `f`, factors
-/// of exponent zero dropped.
-fn with_exponent_added(factors: &[(Id, i32)], f: Id, d: i32) -> Vec<(Id, i32)> {
-    let mut out = Vec::with_capacity(factors.len() + 1);
-    let mut placed = false;
-    for &(g, e) in factors {
-        if !placed && g >= f {
-            placed = true;
-            if g == f {
-                if e + d != 0 {
-                    out.push((g, e + d));
-                }
-                continue;
-            }
-            out.push((f, d));
-        }
-        out.push((g, e));
-    }
-    if !placed {
-        out.push((f, d));
-    }
-    out
-}
-
-/// The state of [`Graph::pythagoras`] over one sum: its products grouped by
-/// `norm` and indexed by `lin`, and the first pair of every group, so that a
-/// replacement only searches the groups it changed again.
-struct PairSearch {
-    /// `norm` → the products of the sum with it, ascending.
-    groups: HashMap<u64, Vec<Id>>,
-    /// `lin` → the products of the sum with it.
-    by_lin: HashMap<u64, Vec<Id>>,
-    /// The first pair of each group, by (cos term, position of `cos u`).
-    firsts: BTreeMap<(Id, usize), u64>,
-    /// `norm` → that group's first pair and its key in `firsts`.
-    first_of: HashMap<u64, ((Id, usize), PythagoreanPair)>,
-}
-
-impl PairSearch {
-    fn new(g: &Graph, acc: &BTreeMap<Id, f64>) -> PairSearch {
-        let mut search = PairSearch {
-            groups: HashMap::new(),
-            by_lin: HashMap::new(),
-            firsts: BTreeMap::new(),
-            first_of: HashMap::new(),
-        };
-        for &t in acc.keys() {
-            if let Some(info) = g.mul_info(t) {
-                search.groups.entry(info.norm).or_default().push(t);
-                search.by_lin.entry(info.lin).or_default().push(t);
-            }
-        }
-        // Sorted, so that nothing depends on the order of a hash map.
-        let mut norms: Vec<u64> = search
-            .groups
-            .iter()
-            .filter(|(_, members)| members.len() >= 2)
-            .map(|(&n, _)| n)
-            .collect();
-        norms.sort_unstable();
-        for norm in norms {
-            search.research(g, acc, norm);
-        }
-        search
-    }
-
-    /// Finds the first pair of group `norm` again.
-    fn research(&mut self, g: &Graph, acc: &BTreeMap<Id, f64>, norm: u64) {
-        if let Some((key, _)) = self.first_of.remove(&norm) {
-            self.firsts.remove(&key);
-        }
-        let Some(group) = self.groups.get(&norm) else {
-            return;
-        };
-        if group.len() < 2 {
-            return;
-        }
-        if let Some((pos, pair)) = g.first_pair_in(group, acc, &self.by_lin) {
-            let key = (pair.cos_term, pos);
-            self.firsts.insert(key, norm);
-            self.first_of.insert(norm, (key, pair));
-        }
-    }
-
-    /// Takes the first pair of the whole sum.
-    fn pop_first(&mut self) -> Option<PythagoreanPair> {
-        let (_, norm) = self.firsts.pop_first()?;
-        self.first_of.remove(&norm).map(|(_, pair)| pair)
-    }
-
-    /// After the coefficients of `changed` terms (with whether each was in
-    /// the sum before) changed: regroups them and searches their groups again.
-    fn update(&mut self, g: &Graph, acc: &BTreeMap<Id, f64>, changed: &[(Id, bool)]) {
-        let mut dirty: Vec<u64> = Vec::new();
-        for &(t, before) in changed {
-            let Some(info) = g.mul_info(t) else {
-                continue;
-            };
-            let after = acc.contains_key(&t);
-            if before && !after {
-                remove_id(&mut self.groups, info.norm, t);
-                remove_id(&mut self.by_lin, info.lin, t);
-            } else if !before && after {
-                let group = self.groups.entry(info.norm).or_default();
-                if let Err(i) = group.binary_search(&t) {
-                    group.insert(i, t);
-                }
-                let same = self.by_lin.entry(info.lin).or_default();
-                if !same.contains(&t) {
-                    same.push(t);
-                }
-            }
-            dirty.push(info.norm);
-        }
-        dirty.sort_unstable();
-        dirty.dedup();
-        for norm in dirty {
-            self.research(g, acc, norm);
-        }
-    }
-}
-
-/// Removes `t` from the list under `key`, and the list once empty.
-fn remove_id(map: &mut HashMap<u64, Vec<Id>>, key: u64, t: Id) {
-    if let Some(list) = map.get_mut(&key) {
-        list.retain(|&x| x != t);
-        if list.is_empty() {
-            map.remove(&key);
-        }
-    }
-}
-
 /// Largest integer exponent kept in a product; beyond it `powi` becomes `Pow`.
 const MAX_INT_EXPONENT: i64 = 64;
 
@@ -458,10 +218,8 @@ pub struct Graph {
     nodes: Vec<Node>,
     kinds: Vec<Kinds>,
     memo: FxHashMap<Node, Id>,
-    /// For each node, its index into `muls`, or [`NOT_MUL`].
-    mul_index: Vec<u32>,
-    /// The [`MulInfo`] of each `Mul` node, in creation order.
-    muls: Vec<MulInfo>,
+    /// The hashes of every product, for [`Graph::pythagoras`].
+    mul_infos: MulInfos,
     node_budget: usize,
     over_budget: bool,
 }
@@ -483,8 +241,7 @@ impl Graph {
             nodes: Vec::new(),
             kinds: Vec::new(),
             memo: FxHashMap::default(),
-            mul_index: Vec::new(),
-            muls: Vec::new(),
+            mul_infos: MulInfos::default(),
             node_budget: Self::DEFAULT_NODE_BUDGET,
             over_budget: false,
         }
@@ -555,15 +312,11 @@ impl Graph {
         if self.nodes.len() >= self.node_budget {
             self.over_budget = true;
         }
-        let mul = match &node {
-            Node::Mul(factors) => {
-                let info = self.mul_info_of(factors);
-                self.muls.push(info);
-                u32::try_from(self.muls.len() - 1).expect("fewer products than nodes")
-            }
-            _ => NOT_MUL,
+        let info = match &node {
+            Node::Mul(factors) => Some(self.mul_info_of(factors)),
+            _ => None,
         };
-        self.mul_index.push(mul);
+        self.mul_infos.push(info);
         self.nodes.push(node.clone());
         self.kinds.push(kinds);
         self.memo.insert(node, id);
@@ -720,174 +473,6 @@ impl Graph {
         self.intern(Node::Add(Num::new(constant), terms))
     }
 
-    /// The hashes of a factor list, for [`Graph::intern`].
-    fn mul_info_of(&self, factors: &[(Id, i32)]) -> MulInfo {
-        let mut info = MulInfo {
-            lin: 0,
-            norm: 0,
-            cos_sq: false,
-        };
-        for &(f, e) in factors {
-            let rf = factor_hash(f).wrapping_mul(wide(e));
-            info.lin = info.lin.wrapping_add(rf);
-            let n = match *self.node(f) {
-                Node::Func(Func::Cos, u) => {
-                    info.cos_sq |= e >= 2;
-                    let odd = if e & 1 == 1 { parity_hash(u) } else { 0 };
-                    trig_hash(u).wrapping_mul(wide(e)).wrapping_add(odd)
-                }
-                Node::Func(Func::Sin, u) => trig_hash(u).wrapping_mul(wide(e)),
-                _ => rf,
-            };
-            info.norm = info.norm.wrapping_add(n);
-        }
-        info
-    }
-
-    /// The [`MulInfo`] of a `Mul` node.
-    fn mul_info(&self, id: Id) -> Option<MulInfo> {
-        match self.mul_index[id.index()] {
-            NOT_MUL => None,
-            i => Some(self.muls[i as usize]),
-        }
-    }
-
-    /// Replaces pairs `k·A·cos²u + k·A·sin²u` by `k·A`, until none is left.
-    /// Returns the constant that such replacements produced (`k` where `A = 1`).
-    ///
-    /// Pairs are replaced one at a time, always the first in term order (then
-    /// in the order of the `cos` factors of that term), as a rescan of the
-    /// whole sum after every replacement would find them; only the terms that
-    /// could pair are looked at.
-    fn pythagoras(&mut self, acc: &mut BTreeMap<Id, f64>) -> f64 {
-        // Both terms of a pair have the same `norm`, and one has a factor
-        // cos²u: most sums have no such two terms, and are done here.
-        let mut norms: Vec<u64> = acc
-            .keys()
-            .filter_map(|&t| self.mul_info(t))
-            .filter(|i| i.cos_sq)
-            .map(|i| i.norm)
-            .collect();
-        if norms.is_empty() {
-            return 0.0;
-        }
-        norms.sort_unstable();
-        norms.dedup();
-        let mut members = vec![0u32; norms.len()];
-        let mut live = false;
-        for &t in acc.keys() {
-            if let Some(info) = self.mul_info(t)
-                && let Ok(i) = norms.binary_search(&info.norm)
-            {
-                members[i] += 1;
-                if members[i] >= 2 {
-                    live = true;
-                    break;
-                }
-            }
-        }
-        if !live {
-            return 0.0;
-        }
-        let mut search = PairSearch::new(self, acc);
-        let mut constant = 0.0;
-        while let Some(PythagoreanPair {
-            cos_term,
-            sin_term,
-            rest,
-            k,
-        }) = search.pop_first()
-        {
-            let r = self.product(&rest);
-            // The terms whose coefficient changes, with their presence before.
-            let mut changed: Vec<(Id, bool)> = vec![(cos_term, true), (sin_term, true)];
-            acc.remove(&cos_term);
-            acc.remove(&sin_term);
-            let mut add = |acc: &mut BTreeMap<Id, f64>, t: Id, kt: f64| {
-                let entry = acc.entry(t);
-                changed.push((t, matches!(entry, Entry::Occupied(_))));
-                *entry.or_insert(0.0) += kt;
-            };
-            match self.node(r).clone() {
-                Node::Const(c) => constant += k * c.get(),
-                Node::Add(c, terms) => {
-                    constant += k * c.get();
-                    for &(t, kt) in terms.iter() {
-                        add(acc, t, k * kt.get());
-                    }
-                }
-                _ => add(acc, r, k),
-            }
-            // Only the changed terms can have become zero.
-            for &(t, _) in &changed {
-                if acc.get(&t) == Some(&0.0) {
-                    acc.remove(&t);
-                }
-            }
-            search.update(self, acc, &changed);
-        }
-        constant
-    }
-
-    /// The first pair `k·A·cos²u + k·A·sin²u` whose cos term is in `group`
-    /// (ascending ids, all terms of `acc` of one `norm`), with the position of
-    /// its `cos u` factor. Only looks nodes up, never creates them.
-    fn first_pair_in(
-        &self,
-        group: &[Id],
-        acc: &BTreeMap<Id, f64>,
-        by_lin: &HashMap<u64, Vec<Id>>,
-    ) -> Option<(usize, PythagoreanPair)> {
-        for &term in group {
-            let Some(info) = self.mul_info(term).filter(|i| i.cos_sq) else {
-                continue;
-            };
-            let Node::Mul(factors) = self.node(term) else {
-                continue;
-            };
-            let k = acc[&term];
-            for (pos, &(f, e)) in factors.iter().enumerate() {
-                let Node::Func(Func::Cos, u) = *self.node(f) else {
-                    continue;
-                };
-                if e < 2 {
-                    continue;
-                }
-                let Some(sin_u) = self.lookup(&Node::Func(Func::Sin, u)) else {
-                    continue;
-                };
-                let lin = info
-                    .lin
-                    .wrapping_sub(factor_hash(f).wrapping_mul(2))
-                    .wrapping_add(factor_hash(sin_u).wrapping_mul(2));
-                let Some(candidates) = by_lin.get(&lin) else {
-                    continue;
-                };
-                for &s in candidates {
-                    if acc.get(&s) != Some(&k) {
-                        continue;
-                    }
-                    let Node::Mul(sibling) = self.node(s) else {
-                        continue;
-                    };
-                    let rest = with_exponent_added(factors, f, -2);
-                    if sibling[..] == with_exponent_added(&rest, sin_u, 2)[..] {
-                        return Some((
-                            pos,
-                            PythagoreanPair {
-                                cos_term: term,
-                                sin_term: s,
-                                rest,
-                                k,
-                            },
-                        ));
-                    }
-                }
-            }
-        }
-        None
-    }
-
     /// `Π aᵢ^eᵢ`, canonicalized; numeric factors go to the enclosing sum.
     pub fn product(&mut self, items: &[(Id, i32)]) -> Id {
         // Numeric factors are kept as powers of each distinct number, so that
@@ -967,7 +552,7 @@ impl Graph {
 
     /// Replaces symbols by expressions, everywhere below `root`.
     pub fn substitute(&mut self, root: Id, map: &dyn Fn(Sym) -> Option<Id>) -> Id {
-        let mut memo: HashMap<Id, Id> = HashMap::new();
+        let mut memo: FxHashMap<Id, Id> = FxHashMap::default();
         self.substitute_rec(root, map, &mut memo)
     }
 
@@ -975,7 +560,7 @@ impl Graph {
         &mut self,
         id: Id,
         map: &dyn Fn(Sym) -> Option<Id>,
-        memo: &mut HashMap<Id, Id>,
+        memo: &mut FxHashMap<Id, Id>,
     ) -> Id {
         if let Some(&r) = memo.get(&id) {
             return r;
