@@ -1,5 +1,20 @@
 //! Lowering declaration expressions (Rust syntax) into the expression DAG,
 //! with every error at the offending token.
+//!
+//! This file resolves names and lowers arithmetic, vectors, blocks and
+//! indexing; beside it:
+//!
+//! - `builtins.rs`: the one table of functions and constants ([`BUILTINS`],
+//!   [`CONSTANTS`]), from which calls are lowered and the "supported
+//!   functions" message is written;
+//! - `loops.rs`: integer expressions, ranges, and `sum`/`scan` unrolled with
+//!   their loop variables as integer constants;
+//! - `names.rs`: what an unknown name is reported as (a likely typo, or a
+//!   velocity written `x_dot` for `dt(x)`).
+
+mod builtins;
+mod loops;
+mod names;
 
 use std::collections::HashMap;
 
@@ -7,8 +22,11 @@ use proc_macro2::Span;
 use syn::{BinOp, Expr, Lit, Pat, Stmt, UnOp};
 
 use crate::diff::{Differentiator, Tangent};
-use crate::expr::{Func, Graph, Id, Kinds, Sym};
+use crate::expr::{Graph, Id, Sym};
 use crate::parse::{MAX_DEPTH, too_deep};
+
+pub use builtins::{BUILTINS, Builtin, CONSTANTS, Constant, Kind, Lowering};
+use builtins::{constant, supported};
 
 /// A lowered value: a scalar or a vector of scalars.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,42 +55,6 @@ impl Value {
 /// together, so a huge range is an error, not a hung build.
 pub const MAX_ITERATIONS: usize = 1_000_000;
 
-/// Functions that are rejected because they are not differentiable everywhere.
-const NOT_SMOOTH: &[&str] = &[
-    "abs",
-    "signum",
-    "floor",
-    "ceil",
-    "round",
-    "trunc",
-    "fract",
-    "min",
-    "max",
-    "clamp",
-    "rem_euclid",
-    "copysign",
-];
-
-/// Scalar functions of one argument, by name.
-const FUNCS: &[(&str, Func)] = &[
-    ("sin", Func::Sin),
-    ("cos", Func::Cos),
-    ("tan", Func::Tan),
-    ("asin", Func::Asin),
-    ("acos", Func::Acos),
-    ("atan", Func::Atan),
-    ("sinh", Func::Sinh),
-    ("cosh", Func::Cosh),
-    ("tanh", Func::Tanh),
-    ("exp", Func::Exp),
-    ("ln", Func::Ln),
-    ("sqrt", Func::Sqrt),
-];
-
-/// The supported functions, for error messages.
-const SUPPORTED: &str = "sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, log10, log2, \
-    sqrt, cbrt, recip, powi, powf, atan2, hypot, dt, dot, cross, norm, norm_squared, sum, scan";
-
 /// Name resolution and lowering state.
 pub struct Lowerer<'a> {
     /// The graph nodes go into.
@@ -90,6 +72,8 @@ pub struct Lowerer<'a> {
     /// Errors that lowering went on after (unknown names), so one
     /// declaration reports all of them.
     recovered: Vec<syn::Error>,
+    /// The velocities spelled `x_dot` reported so far: each is said once.
+    velocities_said: Vec<String>,
     /// Nesting of the expression being lowered; see [`MAX_DEPTH`].
     depth: usize,
     /// The graph's node budget, for the error once it is exceeded.
@@ -121,6 +105,7 @@ impl<'a> Lowerer<'a> {
             iterations: 0,
             time_derivative,
             recovered: Vec::new(),
+            velocities_said: Vec::new(),
             depth: 0,
             node_budget: Graph::DEFAULT_NODE_BUDGET,
         }
@@ -205,7 +190,11 @@ impl<'a> Lowerer<'a> {
     /// a constant, so it sets off no follow-on error (division by zero, a
     /// non-finite constant, `dt` of a velocity).
     pub fn placeholder(&mut self) -> Value {
-        Value::Scalar(self.g.sym(Sym::Param(u32::MAX)))
+        Value::Scalar(self.placeholder_id())
+    }
+
+    fn placeholder_id(&mut self) -> Id {
+        self.g.sym(Sym::Param(u32::MAX))
     }
 
     /// Runs `f`, then adds the errors it recorded and went on after.
@@ -334,7 +323,7 @@ impl<'a> Lowerer<'a> {
                 let Some(name) = p.path.get_ident() else {
                     return Err(syn::Error::new_spanned(
                         &c.func,
-                        format!("unsupported function; supported: {SUPPORTED}"),
+                        format!("unsupported function; supported: {}", supported()),
                     ));
                 };
                 let args: Vec<&Expr> = c.args.iter().collect();
@@ -382,22 +371,12 @@ impl<'a> Lowerer<'a> {
     }
 
     fn path(&mut self, p: &syn::ExprPath) -> syn::Result<Value> {
-        let segments: Vec<String> = p
-            .path
-            .segments
-            .iter()
-            .map(|s| s.ident.to_string())
-            .collect();
-        if p.qself.is_none() && segments.len() >= 2 {
-            let consts = [
-                ("PI", std::f64::consts::PI),
-                ("TAU", std::f64::consts::TAU),
-                ("E", std::f64::consts::E),
-            ];
-            let last = segments.last().expect("nonempty");
-            let prefix_ok = segments[segments.len() - 2] == "consts";
-            if let (true, Some((_, v))) = (prefix_ok, consts.iter().find(|(n, _)| n == last)) {
-                return Ok(Value::Scalar(self.g.constant(*v)));
+        if p.qself.is_none() && p.path.segments.len() >= 2 {
+            let segments = &p.path.segments;
+            let last = segments.last().expect("nonempty").ident.to_string();
+            let prefix_ok = segments[segments.len() - 2].ident == "consts";
+            if let (true, Some(c)) = (prefix_ok, constant(&last)) {
+                return Ok(Value::Scalar(self.g.constant(c.value)));
             }
         }
         let Some(ident) = p.path.get_ident() else {
@@ -413,21 +392,11 @@ impl<'a> Lowerer<'a> {
         if let Some(v) = self.lookup(&name) {
             return Ok(v.clone());
         }
-        match name.as_str() {
-            "PI" => return Ok(Value::Scalar(self.g.constant(std::f64::consts::PI))),
-            "TAU" => return Ok(Value::Scalar(self.g.constant(std::f64::consts::TAU))),
-            _ => {}
-        }
-        let mut msg = format!(
-            "unknown identifier `{name}`; expected a parameter (struct field), coordinate, input, \
-             `t` or a `let` binding"
-        );
-        if let Some(s) = suggest(&name, &self.all_names()) {
-            msg.push_str(&format!(": did you mean `{s}`?"));
+        if let Some(c) = constant(&name).filter(|c| c.bare) {
+            return Ok(Value::Scalar(self.g.constant(c.value)));
         }
         // Go on with a stand-in, so the other unknown names are reported too.
-        self.recovered.push(syn::Error::new(ident.span(), msg));
-        Ok(self.placeholder())
+        Ok(self.unknown(ident))
     }
 
     fn block(&mut self, b: &syn::Block) -> syn::Result<Value> {
@@ -609,196 +578,12 @@ impl<'a> Lowerer<'a> {
         Ok(v)
     }
 
-    fn arity(name: &syn::Ident, args: &[&Expr], n: usize, whole: &Expr) -> syn::Result<()> {
-        if args.len() != n {
-            return Err(syn::Error::new_spanned(
-                whole,
-                format!(
-                    "`{name}` takes {} argument{}, found {}",
-                    n,
-                    if n == 1 { "" } else { "s" },
-                    args.len()
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// A function call `name(args)` or method call `args[0].name(args[1..])`.
-    fn call(&mut self, name: &syn::Ident, args: &[&Expr], whole: &Expr) -> syn::Result<Value> {
-        let n = name.to_string();
-        if let Some(&(_, f)) = FUNCS.iter().find(|(s, _)| *s == n) {
-            Self::arity(name, args, 1, whole)?;
-            let a = self.scalar_value(args[0])?;
-            let r = self.g.func(f, a);
-            return Ok(Value::Scalar(self.finite(r, whole)?));
-        }
-        let r = match n.as_str() {
-            "dt" => {
-                Self::arity(name, args, 1, whole)?;
-                let v = self.value(args[0])?;
-                let ids = match &v {
-                    Value::Scalar(x) => vec![*x],
-                    Value::Vector(v) => v.clone(),
-                    a @ Value::Array(_) => {
-                        return Err(syn::Error::new_spanned(
-                            args[0],
-                            format!("`dt` takes a scalar or a vector, found a {}", a.kind()),
-                        ));
-                    }
-                };
-                for &x in &ids {
-                    let k = self.g.kinds(x);
-                    if k.has(Kinds::VEL) {
-                        return Err(syn::Error::new_spanned(
-                            whole,
-                            "cannot take `dt` of an expression that depends on a velocity: \
-                             that would need accelerations, and energies depend on q and q̇ only",
-                        ));
-                    }
-                    if k.has(Kinds::INPUT) {
-                        return Err(syn::Error::new_spanned(
-                            whole,
-                            "cannot take `dt` of an expression that depends on an input: \
-                             inputs have no time derivative",
-                        ));
-                    }
-                }
-                let t = self.time_derivative;
-                let mut out = Vec::with_capacity(ids.len());
-                for &x in &ids {
-                    out.push(self.d.derive(self.g, x, t));
-                    if self.g.over_budget() {
-                        return Err(over_budget(name.span(), self.node_budget));
-                    }
-                }
-                return Ok(match v {
-                    Value::Scalar(_) => Value::Scalar(out[0]),
-                    _ => Value::Vector(out),
-                });
-            }
-            "sum" => {
-                Self::arity(name, args, 2, whole)?;
-                return self.sum(args[0], args[1]);
-            }
-            "scan" => {
-                Self::arity(name, args, 3, whole)?;
-                return self.scan(args[0], args[1], args[2]);
-            }
-            "log10" | "log2" => {
-                Self::arity(name, args, 1, whole)?;
-                let a = self.scalar_value(args[0])?;
-                let ln = self.g.func(Func::Ln, a);
-                let base: f64 = if n == "log10" { 10.0 } else { 2.0 };
-                self.g.scale(ln, 1.0 / base.ln())
-            }
-            "cbrt" => {
-                Self::arity(name, args, 1, whole)?;
-                let a = self.scalar_value(args[0])?;
-                let third = self.g.constant(1.0 / 3.0);
-                self.g.pow(a, third)
-            }
-            "recip" => {
-                Self::arity(name, args, 1, whole)?;
-                let a = self.scalar_value(args[0])?;
-                if self.g.is_zero(a) {
-                    return Err(syn::Error::new_spanned(args[0], "reciprocal of zero"));
-                }
-                self.g.powi(a, -1)
-            }
-            "powi" => {
-                Self::arity(name, args, 2, whole)?;
-                let a = self.scalar_value(args[0])?;
-                let k = integer_literal(args[1]).ok_or_else(|| {
-                    syn::Error::new_spanned(
-                        args[1],
-                        "`powi` takes an integer literal exponent; use `powf` for any other",
-                    )
-                })?;
-                if k < 0 && self.g.is_zero(a) {
-                    return Err(syn::Error::new_spanned(whole, "negative power of zero"));
-                }
-                self.g.powi(a, k)
-            }
-            "powf" => {
-                Self::arity(name, args, 2, whole)?;
-                let a = self.scalar_value(args[0])?;
-                let b = self.scalar_value(args[1])?;
-                self.g.pow(a, b)
-            }
-            "atan2" => {
-                Self::arity(name, args, 2, whole)?;
-                let y = self.scalar_value(args[0])?;
-                let x = self.scalar_value(args[1])?;
-                self.g.atan2(y, x)
-            }
-            "hypot" => {
-                Self::arity(name, args, 2, whole)?;
-                let a = self.scalar_value(args[0])?;
-                let b = self.scalar_value(args[1])?;
-                let a2 = self.g.powi(a, 2);
-                let b2 = self.g.powi(b, 2);
-                let s = self.g.add(a2, b2);
-                self.g.func(Func::Sqrt, s)
-            }
-            "dot" => {
-                Self::arity(name, args, 2, whole)?;
-                let a = self.vector(args[0])?;
-                let b = self.vector(args[1])?;
-                self.dot(&a, &b, whole)?
-            }
-            "norm_squared" | "norm" => {
-                Self::arity(name, args, 1, whole)?;
-                let a = self.vector(args[0])?;
-                let s = self.dot(&a, &a, whole)?;
-                if n == "norm" {
-                    self.g.func(Func::Sqrt, s)
-                } else {
-                    s
-                }
-            }
-            "cross" => {
-                Self::arity(name, args, 2, whole)?;
-                let a = self.vector(args[0])?;
-                let b = self.vector(args[1])?;
-                if a.len() != 3 || b.len() != 3 {
-                    return Err(syn::Error::new_spanned(
-                        whole,
-                        "`cross` takes two 3-vectors",
-                    ));
-                }
-                let g = &mut *self.g;
-                let mut c = Vec::with_capacity(3);
-                for (i, j) in [(1, 2), (2, 0), (0, 1)] {
-                    let x = g.mul(a[i], b[j]);
-                    let y = g.mul(a[j], b[i]);
-                    c.push(g.sub(x, y));
-                }
-                return Ok(Value::Vector(c));
-            }
-            _ if NOT_SMOOTH.contains(&n.as_str()) => {
-                return Err(syn::Error::new(
-                    name.span(),
-                    format!(
-                        "`{n}` is not differentiable everywhere, so the derivation cannot use it; \
-                         write a smooth model instead (for example `(x * x + eps).sqrt()` for \
-                         `abs`, or `tanh(x / eps)` for `signum`)"
-                    ),
-                ));
-            }
-            _ => {
-                return Err(syn::Error::new(
-                    name.span(),
-                    format!("unsupported function `{n}`; supported: {SUPPORTED}"),
-                ));
-            }
-        };
-        Ok(Value::Scalar(self.finite(r, whole)?))
-    }
-
     /// `v[i]`: an element of a vector (a scalar) or of a list (a vector),
     /// at an integer index.
     fn index(&mut self, ix: &syn::ExprIndex) -> syn::Result<Value> {
+        if let Some(v) = self.indexed_velocity(&ix.expr, &ix.index) {
+            return Ok(v);
+        }
         let base = self.value(&ix.expr)?;
         if base == self.placeholder() {
             // An unknown name, already reported.
@@ -830,373 +615,6 @@ impl<'a> Lowerer<'a> {
             Value::Scalar(_) => unreachable!("rejected above"),
         })
     }
-
-    /// An integer expression: literals, `const`s and loop variables with
-    /// `+ - *` and unary minus, for indices and range bounds.
-    fn int_expr(&mut self, e: &Expr) -> syn::Result<i64> {
-        let mut e = e;
-        while let Expr::Paren(syn::ExprParen { expr, .. })
-        | Expr::Group(syn::ExprGroup { expr, .. }) = e
-        {
-            e = expr;
-        }
-        if self.depth >= MAX_DEPTH {
-            return Err(too_deep(first_span(e)));
-        }
-        self.depth += 1;
-        let r = self.int_inner(e);
-        self.depth -= 1;
-        r
-    }
-
-    fn int_inner(&mut self, e: &Expr) -> syn::Result<i64> {
-        match e {
-            Expr::Lit(syn::ExprLit {
-                lit: Lit::Int(i), ..
-            }) => {
-                if !matches!(i.suffix(), "" | "usize" | "i64" | "i32" | "u32" | "isize") {
-                    return Err(syn::Error::new_spanned(
-                        i,
-                        format!("unsupported suffix `{}` on an index", i.suffix()),
-                    ));
-                }
-                i.base10_parse::<i64>()
-                    .map_err(|_| syn::Error::new_spanned(i, "index is too large"))
-            }
-            Expr::Path(p) if p.qself.is_none() && p.path.get_ident().is_some() => {
-                let ident = p.path.get_ident().expect("checked");
-                let name = ident.to_string();
-                if let Some(k) = self.int(&name) {
-                    return Ok(k);
-                }
-                let msg = if self.is_bound(&name) {
-                    format!(
-                        "`{name}` is not an integer; an index is built from integer literals, \
-                         `const`s and loop variables"
-                    )
-                } else {
-                    let mut msg = format!(
-                        "unknown integer `{name}`; expected a `const` or a loop variable \
-                         (`sum(0..N, |{name}| ...)`)"
-                    );
-                    if let Some(s) = suggest(&name, &self.all_names()) {
-                        msg.push_str(&format!(": did you mean `{s}`?"));
-                    }
-                    msg
-                };
-                Err(syn::Error::new(ident.span(), msg))
-            }
-            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => {
-                let k = self.int_expr(&u.expr)?;
-                k.checked_neg()
-                    .ok_or_else(|| syn::Error::new_spanned(e, "integer overflow"))
-            }
-            Expr::Binary(b) => {
-                // Along the left spine without recursion, as in `binary`.
-                let mut spine = vec![b];
-                while let Expr::Binary(l) = &*spine.last().expect("nonempty").left {
-                    spine.push(l);
-                }
-                let first = spine.last().expect("nonempty");
-                let mut acc = self.int_expr(&first.left)?;
-                for b in spine.into_iter().rev() {
-                    let r = self.int_expr(&b.right)?;
-                    let v = match b.op {
-                        BinOp::Add(_) => acc.checked_add(r),
-                        BinOp::Sub(_) => acc.checked_sub(r),
-                        BinOp::Mul(_) => acc.checked_mul(r),
-                        _ => {
-                            return Err(syn::Error::new_spanned(
-                                b.op,
-                                "integer expressions use `+ - *` only",
-                            ));
-                        }
-                    };
-                    acc = v.ok_or_else(|| syn::Error::new_spanned(b, "integer overflow"))?;
-                }
-                Ok(acc)
-            }
-            other => Err(syn::Error::new_spanned(
-                other,
-                "an index or a range bound must be an integer: a literal, a `const`, a loop \
-                 variable, or `+ - *` of them",
-            )),
-        }
-    }
-
-    /// `a..b` or `a..=b` of integers, as the half-open `[a, b)`.
-    fn range(&mut self, e: &Expr) -> syn::Result<(i64, i64)> {
-        let mut e = e;
-        while let Expr::Paren(syn::ExprParen { expr, .. })
-        | Expr::Group(syn::ExprGroup { expr, .. }) = e
-        {
-            e = expr;
-        }
-        let Expr::Range(r) = e else {
-            return Err(syn::Error::new_spanned(
-                e,
-                "expected a range of integers: `0..N`, `i..N` or `0..=i`",
-            ));
-        };
-        let (Some(a), Some(b)) = (&r.start, &r.end) else {
-            return Err(syn::Error::new_spanned(
-                e,
-                "a range needs both bounds: `0..N`",
-            ));
-        };
-        let a = self.int_expr(a)?;
-        let b = self.int_expr(b)?;
-        let b = match r.limits {
-            syn::RangeLimits::HalfOpen(_) => b,
-            syn::RangeLimits::Closed(_) => b
-                .checked_add(1)
-                .ok_or_else(|| syn::Error::new_spanned(e, "integer overflow"))?,
-        };
-        Ok((a, b))
-    }
-
-    /// Counts one iteration of a `sum` or `scan`, against [`MAX_ITERATIONS`].
-    fn step(&mut self, range: &Expr) -> syn::Result<()> {
-        self.iterations += 1;
-        if self.iterations > MAX_ITERATIONS {
-            return Err(syn::Error::new_spanned(
-                range,
-                format!(
-                    "the `sum`s and `scan`s of this declaration take more than {MAX_ITERATIONS} \
-                     iterations; use a smaller range"
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// `sum(a..b, |i| body)`: the sum of `body` over the range, scalars or
-    /// vectors of one length; 0 over an empty range.
-    fn sum(&mut self, range: &Expr, f: &Expr) -> syn::Result<Value> {
-        let (a, b) = self.range(range)?;
-        let (vars, body) = closure(f, 1)?;
-        self.check_fresh(vars[0])?;
-        let name = vars[0].to_string();
-        let recovered = self.recovered.len();
-        let mut terms: Vec<Vec<Id>> = Vec::new();
-        let mut first: Option<Value> = None;
-        for k in a..b {
-            self.step(range)?;
-            self.ints.push((name.clone(), k));
-            let v = self.value(body);
-            self.ints.pop();
-            let v = v?;
-            if self.recovered.len() > recovered {
-                // An unknown name: reported once, not once per iteration.
-                return Ok(self.placeholder());
-            }
-            let ids = match (&first, &v) {
-                (None | Some(Value::Scalar(_)), Value::Scalar(x)) => vec![*x],
-                (None, Value::Vector(w)) => w.clone(),
-                (Some(Value::Vector(f)), Value::Vector(w)) if f.len() == w.len() => w.clone(),
-                (_, v) => {
-                    let expected = first
-                        .as_ref()
-                        .map_or("scalar or vector".into(), Value::kind);
-                    return Err(syn::Error::new_spanned(
-                        body,
-                        format!(
-                            "the terms of a sum must all be scalars or all vectors of one length: \
-                             the term for {name} = {k} is a {}, the first a {expected}",
-                            v.kind()
-                        ),
-                    ));
-                }
-            };
-            first.get_or_insert(v);
-            terms.push(ids);
-        }
-        let Some(first) = first else {
-            return Ok(Value::Scalar(self.g.constant(0.0)));
-        };
-        let width = terms[0].len();
-        let total: Vec<Id> = (0..width)
-            .map(|c| {
-                let column: Vec<(Id, f64)> = terms.iter().map(|t| (t[c], 1.0)).collect();
-                self.g.sum(&column)
-            })
-            .collect();
-        Ok(match first {
-            Value::Scalar(_) => Value::Scalar(total[0]),
-            _ => Value::Vector(total),
-        })
-    }
-
-    /// `scan(a..b, init, |prev, i| body)`: the list of `body` for each `i`,
-    /// with `prev` the previous element (`init` before the first): a
-    /// vector of scalars, or a list of vectors.
-    fn scan(&mut self, range: &Expr, init: &Expr, f: &Expr) -> syn::Result<Value> {
-        let (a, b) = self.range(range)?;
-        let (vars, body) = closure(f, 2)?;
-        let (prev, var) = (vars[0], vars[1]);
-        self.check_fresh(prev)?;
-        self.check_fresh(var)?;
-        if prev == var {
-            return Err(syn::Error::new(
-                var.span(),
-                format!("`{var}` is already declared; every name must be unique (no shadowing)"),
-            ));
-        }
-        if a >= b {
-            return Err(syn::Error::new_spanned(
-                range,
-                "`scan` over an empty range has no elements",
-            ));
-        }
-        let mut acc = self.value(init)?;
-        if let Value::Array(_) = acc {
-            return Err(syn::Error::new_spanned(
-                init,
-                format!(
-                    "`scan` starts from a scalar or a vector, found a {}",
-                    acc.kind()
-                ),
-            ));
-        }
-        let recovered = self.recovered.len();
-        let mut out = Vec::new();
-        for k in a..b {
-            self.step(range)?;
-            self.scopes
-                .push(HashMap::from([(prev.to_string(), acc.clone())]));
-            self.ints.push((var.to_string(), k));
-            let v = self.value(body);
-            self.ints.pop();
-            self.scopes.pop();
-            let v = v?;
-            if self.recovered.len() > recovered {
-                return Ok(self.placeholder());
-            }
-            let same = match (&acc, &v) {
-                (Value::Scalar(_), Value::Scalar(_)) => true,
-                (Value::Vector(x), Value::Vector(y)) => x.len() == y.len(),
-                _ => false,
-            };
-            if !same {
-                return Err(syn::Error::new_spanned(
-                    body,
-                    format!(
-                        "each element of a `scan` has the shape of the start value, a {}; \
-                         for {var} = {k} this is a {}",
-                        acc.kind(),
-                        v.kind()
-                    ),
-                ));
-            }
-            out.push(v.clone());
-            acc = v;
-        }
-        Ok(match acc {
-            Value::Scalar(_) => Value::Vector(
-                out.into_iter()
-                    .map(|v| match v {
-                        Value::Scalar(x) => x,
-                        _ => unreachable!("checked to be scalars"),
-                    })
-                    .collect(),
-            ),
-            _ => Value::Array(out),
-        })
-    }
-
-    fn dot(&mut self, a: &[Id], b: &[Id], whole: &Expr) -> syn::Result<Id> {
-        if a.len() != b.len() {
-            return Err(syn::Error::new_spanned(
-                whole,
-                format!(
-                    "cannot take the dot product of a {}-vector and a {}-vector",
-                    a.len(),
-                    b.len()
-                ),
-            ));
-        }
-        let terms: Vec<(Id, f64)> = a
-            .iter()
-            .zip(b)
-            .map(|(&x, &y)| (self.g.mul(x, y), 1.0))
-            .collect();
-        Ok(self.g.sum(&terms))
-    }
-}
-
-/// A closure `|a, b| body` with `n` plain names, for `sum` and `scan`.
-fn closure(e: &Expr, n: usize) -> syn::Result<(Vec<&syn::Ident>, &Expr)> {
-    let shape = if n == 1 { "|i| ..." } else { "|prev, i| ..." };
-    let Expr::Closure(c) = e else {
-        return Err(syn::Error::new_spanned(
-            e,
-            format!("expected a closure `{shape}`"),
-        ));
-    };
-    if c.inputs.len() != n {
-        return Err(syn::Error::new_spanned(
-            &c.inputs,
-            format!(
-                "expected {n} closure parameter{}: `{shape}`",
-                if n == 1 { "" } else { "s" }
-            ),
-        ));
-    }
-    let mut names = Vec::with_capacity(n);
-    for p in &c.inputs {
-        match p {
-            Pat::Ident(pi)
-                if pi.by_ref.is_none() && pi.mutability.is_none() && pi.subpat.is_none() =>
-            {
-                names.push(&pi.ident)
-            }
-            other => {
-                return Err(syn::Error::new_spanned(
-                    other,
-                    "expected a plain name as closure parameter",
-                ));
-            }
-        }
-    }
-    Ok((names, &c.body))
-}
-
-/// An integer literal, possibly negated.
-fn integer_literal(e: &Expr) -> Option<i64> {
-    match e {
-        Expr::Lit(syn::ExprLit {
-            lit: Lit::Int(i), ..
-        }) => i.base10_parse::<i64>().ok(),
-        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => integer_literal(&u.expr).map(|k| -k),
-        Expr::Paren(p) => integer_literal(&p.expr),
-        Expr::Group(gr) => integer_literal(&gr.expr),
-        _ => None,
-    }
-}
-
-/// The closest known name, if it is close enough to be a likely typo.
-fn suggest(name: &str, known: &[String]) -> Option<String> {
-    known
-        .iter()
-        .map(|k| (levenshtein(name, k), k))
-        .filter(|(d, k)| *d <= 2 && *d < k.len().max(1))
-        .min()
-        .map(|(_, k)| k.clone())
-}
-
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }
 
 /// The error once the graph has more nodes than its budget, at `span`.
