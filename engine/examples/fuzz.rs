@@ -10,14 +10,11 @@
 //! watchdog stops the run on a case slower than 30 s. Exits non-zero on a
 //! failure.
 
-#[path = "../tests/common/fuzz_gen.rs"]
-mod fuzz_gen;
-
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
-use fuzz_gen::{Outcome, case, run};
+use lagrangian_engine_fixtures::fuzz::{self, Outcome, case, run};
 
 /// Time after which a case counts as a hang.
 const HANG: Duration = Duration::from_secs(30);
@@ -34,7 +31,7 @@ fn main() {
     // `attr TEXT`: time one attribute on a struct with fields m, k, l, g.
     if args.peek().map(String::as_str) == Some("attr") {
         let text = args.nth(1).expect("TEXT");
-        let c = fuzz_gen::Case {
+        let c = fuzz::Case {
             attr: text.parse().expect("attribute tokens"),
             item: "pub struct S { pub m: f64, pub k: f64, pub l: f64, pub g: f64 }"
                 .parse()

@@ -6,15 +6,9 @@
 //! `cargo run --release -p lagrangian-engine --example npendulum_expand`
 use std::time::Instant;
 
-/// The same system in the indexed syntax.
-#[path = "../tests/common/pendulum.rs"]
-mod pendulum;
-
-/// The brick-rod of `src/models/brick_rod/generated.rs`, with symbolic
-/// Jacobians as declared there.
-#[path = "../tests/common/brick_rod.rs"]
-mod brick_rod;
-
+// The same system in the indexed syntax, and the brick-rod of the library's
+// model, with symbolic Jacobians as declared there.
+use lagrangian_engine_fixtures::{brick_rod, pendulum};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 

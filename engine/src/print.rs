@@ -101,23 +101,68 @@ pub fn latex_name(name: &str) -> String {
         }
         _ => (name, ""),
     };
-    let (base, sub) = if sub.is_empty() && !GREEK.contains(&base) && base.len() == 2 {
+    let (base, sub) = match base.char_indices().nth(1) {
         // Two-letter names like `mb` read as m with subscript b.
-        (&base[..1], &base[1..])
-    } else {
-        (base, sub)
+        Some((i, _))
+            if sub.is_empty()
+                && !GREEK.contains(&base)
+                && base.chars().count() == 2
+                && !base.starts_with('_') =>
+        {
+            (&base[..i], &base[i..])
+        }
+        _ => (base, sub),
     };
     let base = if GREEK.contains(&base) {
         format!("\\{base}")
-    } else if base.chars().count() == 1 {
+    } else if base.chars().count() == 1 && base != "_" {
         base.to_string()
     } else {
-        format!("\\mathrm{{{base}}}")
+        // Only a name that starts with `_` has one in its base.
+        format!("\\mathrm{{{}}}", base.replace('_', "\\_"))
     };
     if sub.is_empty() {
         base
     } else {
         format!("{base}_{{{}}}", sub.replace('_', "\\_"))
+    }
+}
+
+/// The LaTeX operator name of a function written before its argument
+/// (`\sin x`), or `None` for `\sqrt{x}` and `e^{x}`.
+fn operator_name(f: Func) -> Option<&'static str> {
+    Some(match f {
+        Func::Sin => "\\sin",
+        Func::Cos => "\\cos",
+        Func::Tan => "\\tan",
+        Func::Asin => "\\arcsin",
+        Func::Acos => "\\arccos",
+        Func::Atan => "\\arctan",
+        Func::Sinh => "\\sinh",
+        Func::Cosh => "\\cosh",
+        Func::Tanh => "\\tanh",
+        Func::Ln => "\\ln",
+        Func::Sqrt | Func::Exp => return None,
+    })
+}
+
+/// Where the subscript of a name in LaTeX starts: its first `_` that is not
+/// an escaped `\_`.
+fn subscript_start(latex: &str) -> Option<usize> {
+    latex
+        .char_indices()
+        .find(|&(i, c)| c == '_' && !latex[..i].ends_with('\\'))
+        .map(|(i, _)| i)
+}
+
+/// A command followed by its argument: `\cos x`, `\cos\theta`. A letter
+/// right after a command name would extend the name (`\cosx`), so a space
+/// goes between them.
+fn after_command(command: &str, arg: &str) -> String {
+    if arg.starts_with(char::is_alphabetic) {
+        format!("{command} {arg}")
+    } else {
+        format!("{command}{arg}")
     }
 }
 
@@ -139,7 +184,7 @@ impl Printer<'_> {
                 if latex {
                     let l = latex_name(n);
                     // \dot on the base, keep the subscript outside.
-                    match l.find('_') {
+                    match subscript_start(&l) {
                         Some(k) => format!("\\dot{{{}}}{}", &l[..k], &l[k..]),
                         None => format!("\\dot{{{l}}}"),
                     }
@@ -226,7 +271,11 @@ impl Printer<'_> {
             }
             Node::Mul(factors) => (self.product(&factors, 1.0)?, Prec::Product),
             Node::Pow(a, b) => {
-                let a = self.expr(a, Prec::Atom)?;
+                let a = if latex {
+                    self.latex_power_base(a)?
+                } else {
+                    self.expr(a, Prec::Atom)?
+                };
                 let b = self.expr(b, if latex { Prec::Sum } else { Prec::Atom })?;
                 let s = if latex {
                     format!("{a}^{{{b}}}")
@@ -242,15 +291,10 @@ impl Printer<'_> {
                         Func::Sqrt => format!("\\sqrt{{{arg}}}"),
                         Func::Exp => format!("e^{{{arg}}}"),
                         _ => {
-                            let name = match f {
-                                Func::Asin => "\\arcsin".to_string(),
-                                Func::Acos => "\\arccos".to_string(),
-                                Func::Atan => "\\arctan".to_string(),
-                                other => format!("\\{}", other.name()),
-                            };
+                            let name = operator_name(f).expect("every other function is one");
                             let atomic = matches!(self.g.node(a), Node::Sym(_));
                             if atomic {
-                                format!("{name}{arg}")
+                                after_command(name, &arg)
                             } else {
                                 format!("{name}\\left({arg}\\right)")
                             }
@@ -294,22 +338,45 @@ impl Printer<'_> {
     }
 
     fn power(&mut self, f: Id, e: i32) -> Option<String> {
-        let base = self.expr(f, Prec::Atom)?;
-        Some(match (e, self.style) {
-            (1, _) => base,
-            (_, Style::Text) => format!("{base}^{e}"),
+        match (e, self.style) {
+            (1, _) => self.expr(f, Prec::Atom),
+            (_, Style::Text) => {
+                let base = self.expr(f, Prec::Atom)?;
+                Some(format!("{base}^{e}"))
+            }
             (_, Style::Latex) => {
-                // sin²θ reads better than (sin θ)².
+                // sin²θ reads better than (sin θ)², and `\sinh\theta^{2}`
+                // would read as sinh(θ²).
                 if let Node::Func(func, a) = *self.g.node(f)
-                    && matches!(func, Func::Sin | Func::Cos | Func::Tan)
+                    && let Some(name) = operator_name(func)
                     && matches!(self.g.node(a), Node::Sym(_))
                 {
                     let arg = self.expr(a, Prec::Atom)?;
-                    format!("\\{}^{{{e}}}{arg}", func.name())
+                    Some(format!("{name}^{{{e}}}{arg}"))
                 } else {
-                    format!("{base}^{{{e}}}")
+                    let base = self.latex_power_base(f)?;
+                    Some(format!("{base}^{{{e}}}"))
                 }
             }
+        }
+    }
+
+    /// The base of a power in LaTeX: parenthesized if it is itself a power
+    /// (`e^{x}`: a second superscript is an error) or a function of a bare
+    /// argument (`\sin x^{2}` reads as sin x²).
+    fn latex_power_base(&mut self, f: Id) -> Option<String> {
+        let base = self.expr(f, Prec::Atom)?;
+        let wrap = match *self.g.node(f) {
+            Node::Func(Func::Exp, _) => true,
+            Node::Func(func, a) => {
+                operator_name(func).is_some() && matches!(self.g.node(a), Node::Sym(_))
+            }
+            _ => false,
+        };
+        Some(if wrap {
+            format!("\\left({base}\\right)")
+        } else {
+            base
         })
     }
 

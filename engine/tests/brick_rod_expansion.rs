@@ -1,10 +1,8 @@
 //! The brick-rod declaration through the engine, without rustc.
 
-#[path = "common/brick_rod.rs"]
-mod declaration;
-
 use lagrangian_engine::Derived;
 use lagrangian_engine::print::Style;
+use lagrangian_engine_fixtures::brick_rod as declaration;
 
 fn brick_rod() -> Derived {
     let (attr, item) = declaration::brick_rod();

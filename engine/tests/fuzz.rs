@@ -2,12 +2,9 @@
 //! ends in a Rust file or a `syn::Error`, never a panic. About 10^4 cases;
 //! the long run is `cargo run --release -p lagrangian-engine --example fuzz`.
 
-#[path = "common/fuzz_gen.rs"]
-mod fuzz_gen;
-
 use std::time::Duration;
 
-use fuzz_gen::{Outcome, case, run};
+use lagrangian_engine_fixtures::fuzz::{Outcome, case, run};
 use proptest::prelude::*;
 
 proptest! {

@@ -4,11 +4,9 @@
 //! Values are compared by evaluating the derived graphs; errors by message
 //! (their spans are checked by the root crate's `tests/ui`).
 
-#[path = "common/pendulum.rs"]
-mod pendulum;
-
 use lagrangian_engine::Derived;
 use lagrangian_engine::expr::{Id, Sym};
+use lagrangian_engine_fixtures::pendulum;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 

@@ -5,10 +5,8 @@
 // Index loops read as the matrix algebra they implement.
 #![allow(clippy::needless_range_loop)]
 
-#[path = "common/pendulum.rs"]
-mod pendulum;
-
 use lagrangian_engine::solve::{SolveFailure, SpdSolve, Value};
+use lagrangian_engine_fixtures::pendulum;
 
 /// SplitMix64, numbers in [-1, 1).
 struct Rng(u64);
