@@ -165,7 +165,24 @@ fn every_printer_case() {
     }
 }
 
+#[test]
+fn names_that_broke_the_printer() {
+    // `_a` gave `__{a}` (a subscript without a base), `θφ` sliced a
+    // character in two; `x` and `q1` after `\cos` were `\cosx`, `\cosq_{1}`.
+    for name in ["_a", "_", "θφ", "θ", "x", "q1", "mb", "f_left", "theta1"] {
+        let l = latex_name(name);
+        assert_parses(name, &format!("\\cos {l} + \\dot{{{l}}} + {l}^{{2}}"));
+    }
+}
+
 proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 512,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x1a7e),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
     /// Every identifier a field or coordinate can have gives a LaTeX name
     /// that parses alone, with a function applied, and with a dot on it.
     #[test]
