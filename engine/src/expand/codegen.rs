@@ -1,0 +1,393 @@
+//! Code generation: the inherent methods of the table, each rendered from
+//! the program it is cut from (or composed from other methods), the
+//! constants, and the `impl System<N, K>` forwarding to them.
+
+use std::collections::HashSet;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use super::derive::Derived;
+use super::methods::{Body, Cut, METHODS, Method, Returns, by_name};
+use super::model::Model;
+use super::signature::{Signatures, doc_attrs, lit};
+use crate::emit::{Program, Renderer};
+use crate::expr::Sym;
+use crate::print::Style;
+use crate::solve::SpdSolve;
+
+impl Derived {
+    /// The generated items (everything but the struct itself).
+    pub fn generate(&self) -> TokenStream {
+        let body = self.items();
+        let source = format_source(&body);
+        let name = &self.model.name;
+        let text = self.equations_text(Style::Text);
+        let latex = self.equations_text(Style::Latex);
+        // An array field's length names a Rust constant: it must agree with
+        // the attribute's `const`, or the model would silently differ.
+        let mut checked = HashSet::new();
+        let checks = self.model.const_checks.iter().filter(|(id, _)| checked.insert(id.to_string())).map(|(id, n)| {
+            let msg = format!(
+                "the Rust constant `{id}` differs from `const {id} = {n}` in `#[lagrangian(...)]`"
+            );
+            let n = Literal::i64_unsuffixed(*n);
+            quote::quote_spanned!(id.span()=> const _: () = ::core::assert!(#id == #n, #msg);)
+        });
+        quote! {
+            #body
+            #(#checks)*
+            impl #name {
+                /// The derived equations as text: T, V, Q, the upper triangle of M, and f.
+                pub const EQUATIONS: &'static str = #text;
+                /// The derived equations as LaTeX (an `aligned` environment).
+                pub const EQUATIONS_LATEX: &'static str = #latex;
+                /// The Rust that `#[lagrangian]` generated for this struct, formatted
+                /// (this constant and the two above excluded).
+                pub const GENERATED_RUST: &'static str = #source;
+            }
+        }
+    }
+
+    /// The inherent impl, every method of the table, and the `System` impl.
+    fn items(&self) -> TokenStream {
+        let m = &self.model;
+        let name = &m.name;
+        let sigs = Signatures::new(&m.krate, m.coords.len(), m.inputs.len());
+        let coords = Model::strings(&m.coords);
+        let inputs = Model::strings(&m.inputs);
+        let text = self.equations_text(Style::Text);
+        let programs = self.mass_and_forcing_programs();
+        let plan = self.solve_plan();
+        let derived = self.jacobians.is_some();
+        let methods = METHODS
+            .iter()
+            .filter(|method| derived || !method.only_with_jacobians)
+            .map(|method| match method.body {
+                Body::Program(cut) => {
+                    let doc = with_equations(method, &text);
+                    self.function(method, &doc, &programs.cut(self, cut), None, &sigs)
+                }
+                Body::Accelerations => match &plan {
+                    Some(plan) => {
+                        let program = programs.cut(self, Cut::Solve);
+                        self.function(method, method.doc, &program, Some(plan), &sigs)
+                    }
+                    None => {
+                        let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
+                        let krate = &sigs.krate;
+                        composed(
+                            method,
+                            method.fallback_doc,
+                            &sigs,
+                            quote! {
+                                let (m, f) = self.mass_matrix_and_forcing(#both);
+                                #krate::__private::solve_spd(m, f)
+                            },
+                        )
+                    }
+                },
+                Body::Jacobians if derived => {
+                    let krate = &sigs.krate;
+                    let forcing = sigs.call(None, by_name("forcing_jacobians").args);
+                    let mass = sigs.call(None, by_name("mass_matrix_derivatives").args);
+                    composed(
+                        method,
+                        method.doc,
+                        &sigs,
+                        quote! {
+                            let (forcing_q, forcing_v, forcing_u) = self.forcing_jacobians(#forcing);
+                            #krate::__private::Jacobians {
+                                forcing_q,
+                                forcing_v,
+                                forcing_u,
+                                mass_q: self.mass_matrix_derivatives(#mass),
+                            }
+                        },
+                    )
+                }
+                Body::Jacobians => {
+                    let Signatures { krate, nl, kl, .. } = &sigs;
+                    let fname = format_ident!("{}", method.name);
+                    let args = sigs.call(Some(quote!(self)), method.args);
+                    composed(
+                        method,
+                        method.fallback_doc,
+                        &sigs,
+                        quote!(<Self as #krate::__private::System<#nl, #kl>>::#fname(#args)),
+                    )
+                }
+            });
+        let methods: Vec<TokenStream> = methods.collect();
+        let trait_impl = sigs.trait_impl(name, derived, |method, call| {
+            let fname = format_ident!("{}", method.name);
+            quote!(Self::#fname(#call))
+        });
+        let Signatures { nl, kl, .. } = &sigs;
+        quote! {
+            impl #name {
+                /// Names of the generalized coordinates, in declaration order.
+                pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
+                /// Names of the inputs, in declaration order.
+                pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+                #(#methods)*
+            }
+            #trait_impl
+        }
+    }
+
+    /// A method rendered from its program; with a plan, the written-out
+    /// solve of M q̈ = f over the program's M (i ≥ j) and f.
+    fn function(
+        &self,
+        method: &Method,
+        doc: &str,
+        program: &Program,
+        plan: Option<&SpdSolve>,
+        sigs: &Signatures,
+    ) -> TokenStream {
+        let m = &self.model;
+        let n = m.coords.len();
+        let used: HashSet<Sym> = program.symbols.iter().copied().collect();
+        let vel_names = velocity_names(m);
+        let Signatures {
+            t,
+            q,
+            v,
+            u,
+            na,
+            krate,
+            nl,
+            kl,
+        } = sigs;
+        let bind = |s: Sym| -> TokenStream {
+            match s {
+                Sym::Time => TokenStream::new(),
+                Sym::Param(i) => {
+                    let p = &m.params[i as usize];
+                    let (local, field) = (&p.local, p.field());
+                    quote!(let #local: f64 = #field;)
+                }
+                Sym::Coord(i) => {
+                    let c = &m.coords[i as usize].local;
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #q[#il];)
+                }
+                Sym::Vel(i) => {
+                    let c = &vel_names[i as usize];
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #v[#il];)
+                }
+                Sym::Input(i) => {
+                    let c = &m.inputs[i as usize].local;
+                    let il = lit(i as usize);
+                    quote!(let #c: f64 = #u[#il];)
+                }
+            }
+        };
+        let symbol = |s: Sym| -> TokenStream {
+            match s {
+                Sym::Time => quote!(#t),
+                Sym::Param(i) => {
+                    let p = &m.params[i as usize].local;
+                    quote!(#p)
+                }
+                Sym::Coord(i) => {
+                    let c = &m.coords[i as usize].local;
+                    quote!(#c)
+                }
+                Sym::Vel(i) => {
+                    let c = &vel_names[i as usize];
+                    quote!(#c)
+                }
+                Sym::Input(i) => {
+                    let c = &m.inputs[i as usize].local;
+                    quote!(#c)
+                }
+            }
+        };
+        let renderer = Renderer {
+            symbol: &symbol,
+            prefix: "tmp",
+        };
+        let (stmts, outs) = renderer.render_with_bindings(program, Some(&bind));
+        // A failed written-out solve recomputes M and f to say which failure
+        // it was, so it reads every argument.
+        let uses = |id: &Ident| {
+            plan.is_some()
+                || used.iter().any(|s| match s {
+                    Sym::Time => id == t,
+                    Sym::Param(_) => false,
+                    Sym::Coord(_) => id == q,
+                    Sym::Vel(_) => id == v,
+                    Sym::Input(_) => id == u,
+                })
+        };
+        let params = sigs.params(method.args, false, |id| {
+            if uses(id) {
+                id.clone()
+            } else {
+                let mut x = format_ident!("_{}", id);
+                x.set_span(Span::mixed_site());
+                x
+            }
+        });
+        // Matrices are built straight from their column-major array storage:
+        // no iterator, no length check.
+        let columns = |outs: &[TokenStream], rows: usize| -> TokenStream {
+            let cols = outs.chunks(rows).map(|c| quote!([#(#c),*]));
+            quote!(#na::ArrayStorage([#(#cols),*]))
+        };
+        let value = match method.returns {
+            Returns::Scalar => outs[0].clone(),
+            Returns::Vector => {
+                let s = columns(&outs, n);
+                quote!(#na::SVector::<f64, #nl>::from_array_storage(#s))
+            }
+            Returns::Matrix => {
+                let s = columns(&outs, n);
+                quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
+            }
+            Returns::ForcingJacobians => {
+                let (qo, rest) = outs.split_at(n * n);
+                let (vo, uo) = rest.split_at(n * n);
+                let (qs, vs, us) = (columns(qo, n), columns(vo, n), columns(uo, n));
+                quote!((
+                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#qs),
+                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#vs),
+                    #na::SMatrix::<f64, #nl, #kl>::from_array_storage(#us),
+                ))
+            }
+            Returns::MatrixArray => {
+                let ms = outs.chunks(n * n).map(|c| {
+                    let s = columns(c, n);
+                    quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
+                });
+                quote!([#(#ms),*])
+            }
+            Returns::Accelerations => {
+                let plan = plan.expect("accelerations are rendered with their plan");
+                let tri = |i: usize, j: usize| j * n - j * (j + 1) / 2 + i;
+                let ntri = n * (n + 1) / 2;
+                // Every failed check leaves the block for one failure path.
+                let label = syn::Lifetime::new("'ldl_failed", Span::mixed_site());
+                let fail = quote!(break #label;);
+                // Each entry is read once by the plan, so inlined expressions
+                // are not duplicated.
+                let (solve, sol) = plan.render(
+                    &|i, j| outs[tri(i, j)].clone(),
+                    &|i| outs[ntri + i].clone(),
+                    &fail,
+                    "ldl",
+                );
+                let s = columns(&sol, n);
+                let finite = sol.iter().enumerate().map(|(i, a)| {
+                    if i == 0 {
+                        quote!(#a.is_finite())
+                    } else {
+                        quote!(&& #a.is_finite())
+                    }
+                });
+                let finite: TokenStream = finite.collect();
+                let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
+                quote!({
+                    #label: {
+                        #solve
+                        if !(#finite) {
+                            break #label;
+                        }
+                        return ::core::result::Result::Ok(#na::SVector::<f64, #nl>::from_array_storage(#s));
+                    }
+                    ::core::result::Result::Err(#krate::__private::solve_failure(
+                        self.mass_matrix_and_forcing(#both),
+                    ))
+                })
+            }
+            Returns::MatrixVector => {
+                let (mo, fo) = outs.split_at(n * n);
+                let ms = columns(mo, n);
+                let fs = columns(fo, n);
+                quote!((
+                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#ms),
+                    #na::SVector::<f64, #nl>::from_array_storage(#fs),
+                ))
+            }
+            Returns::Jacobians => unreachable!("`jacobians` is composed, not rendered"),
+        };
+        let ret = sigs.returns(method.returns);
+        let fname = format_ident!("{}", method.name);
+        let doc = doc_attrs(doc, true);
+        quote! {
+            #doc
+            #[inline]
+            #[allow(clippy::all)]
+            pub fn #fname(&self, #params) -> #ret {
+                #stmts
+                #value
+            }
+        }
+    }
+}
+
+/// A method whose body calls other methods.
+fn composed(method: &Method, doc: &str, sigs: &Signatures, body: TokenStream) -> TokenStream {
+    let doc = doc_attrs(doc, false);
+    let fname = format_ident!("{}", method.name);
+    let params = sigs.params(method.args, true, Ident::clone);
+    let ret = sigs.returns(method.returns);
+    quote! {
+        #doc
+        #[inline]
+        pub fn #fname(&self, #params) -> #ret {
+            #body
+        }
+    }
+}
+
+/// A method's doc with the `EQUATIONS` lines it names in a text block.
+fn with_equations(method: &Method, text: &str) -> String {
+    let mut doc = method.doc.to_string();
+    if method.equations.is_empty() {
+        return doc;
+    }
+    doc.push_str("\n\n```text\n");
+    for line in text.lines() {
+        if method.equations.iter().any(|p| line.starts_with(p)) {
+            doc.push_str(line);
+            doc.push('\n');
+        }
+    }
+    doc.push_str("```");
+    doc
+}
+
+/// Locals for the velocities: `{coordinate}_dot`, made unique.
+fn velocity_names(m: &Model) -> Vec<Ident> {
+    let mut taken: HashSet<String> = m
+        .params
+        .iter()
+        .chain(&m.coords)
+        .chain(&m.inputs)
+        .map(|e| e.local.to_string())
+        .collect();
+    m.coords
+        .iter()
+        .map(|c| &c.local)
+        .map(|c| {
+            let mut name = format!("{c}_dot");
+            while taken.contains(&name) {
+                name.push('_');
+            }
+            taken.insert(name.clone());
+            Ident::new(&name, c.span())
+        })
+        .collect()
+}
+
+/// The generated tokens as formatted Rust source.
+fn format_source(tokens: &TokenStream) -> String {
+    match syn::parse2::<syn::File>(tokens.clone()) {
+        Ok(file) => prettyplease::unparse(&file),
+        Err(_) => tokens.to_string(),
+    }
+}

@@ -1,0 +1,61 @@
+//! Stub items for a declaration with errors, as thiserror's `fallback.rs`:
+//! the names, the constants and every method of the table the `System` impl
+//! forwards, whose bodies are never reached (the crate does not compile), so
+//! code that calls them adds no error to the one that matters.
+
+use proc_macro2::{Ident, TokenStream};
+use quote::{format_ident, quote};
+
+use super::methods::{Forward, METHODS};
+use super::model::Model;
+use super::signature::{Signatures, lit};
+
+/// The stub items of a model whose declaration has errors.
+pub(super) fn stub(m: &Model) -> TokenStream {
+    let name = &m.name;
+    let krate = &m.krate;
+    let n = m.coords.len();
+    let k = m.inputs.len();
+    let (nl, kl) = (lit(n), lit(k));
+    let coords = Model::strings(&m.coords);
+    let inputs = Model::strings(&m.inputs);
+    let sigs = Signatures::new(krate, n, k);
+    let trait_impl = sigs.trait_impl(name, true, |_, args| {
+        quote!({
+            let _ = (#args);
+            ::core::unreachable!("the #[lagrangian] declaration has errors")
+        })
+    });
+    // The inherent methods too, so calls without the trait in scope resolve.
+    let inherent = METHODS
+        .iter()
+        .filter(|method| method.forward != Forward::Never)
+        .map(|method| {
+            let fname = format_ident!("{}", method.name);
+            let params = sigs.params(method.args, false, Ident::clone);
+            let ret = sigs.returns(method.returns);
+            let args = sigs.call(Some(quote!(self)), method.args);
+            quote! {
+                #[allow(missing_docs)]
+                pub fn #fname(&self, #params) -> #ret {
+                    <Self as #krate::__private::System<#nl, #kl>>::#fname(#args)
+                }
+            }
+        });
+    quote! {
+        impl #name {
+            #[allow(missing_docs)]
+            pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
+            #[allow(missing_docs)]
+            pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+            #[allow(missing_docs)]
+            pub const EQUATIONS: &'static str = "";
+            #[allow(missing_docs)]
+            pub const EQUATIONS_LATEX: &'static str = "";
+            #[allow(missing_docs)]
+            pub const GENERATED_RUST: &'static str = "";
+            #(#inherent)*
+        }
+        #trait_impl
+    }
+}

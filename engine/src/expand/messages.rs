@@ -1,0 +1,67 @@
+//! The messages of the errors found after lowering: a derivation that fails.
+
+use super::model::Model;
+use crate::lagrange::DeriveError;
+
+/// The declaration a derivation error points at.
+pub(super) enum Which {
+    Kinetic,
+    Potential,
+    Power,
+    Forces,
+    Dissipation,
+    Whole,
+}
+
+pub(super) fn derive_error_message(
+    e: &DeriveError,
+    m: &Model,
+    node_budget: usize,
+) -> (Which, String) {
+    let c = |i: usize| m.coords[i].name();
+    match e {
+        DeriveError::KineticDependsOnInput => (
+            Which::Kinetic,
+            "the kinetic energy depends on an input; inputs enter through `power` or `forces`"
+                .into(),
+        ),
+        DeriveError::PotentialDependsOn(what) => (
+            Which::Potential,
+            format!(
+                "the potential energy depends on {what}; it may depend on t, q and parameters only"
+            ),
+        ),
+        DeriveError::KineticNotQuadratic { i, j } => (
+            Which::Kinetic,
+            format!(
+                "the kinetic energy is not quadratic in the velocities: M[{i}][{j}] = \
+                 ∂²T/∂{}_dot∂{}_dot still depends on the velocities or inputs",
+                c(*i),
+                c(*j)
+            ),
+        ),
+        DeriveError::PowerNotLinear { i } => (
+            Which::Power,
+            format!(
+                "the power is not linear in the velocities: Q[{i}] = ∂P/∂{}_dot still depends \
+                 on the velocities",
+                c(*i)
+            ),
+        ),
+        DeriveError::PowerAtRest => (
+            Which::Power,
+            "the power does not vanish when every velocity is zero: P must be Q·q̇, linear in the \
+             velocities"
+                .into(),
+        ),
+        DeriveError::ForceCount { given, expected } => (
+            Which::Forces,
+            format!("`forces` has {given} components but there are {expected} coordinates"),
+        ),
+        DeriveError::DissipationDependsOnInput => (
+            Which::Dissipation,
+            "the dissipation function depends on an input".into(),
+        ),
+        DeriveError::OverBudget => (Which::Whole, crate::lower::over_budget_message(node_budget)),
+    }
+}

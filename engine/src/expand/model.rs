@@ -1,0 +1,357 @@
+//! The model checks: the struct's fields become parameters, the declared
+//! names become elements (`theta[N]` expanded to `theta[0]` ..), every name
+//! is checked unique, and every error is collected at its token.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Ident, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use super::signature::lit;
+use crate::expr::Id;
+use crate::lower::Value;
+use crate::parse::{Attr, ConstDecl, NameDecl, Size};
+
+/// The checked shape of a system: names and where they came from.
+pub struct Model {
+    /// The struct.
+    pub name: Ident,
+    /// Parameters, in field order; an array field `m: [f64; N]` gives
+    /// `m[0]` .. `m[N - 1]`.
+    pub params: Vec<Elem>,
+    /// Coordinates, in order; `theta[N]` gives `theta[0]` .. `theta[N - 1]`.
+    pub coords: Vec<Elem>,
+    /// Inputs, in order.
+    pub inputs: Vec<Elem>,
+    /// Rust constants that array fields name as their length, with the
+    /// value the attribute gives them, checked at compile time.
+    pub const_checks: Vec<(Ident, i64)>,
+    /// Path of the facade crate.
+    pub krate: TokenStream,
+}
+
+/// One scalar of the system: a parameter, coordinate or input, or one
+/// element `theta[k]` of an indexed one.
+#[derive(Debug, Clone)]
+pub struct Elem {
+    /// The declared name: the field, or the family `theta`.
+    pub base: Ident,
+    /// The element's index in its family, if indexed.
+    pub index: Option<usize>,
+    /// The local the generated code binds it to: `theta`, or `theta_0`
+    /// for `theta[0]`.
+    pub local: Ident,
+}
+
+impl Elem {
+    fn plain(base: &Ident) -> Elem {
+        Elem {
+            base: base.clone(),
+            index: None,
+            local: base.clone(),
+        }
+    }
+
+    fn indexed(base: &Ident, k: usize) -> Elem {
+        Elem {
+            base: base.clone(),
+            index: Some(k),
+            local: format_ident!("{}_{}", base, k),
+        }
+    }
+
+    /// The name users see, in `COORDINATES` and `EQUATIONS`: `theta` or
+    /// `theta[0]`.
+    pub fn name(&self) -> String {
+        match self.index {
+            None => self.base.to_string(),
+            Some(k) => format!("{}[{k}]", self.base),
+        }
+    }
+
+    /// How generated code reads a parameter: `self.m` or `self.m[0]`.
+    pub(super) fn field(&self) -> TokenStream {
+        let base = &self.base;
+        match self.index {
+            None => quote!(self.#base),
+            Some(k) => {
+                let k = lit(k);
+                quote!(self.#base[#k])
+            }
+        }
+    }
+}
+
+/// The most elements an indexed name may have.
+pub const MAX_INDEXED: usize = 10_000;
+
+/// Expands declared names into elements, resolving lengths; false if a
+/// length was in error.
+fn elements(list: &[NameDecl], consts: &[ConstDecl], errors: &mut Errors) -> (Vec<Elem>, bool) {
+    let mut out = Vec::new();
+    let mut ok = true;
+    for d in list {
+        match &d.size {
+            None => out.push(Elem::plain(&d.ident)),
+            Some(size) => match resolve_size(size, consts, errors) {
+                Some(n) => out.extend((0..n).map(|k| Elem::indexed(&d.ident, k))),
+                None => ok = false,
+            },
+        }
+    }
+    (out, ok)
+}
+
+fn resolve_size(size: &Size, consts: &[ConstDecl], errors: &mut Errors) -> Option<usize> {
+    let (n, span) = match size {
+        Size::Literal(l) => match l.base10_parse::<usize>() {
+            Ok(n) if matches!(l.suffix(), "" | "usize") => (n, l.span()),
+            _ => {
+                errors.push(syn::Error::new(
+                    l.span(),
+                    "a length is a non-negative integer (`usize`)",
+                ));
+                return None;
+            }
+        },
+        Size::Const(id) => match consts.iter().rev().find(|c| c.name == *id) {
+            Some(c) => (usize::try_from(c.value).unwrap_or(usize::MAX), id.span()),
+            None => {
+                errors.push(syn::Error::new(
+                    id.span(),
+                    format!(
+                        "unknown constant `{id}`; declare it in the attribute: `const {id} = 5`"
+                    ),
+                ));
+                return None;
+            }
+        },
+    };
+    if n > MAX_INDEXED {
+        errors.push(syn::Error::new(
+            span,
+            format!("an indexed name has at most {MAX_INDEXED} elements"),
+        ));
+        return None;
+    }
+    Some(n)
+}
+
+impl Model {
+    pub(super) fn new(attr: &Attr, item: &syn::ItemStruct, errors: &mut Errors) -> Option<Model> {
+        let krate = match &attr.krate {
+            Some(p) => quote!(#p),
+            None => quote!(::lagrangian),
+        };
+        if !item.generics.params.is_empty() {
+            errors.push(syn::Error::new_spanned(
+                &item.generics,
+                "`#[lagrangian]` structs cannot be generic: parameters are `f64` fields",
+            ));
+        }
+        let mut params = Vec::new();
+        let mut const_checks = Vec::new();
+        let mut fields = Vec::new();
+        match &item.fields {
+            syn::Fields::Named(named) => {
+                for f in &named.named {
+                    let ident = f.ident.clone().expect("named field");
+                    fields.push(ident.clone());
+                    if is_f64(&f.ty) {
+                        params.push(Elem::plain(&ident));
+                    } else if let Some(len) = f64_array(&f.ty) {
+                        let size = match len {
+                            Ok(l) => Size::Literal(l),
+                            Err(id) => Size::Const(id),
+                        };
+                        if let Some(n) = resolve_size(&size, &attr.consts, errors) {
+                            if let Size::Const(id) = &size {
+                                const_checks.push((id.clone(), n as i64));
+                            }
+                            params.extend((0..n).map(|k| Elem::indexed(&ident, k)));
+                        }
+                    } else {
+                        errors.push(syn::Error::new_spanned(
+                            &f.ty,
+                            format!(
+                                "parameter field `{ident}` must be `f64`: the struct's fields are the \
+                                 system's physical parameters"
+                            ),
+                        ));
+                        params.push(Elem::plain(&ident));
+                    }
+                }
+            }
+            syn::Fields::Unit => {}
+            syn::Fields::Unnamed(u) => errors.push(syn::Error::new_spanned(
+                u,
+                "`#[lagrangian]` needs named `f64` fields (the parameters), not a tuple struct",
+            )),
+        }
+        let coords = match &attr.coordinates {
+            None => {
+                errors.push(syn::Error::new(
+                    Span::call_site(),
+                    "missing `coordinates(...)`: declare the generalized coordinates, e.g. \
+                     `coordinates(x, theta)`",
+                ));
+                Vec::new()
+            }
+            Some((span, c)) => {
+                let (c, ok) = elements(c, &attr.consts, errors);
+                if c.is_empty() && ok {
+                    errors.push(syn::Error::new(*span, "no coordinates declared"));
+                }
+                c
+            }
+        };
+        let (inputs, _) = elements(&attr.inputs, &attr.consts, errors);
+        // Every name once: parameters, consts, coordinates, inputs, `t`.
+        let mut seen: HashMap<String, &'static str> = HashMap::new();
+        seen.insert("t".into(), "time");
+        for p in &fields {
+            seen.insert(p.to_string(), "a parameter (struct field)");
+        }
+        let declared = |list: &[NameDecl]| list.iter().map(|d| d.ident.clone()).collect::<Vec<_>>();
+        let consts: Vec<Ident> = attr.consts.iter().map(|c| c.name.clone()).collect();
+        let coord_names = attr
+            .coordinates
+            .as_ref()
+            .map(|(_, c)| declared(c))
+            .unwrap_or_default();
+        for (list, what) in [
+            (&consts, "a `const`"),
+            (&coord_names, "a coordinate"),
+            (&declared(&attr.inputs), "an input"),
+        ] {
+            for id in list {
+                let s = id.to_string();
+                match seen.get(s.as_str()) {
+                    Some(&"time") => errors.push(syn::Error::new(
+                        id.span(),
+                        format!("`t` is time and cannot be used as {what} name"),
+                    )),
+                    Some(prev) => errors.push(syn::Error::new(
+                        id.span(),
+                        format!("`{s}` is declared twice: it is already {prev}"),
+                    )),
+                    None => {
+                        seen.insert(s, what);
+                    }
+                }
+            }
+        }
+        // The generated locals too: `theta[0]` is bound as `theta_0`.
+        let mut locals: HashMap<String, String> = HashMap::new();
+        for e in params.iter().chain(&coords).chain(&inputs) {
+            if let Some(prev) = locals.insert(e.local.to_string(), e.name()) {
+                // Equal names are reported above, as declared twice.
+                if prev != e.name() {
+                    errors.push(syn::Error::new(
+                        e.base.span(),
+                        format!(
+                            "`{prev}` and `{}` are both bound as `{}` in the generated code; \
+                             rename one of them",
+                            e.name(),
+                            e.local
+                        ),
+                    ));
+                }
+            }
+        }
+        if attr.kinetic.is_none() {
+            errors.push(syn::Error::new(
+                Span::call_site(),
+                "missing `kinetic = ...`: declare the kinetic energy T(q, dt(q))",
+            ));
+        }
+        Some(Model {
+            name: item.ident.clone(),
+            params,
+            coords,
+            inputs,
+            const_checks,
+            krate,
+        })
+    }
+
+    pub(super) fn strings(v: &[Elem]) -> Vec<String> {
+        v.iter().map(Elem::name).collect()
+    }
+
+    /// The lowering's global names: `x` a scalar, `theta` the vector of
+    /// its elements.
+    pub(super) fn globals(v: &[Elem], mut sym: impl FnMut(usize) -> Id) -> Vec<(String, Value)> {
+        let mut out: Vec<(String, Value)> = Vec::new();
+        for (i, e) in v.iter().enumerate() {
+            let id = sym(i);
+            match (e.index, out.last_mut()) {
+                (Some(k), Some((name, Value::Vector(ids)))) if k > 0 && e.base == name.as_str() => {
+                    ids.push(id)
+                }
+                (Some(_), _) => out.push((e.base.to_string(), Value::Vector(vec![id]))),
+                (None, _) => out.push((e.base.to_string(), Value::Scalar(id))),
+            }
+        }
+        out
+    }
+}
+
+/// The length of an `[f64; LEN]` field: a literal, or a constant's name.
+fn f64_array(ty: &syn::Type) -> Option<Result<syn::LitInt, Ident>> {
+    match ty {
+        syn::Type::Array(a) if is_f64(&a.elem) => {
+            let mut len = &a.len;
+            while let syn::Expr::Paren(syn::ExprParen { expr, .. })
+            | syn::Expr::Group(syn::ExprGroup { expr, .. }) = len
+            {
+                len = expr;
+            }
+            match len {
+                syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Int(l),
+                    ..
+                }) => Some(Ok(l.clone())),
+                syn::Expr::Path(p) if p.qself.is_none() => p.path.get_ident().cloned().map(Err),
+                _ => None,
+            }
+        }
+        syn::Type::Group(g) => f64_array(&g.elem),
+        syn::Type::Paren(p) => f64_array(&p.elem),
+        _ => None,
+    }
+}
+
+fn is_f64(ty: &syn::Type) -> bool {
+    match ty {
+        syn::Type::Path(p) if p.qself.is_none() => {
+            let segs: Vec<String> = p
+                .path
+                .segments
+                .iter()
+                .map(|s| s.ident.to_string())
+                .collect();
+            let segs: Vec<&str> = segs.iter().map(String::as_str).collect();
+            matches!(
+                segs.as_slice(),
+                ["f64"] | ["core", "primitive", "f64"] | ["std", "primitive", "f64"]
+            ) && p.path.segments.iter().all(|s| s.arguments.is_none())
+        }
+        syn::Type::Group(g) => is_f64(&g.elem),
+        syn::Type::Paren(p) => is_f64(&p.elem),
+        _ => false,
+    }
+}
+
+/// Errors collected across stages.
+#[derive(Default)]
+pub(super) struct Errors(pub(super) Option<syn::Error>);
+
+impl Errors {
+    pub(super) fn push(&mut self, e: syn::Error) {
+        match &mut self.0 {
+            Some(all) => all.combine(e),
+            None => self.0 = Some(e),
+        }
+    }
+}
