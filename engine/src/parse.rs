@@ -13,6 +13,7 @@
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
 //! node_budget = 5000000,         // most expression nodes the derivation may create
 //! jacobians,                     // also derive ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q symbolically
+//! allow(unused_inputs),          // accept an input that appears in no force
 //! ```
 //!
 //! At the edges: a literal too large for `f64` is an error; `powi` takes an
@@ -96,6 +97,8 @@ mod kw {
     syn::custom_keyword!(node_budget);
     syn::custom_keyword!(jacobians);
     syn::custom_keyword!(usize);
+    syn::custom_keyword!(allow);
+    syn::custom_keyword!(unused_inputs);
 }
 
 /// The length of an indexed name: `theta[5]` or `theta[N]`.
@@ -199,6 +202,8 @@ pub struct Attr {
     /// `jacobians`: derive and emit the symbolic Jacobians too (they grow as
     /// N³; without them `System::jacobians` takes finite differences).
     pub jacobians: Option<Span>,
+    /// `allow(unused_inputs)`: accept an input that appears in no force.
+    pub allow_unused_inputs: Option<Span>,
 }
 
 fn names(input: ParseStream) -> syn::Result<Vec<NameDecl>> {
@@ -300,6 +305,20 @@ impl Parse for Attr {
             } else if look.peek(kw::jacobians) {
                 let k: kw::jacobians = input.parse()?;
                 set_once(&mut attr.jacobians, k.span, k.span, "jacobians")?;
+            } else if look.peek(kw::allow) {
+                input.parse::<kw::allow>()?;
+                let content;
+                syn::parenthesized!(content in input);
+                let k: kw::unused_inputs = content.parse()?;
+                if !content.is_empty() {
+                    return Err(content.error("expected `)`: `allow` takes `unused_inputs`"));
+                }
+                set_once(
+                    &mut attr.allow_unused_inputs,
+                    k.span,
+                    k.span,
+                    "allow(unused_inputs)",
+                )?;
             } else {
                 return Err(look.error());
             }

@@ -598,3 +598,93 @@ fn stubs_are_items() {
         assert!(text.contains(name), "no `{name}` in the stub");
     }
 }
+
+#[test]
+fn an_input_in_no_force_is_an_error_at_its_name() {
+    let f = assert_error(
+        quote!(
+            coordinates(x),
+            inputs(f, h),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = f * dt(x)
+        ),
+        "input `h` appears in no force: `power` or `forces` must use an input for it to act on \
+         the system; write `allow(unused_inputs)` in the attribute to keep an input that does \
+         nothing",
+    );
+    assert!(
+        f.stub.is_some(),
+        "the shape is known: stubs keep calls quiet"
+    );
+    // An input used only where no force comes from is unused too.
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(f),
+            let push = f,
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = k * x * x
+        ),
+        "input `f` appears in no force",
+    );
+    // One error per declared name, naming the elements of a family.
+    assert_errors(
+        quote!(
+            coordinates(x, y),
+            inputs(tau[3], a, b),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+            forces = [tau[0] + a, tau[2]]
+        ),
+        item(),
+        &[
+            "input `tau[1]` appears in no force",
+            "input `b` appears in no force",
+        ],
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            inputs(tau[2]),
+            kinetic = 0.5 * m * dt(x).powi(2)
+        ),
+        "the inputs `tau` appear in no force",
+    );
+    assert_error(
+        quote!(
+            coordinates(x, y),
+            inputs(tau[3]),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+            forces = [tau[0], 0.0]
+        ),
+        "inputs `tau[1]`, `tau[2]` appear in no force",
+    );
+}
+
+#[test]
+fn allow_unused_inputs_accepts_an_input_in_no_force() {
+    let attr = quote!(
+        coordinates(x),
+        inputs(f, h),
+        allow(unused_inputs),
+        kinetic = 0.5 * m * dt(x).powi(2),
+        power = f * dt(x)
+    );
+    assert!(expand_checked(attr, item()).is_ok());
+    assert_error(
+        quote!(
+            coordinates(x),
+            allow(unused_inputs),
+            allow(unused_inputs),
+            kinetic = 0.5 * m * dt(x).powi(2)
+        ),
+        "`allow(unused_inputs)` is declared twice",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            allow(unused_variables),
+            kinetic = 0.5 * m * dt(x).powi(2)
+        ),
+        "expected `unused_inputs`",
+    );
+}

@@ -603,7 +603,8 @@ fn declaration(sys: &System) -> (TokenStream, TokenStream) {
     let mut attr = quote!(coordinates(#(#qs),*),);
     if sys.inputs > 0 {
         let us = (0..sys.inputs).map(|i| format_ident!("u{i}"));
-        attr.extend(quote!(inputs(#(#us),*),));
+        // Random forces need not use every input.
+        attr.extend(quote!(inputs(#(#us),*), allow(unused_inputs),));
     }
     let mut kinetic = Vec::new();
     for (b, body) in sys.bodies.iter().enumerate() {

@@ -9,12 +9,12 @@ use proc_macro2::{Span, TokenStream};
 
 use super::Failure;
 use super::fallback::stub;
-use super::messages::{Which, derive_error_message};
+use super::messages::{Which, derive_error_message, unused_inputs};
 use super::methods::{Body, Cut, METHODS};
-use super::model::{Errors, Model};
+use super::model::{Elem, Errors, Model};
 use crate::diff::Differentiator;
 use crate::emit::Program;
-use crate::expr::{Graph, Id, Sym};
+use crate::expr::{Graph, Id, Node, Sym};
 use crate::lagrange::{self, Declaration, Equations, Forces, Jacobians};
 use crate::lower::{Lowerer, Value};
 use crate::parse::{Attr, Decl};
@@ -189,6 +189,14 @@ impl Derived {
                 stub: stub_of(&model),
             }
         })?;
+        if attr.allow_unused_inputs.is_none()
+            && let Some(error) = unused_inputs_error(&graph, &equations, &model)
+        {
+            return Err(Failure {
+                error,
+                stub: stub_of(&model),
+            });
+        }
         let jacobians = attr.jacobians.map(|_| {
             let j = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
             factored_jacobians(&mut graph, j)
@@ -331,6 +339,37 @@ impl MassForcingPrograms {
             | Cut::MassDerivatives => Program::optimized(&d.graph, &d.roots(cut)),
         }
     }
+}
+
+/// An error at each declared input some of whose elements appear in no
+/// generalized force (and so in no equation), or `None`.
+fn unused_inputs_error(g: &Graph, eq: &Equations, m: &Model) -> Option<syn::Error> {
+    let mut used = vec![false; m.inputs.len()];
+    for id in g.reachable(&eq.forces) {
+        if let Node::Sym(Sym::Input(i)) = g.node(id) {
+            used[*i as usize] = true;
+        }
+    }
+    let mut errors = Errors::default();
+    // The elements of one declared name are consecutive.
+    let mut start = 0;
+    while start < m.inputs.len() {
+        let base = &m.inputs[start].base;
+        let family = m.inputs[start..]
+            .iter()
+            .take_while(|e| e.base == *base && e.index.is_some() == m.inputs[start].index.is_some())
+            .count()
+            .max(1);
+        let unused: Vec<&Elem> = (start..start + family)
+            .filter(|&i| !used[i])
+            .map(|i| &m.inputs[i])
+            .collect();
+        if !unused.is_empty() {
+            errors.push(unused_inputs(&unused, family));
+        }
+        start += family;
+    }
+    errors.0
 }
 
 /// The equations with common factors pulled out of every sum, which is what

@@ -1,6 +1,7 @@
-//! The messages of the errors found after lowering: a derivation that fails.
+//! The messages of the errors found after lowering: a derivation that
+//! fails, and an input no force uses.
 
-use super::model::Model;
+use super::model::{Elem, Model};
 use crate::lagrange::DeriveError;
 
 /// The declaration a derivation error points at.
@@ -64,4 +65,26 @@ pub(super) fn derive_error_message(
         ),
         DeriveError::OverBudget => (Which::Whole, crate::lower::over_budget_message(node_budget)),
     }
+}
+
+/// The error for inputs of one declared name (`f`, or the family `tau[N]`)
+/// that appear in no generalized force, at the name.
+pub(super) fn unused_inputs(unused: &[&Elem], family: usize) -> syn::Error {
+    let first = unused[0];
+    let names: Vec<String> = unused.iter().map(|e| format!("`{}`", e.name())).collect();
+    let what = if unused.len() == family && first.index.is_some() {
+        format!("the inputs `{}` appear", first.base)
+    } else if unused.len() == 1 {
+        format!("input {} appears", names[0])
+    } else {
+        format!("inputs {} appear", names.join(", "))
+    };
+    syn::Error::new(
+        first.base.span(),
+        format!(
+            "{what} in no force: `power` or `forces` must use an input for it to act on the \
+             system; write `allow(unused_inputs)` in the attribute to keep an input that does \
+             nothing"
+        ),
+    )
 }

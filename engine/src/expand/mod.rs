@@ -4,7 +4,7 @@
 //! - `model`: `Model::new` checks the struct and every name;
 //! - `derive`: [`Derived::new`] lowers each declaration into the DAG
 //!   (errors collected, each at its token), derives the equations
-//!   ([`crate::lagrange`]);
+//!   ([`crate::lagrange`]) and checks that every input appears in a force;
 //! - `text`: the equations as text and LaTeX;
 //! - `methods`: the one table of the generated methods, from which
 //!   `signature` and `codegen` produce the inherent functions and the
