@@ -133,7 +133,8 @@ fn a_struct_named_system() {
 
     let s = shadow::System { mass: 2.0, k: 8.0 };
     let q = Vector1::new(0.25);
-    let f = s.forcing(0.0, &q, &Vector1::zeros(), &Vector::<f64, 0>::zeros());
+    // No inputs: the inherent methods take no `u`; the trait keeps it.
+    let f = s.forcing(0.0, &q, &Vector1::zeros());
     assert!(close(f[0], -8.0 * 0.25));
     assert_eq!(s.mass_matrix(0.0, &q)[(0, 0)], 2.0);
     let a = <shadow::System as lagrangian::System<1, 0>>::accelerations(

@@ -128,7 +128,7 @@ macro_rules! case {
             assert_eq!($name::COORDINATES[0], "theta[0]");
             check::<$n>($seed, |m, l, g| {
                 let sys = $name { m, l, g };
-                Box::new(move |q, v| sys.mass_matrix_and_forcing(0.0, q, v, &SVector::zeros()))
+                Box::new(move |q, v| sys.mass_matrix_and_forcing(0.0, q, v))
             });
         }
     };
@@ -149,7 +149,7 @@ fn hanging_at_rest_stays() {
         g: 9.81,
     };
     let z = SVector::<f64, 5>::zeros();
-    let a = sys.accelerations(0.0, &z, &z, &SVector::zeros()).unwrap();
+    let a = sys.accelerations(0.0, &z, &z).unwrap();
     assert_eq!(a, z);
     assert_eq!(Pendulum5::COORDINATES[4], "theta[4]");
 }

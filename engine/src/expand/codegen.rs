@@ -10,7 +10,7 @@ use quote::{format_ident, quote};
 use super::derive::Derived;
 use super::methods::{Body, Cut, METHODS, Method, Returns, by_name};
 use super::model::Model;
-use super::signature::{Signatures, doc_attrs, lit};
+use super::signature::{Side, Signatures, doc_attrs, lit};
 use crate::emit::{Program, Renderer};
 use crate::expr::Sym;
 use crate::print::Style;
@@ -34,16 +34,25 @@ impl Derived {
             let n = Literal::i64_unsuffixed(*n);
             quote::quote_spanned!(id.span()=> const _: () = ::core::assert!(#id == #n, #msg);)
         });
+        let (mass_text, forcing_text) = self.entry_texts();
+        let mass_rows = mass_text.iter().map(|row| quote!([#(#row),*]));
+        let nl = lit(self.model.coords.len());
         quote! {
             #body
             #(#checks)*
             impl #name {
+                /// The derived expression of each mass-matrix entry `M[i][j]`, as text in
+                /// the notation of `EQUATIONS`.
+                pub const MASS_MATRIX_TEXT: [[&'static str; #nl]; #nl] = [#(#mass_rows),*];
+                /// The derived expression of each forcing entry `f[i]`, as text in the
+                /// notation of `EQUATIONS`.
+                pub const FORCING_TEXT: [&'static str; #nl] = [#(#forcing_text),*];
                 /// The derived equations as text: T, V, Q, the upper triangle of M, and f.
                 pub const EQUATIONS: &'static str = #text;
                 /// The derived equations as LaTeX (an `aligned` environment).
                 pub const EQUATIONS_LATEX: &'static str = #latex;
                 /// The Rust that `#[lagrangian]` generated for this struct, formatted
-                /// (this constant and the two above excluded).
+                /// (the constants of this impl block excluded).
                 pub const GENERATED_RUST: &'static str = #source;
             }
         }
@@ -109,7 +118,7 @@ impl Derived {
                 Body::Jacobians => {
                     let Signatures { krate, nl, kl, .. } = &sigs;
                     let fname = format_ident!("{}", method.name);
-                    let args = sigs.call(Some(quote!(self)), method.args);
+                    let args = sigs.trait_call(method.args);
                     composed(
                         method,
                         method.fallback_doc,
@@ -119,10 +128,16 @@ impl Derived {
                 }
             });
         let methods: Vec<TokenStream> = methods.collect();
-        let trait_impl = sigs.trait_impl(name, derived, |method, call| {
-            let fname = format_ident!("{}", method.name);
-            quote!(Self::#fname(#call))
-        });
+        let trait_impl = sigs.trait_impl(
+            name,
+            derived,
+            |method| {
+                let fname = format_ident!("{}", method.name);
+                let call = sigs.call(Some(quote!(self)), method.args);
+                quote!(Self::#fname(#call))
+            },
+            entry_text_methods(name),
+        );
         let Signatures { nl, kl, .. } = &sigs;
         quote! {
             impl #name {
@@ -159,6 +174,7 @@ impl Derived {
             krate,
             nl,
             kl,
+            ..
         } = sigs;
         let bind = |s: Sym| -> TokenStream {
             match s {
@@ -223,7 +239,7 @@ impl Derived {
                     Sym::Input(_) => id == u,
                 })
         };
-        let params = sigs.params(method.args, false, |id| {
+        let params = sigs.params(method.args, Side::Inherent, false, |id| {
             if uses(id) {
                 id.clone()
             } else {
@@ -329,11 +345,28 @@ impl Derived {
     }
 }
 
+/// The `System` methods that give an entry's derived expression as text,
+/// from `MASS_MATRIX_TEXT` and `FORCING_TEXT`.
+fn entry_text_methods(name: &Ident) -> TokenStream {
+    let id = |s: &str| Ident::new(s, Span::mixed_site());
+    let (i, j, row) = (id("i"), id("j"), id("row"));
+    quote! {
+        #[inline]
+        fn mass_matrix_entry_text(&self, #i: usize, #j: usize) -> ::core::option::Option<&'static str> {
+            #name::MASS_MATRIX_TEXT.get(#i).and_then(|#row| #row.get(#j)).copied()
+        }
+        #[inline]
+        fn forcing_entry_text(&self, #i: usize) -> ::core::option::Option<&'static str> {
+            #name::FORCING_TEXT.get(#i).copied()
+        }
+    }
+}
+
 /// A method whose body calls other methods.
 fn composed(method: &Method, doc: &str, sigs: &Signatures, body: TokenStream) -> TokenStream {
     let doc = doc_attrs(doc, false);
     let fname = format_ident!("{}", method.name);
-    let params = sigs.params(method.args, true, Ident::clone);
+    let params = sigs.params(method.args, Side::Inherent, true, Ident::clone);
     let ret = sigs.returns(method.returns);
     quote! {
         #doc

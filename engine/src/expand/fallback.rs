@@ -8,7 +8,7 @@ use quote::{format_ident, quote};
 
 use super::methods::{Forward, METHODS};
 use super::model::Model;
-use super::signature::{Signatures, lit};
+use super::signature::{Side, Signatures, lit};
 
 /// The stub items of a model whose declaration has errors.
 pub(super) fn stub(m: &Model) -> TokenStream {
@@ -20,21 +20,27 @@ pub(super) fn stub(m: &Model) -> TokenStream {
     let coords = Model::strings(&m.coords);
     let inputs = Model::strings(&m.inputs);
     let sigs = Signatures::new(krate, n, k);
-    let trait_impl = sigs.trait_impl(name, true, |_, args| {
-        quote!({
-            let _ = (#args);
-            ::core::unreachable!("the #[lagrangian] declaration has errors")
-        })
-    });
+    let trait_impl = sigs.trait_impl(
+        name,
+        true,
+        |method| {
+            let args = sigs.names(method.args, Side::Trait);
+            quote!({
+                let _ = (self, #(#args),*);
+                ::core::unreachable!("the #[lagrangian] declaration has errors")
+            })
+        },
+        TokenStream::new(),
+    );
     // The inherent methods too, so calls without the trait in scope resolve.
     let inherent = METHODS
         .iter()
         .filter(|method| method.forward != Forward::Never)
         .map(|method| {
             let fname = format_ident!("{}", method.name);
-            let params = sigs.params(method.args, false, Ident::clone);
+            let params = sigs.params(method.args, Side::Inherent, false, Ident::clone);
             let ret = sigs.returns(method.returns);
-            let args = sigs.call(Some(quote!(self)), method.args);
+            let args = sigs.trait_call(method.args);
             quote! {
                 #[allow(missing_docs)]
                 pub fn #fname(&self, #params) -> #ret {
@@ -48,6 +54,10 @@ pub(super) fn stub(m: &Model) -> TokenStream {
             pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
             #[allow(missing_docs)]
             pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+            #[allow(missing_docs)]
+            pub const MASS_MATRIX_TEXT: [[&'static str; #nl]; #nl] = [[""; #nl]; #nl];
+            #[allow(missing_docs)]
+            pub const FORCING_TEXT: [&'static str; #nl] = [""; #nl];
             #[allow(missing_docs)]
             pub const EQUATIONS: &'static str = "";
             #[allow(missing_docs)]

@@ -44,6 +44,15 @@ pub(super) struct Signatures {
     pub nl: Literal,
     /// K.
     pub kl: Literal,
+    /// K > 0.
+    pub inputs: bool,
+}
+
+/// Where a method is: in the inherent impl or in `impl System`.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Side {
+    Inherent,
+    Trait,
 }
 
 impl Signatures {
@@ -58,29 +67,44 @@ impl Signatures {
             krate: krate.clone(),
             nl: lit(n),
             kl: lit(k),
+            inputs: k > 0,
         }
     }
 
-    /// The arguments `args` names, in order.
-    pub(super) fn names(&self, args: Args) -> Vec<&Ident> {
+    /// The arguments `args` names, in order, as the method takes them on
+    /// `side`: a system without inputs has no `u` in its inherent methods,
+    /// and its `System` impl names the `u` it takes `_u`.
+    pub(super) fn names(&self, args: Args, side: Side) -> Vec<Ident> {
         let Signatures { t, q, v, u, .. } = self;
-        match args {
-            Args::Positions => vec![t, q],
-            Args::Velocities => vec![t, q, v],
-            Args::Inputs => vec![t, q, v, u],
+        let mut names = match args {
+            Args::Positions => vec![t.clone(), q.clone()],
+            Args::Velocities => vec![t.clone(), q.clone(), v.clone()],
+            Args::Inputs => vec![t.clone(), q.clone(), v.clone(), u.clone()],
+        };
+        if args == Args::Inputs && !self.inputs {
+            match side {
+                Side::Inherent => {
+                    names.pop();
+                }
+                Side::Trait => names[3] = Ident::new("_u", Span::mixed_site()),
+            }
         }
+        names
     }
 
-    /// The typed parameters of `args`, each named by `name` (given the
-    /// plain name); a trailing comma after four, as rustfmt writes them.
+    /// The typed parameters of `args` on `side`, each named by `name` (given
+    /// the plain name); a trailing comma after four, as rustfmt writes them.
     pub(super) fn params(
         &self,
         args: Args,
+        side: Side,
         trailing_comma: bool,
         name: impl Fn(&Ident) -> Ident,
     ) -> TokenStream {
         let Signatures { na, nl, kl, .. } = self;
-        let params = self.names(args).into_iter().enumerate().map(|(i, id)| {
+        let names = self.names(args, side);
+        let four = names.len() == 4;
+        let params = names.iter().enumerate().map(|(i, id)| {
             let id = name(id);
             match i {
                 0 => quote!(#id: f64),
@@ -88,16 +112,29 @@ impl Signatures {
                 _ => quote!(#id: &#na::SVector<f64, #nl>),
             }
         });
-        let comma = (trailing_comma && args == Args::Inputs).then(|| quote!(,));
+        let comma = (trailing_comma && four).then(|| quote!(,));
         quote!(#(#params),* #comma)
     }
 
-    /// The arguments of `args` as a call passes them, after `first`.
+    /// The arguments of an inherent method's call, after `first`, from
+    /// inside an inherent method or the `System` impl.
     pub(super) fn call(&self, first: Option<TokenStream>, args: Args) -> TokenStream {
-        let names = self.names(args);
+        let names = self.names(args, Side::Inherent);
         match first {
             Some(first) => quote!(#first, #(#names),*),
             None => quote!(#(#names),*),
+        }
+    }
+
+    /// The arguments of a `System` method's call, after `self`, from inside
+    /// an inherent method: a system without inputs passes a zero-length `u`.
+    pub(super) fn trait_call(&self, args: Args) -> TokenStream {
+        let call = self.call(Some(quote!(self)), args);
+        if args == Args::Inputs && !self.inputs {
+            let na = &self.na;
+            quote!(#call, &#na::SVector::<f64, 0>::zeros())
+        } else {
+            call
         }
     }
 
@@ -126,12 +163,13 @@ impl Signatures {
 
     /// `impl System<N, K> for Name`: the methods of the table the impl
     /// forwards (those forwarded only when derived if `derived`), each with
-    /// the body `body(method, self and the arguments)`.
+    /// the body `body(method)`, then the `extra` items.
     pub(super) fn trait_impl(
         &self,
         name: &Ident,
         derived: bool,
-        body: impl Fn(&Method, TokenStream) -> TokenStream,
+        body: impl Fn(&Method) -> TokenStream,
+        extra: TokenStream,
     ) -> TokenStream {
         let Signatures { krate, nl, kl, .. } = self;
         let methods = METHODS.iter().filter(|m| match m.forward {
@@ -141,9 +179,9 @@ impl Signatures {
         });
         let methods = methods.map(|m| {
             let fname = format_ident!("{}", m.name);
-            let params = self.params(m.args, true, Ident::clone);
+            let params = self.params(m.args, Side::Trait, true, Ident::clone);
             let ret = self.returns(m.returns);
-            let body = body(m, self.call(Some(quote!(self)), m.args));
+            let body = body(m);
             quote! {
                 #[inline]
                 fn #fname(&self, #params) -> #ret {
@@ -157,6 +195,7 @@ impl Signatures {
                 const COORDINATES: [&'static str; #nl] = #name::COORDINATES;
                 const INPUTS: [&'static str; #kl] = #name::INPUTS;
                 #(#methods)*
+                #extra
             }
         }
     }

@@ -1,6 +1,6 @@
-//! The equations as text: `EQUATIONS`, `EQUATIONS_LATEX`, the per-entry
-//! text of M and f, and the equation lines in the rustdoc of the generated
-//! methods, all from [`crate::print`].
+//! The equations as text: `EQUATIONS`, `EQUATIONS_LATEX` and the text of
+//! each entry of M and f (`MASS_MATRIX_TEXT`, `FORCING_TEXT`), all from
+//! [`crate::print`].
 
 use super::derive::Derived;
 use super::model::Model;
@@ -14,6 +14,25 @@ impl Derived {
             Model::strings(&self.model.coords),
             Model::strings(&self.model.inputs),
         )
+    }
+
+    /// The text of each entry of M (both triangles) and of f, as
+    /// [`Derived::equations_text`] prints them in `Style::Text`.
+    pub fn entry_texts(&self) -> (Vec<Vec<String>>, Vec<String>) {
+        let (params, coords, inputs) = self.names_owned();
+        let names = Names {
+            params: &params,
+            coords: &coords,
+            inputs: &inputs,
+        };
+        let pr = |id: &Id| print::print(&self.graph, &names, *id, Style::Text);
+        let eq = &self.equations;
+        let mass = eq
+            .mass
+            .iter()
+            .map(|row| row.iter().map(pr).collect())
+            .collect();
+        (mass, eq.forcing.iter().map(pr).collect())
     }
 
     /// The equations as text (`style = Text`) or LaTeX.
