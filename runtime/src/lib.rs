@@ -3,7 +3,6 @@
 #![warn(missing_docs)]
 
 pub mod csv;
-pub mod error;
 pub mod input;
 pub mod integrate;
 pub mod linearize;
@@ -16,9 +15,14 @@ pub mod test_systems;
 pub mod trajectory;
 
 pub use csv::{CsvError, CsvSink, CsvWriter};
-pub use error::{RunError, SimError};
 pub use input::{BangCoastBang, Input, ProfileError, SwingFree};
-pub use integrate::{Method, Output, Solver, SolverBuilder, Stats};
+pub use integrate::{Method, Output, RunError, SimError, Solver, SolverBuilder, Stats};
 pub use sample::Sample;
 pub use system::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
 pub use trajectory::{Recorder, Row, RowBuilder, Trajectory};
+
+/// The errors of a run, under their former path (kept until every use names
+/// [`integrate`]).
+pub mod error {
+    pub use crate::integrate::{RunError, SimError, SinkError};
+}

@@ -18,64 +18,12 @@
 //! `#[lagrangian]` systems provide symbolic Jacobians; any other [`System`]
 //! falls back on [`finite_difference_jacobians`].
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, SVector};
 
 use crate::System;
 use crate::modal::{ModalError, StateSpace};
-use crate::system::Jacobians;
-
-/// Central-difference Jacobians of f and M, with component step
-/// `relative_step · max(1, |x_i|)` (see [`crate::modal::DEFAULT_RELATIVE_STEP`]
-/// for the error).
-pub fn finite_difference_jacobians<S, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    q: &SVector<f64, N>,
-    v: &SVector<f64, N>,
-    u: &SVector<f64, M>,
-    relative_step: f64,
-) -> Jacobians<N, M>
-where
-    S: System<N, M> + ?Sized,
-{
-    let f =
-        |q: &SVector<f64, N>, v: &SVector<f64, N>, u: &SVector<f64, M>| system.forcing(t, q, v, u);
-    let mut forcing_q = SMatrix::<f64, N, N>::zeros();
-    let mut forcing_v = SMatrix::<f64, N, N>::zeros();
-    let mut mass_q = [SMatrix::<f64, N, N>::zeros(); N];
-    for k in 0..N {
-        let (mut qp, mut qm) = (*q, *q);
-        let h = relative_step * q[k].abs().max(1.0);
-        qp[k] += h;
-        qm[k] -= h;
-        // Divide by the step actually represented in floating point.
-        let dq = qp[k] - qm[k];
-        forcing_q.set_column(k, &((f(&qp, v, u) - f(&qm, v, u)) / dq));
-        mass_q[k] = (system.mass_matrix(t, &qp) - system.mass_matrix(t, &qm)) / dq;
-
-        let (mut vp, mut vm) = (*v, *v);
-        let h = relative_step * v[k].abs().max(1.0);
-        vp[k] += h;
-        vm[k] -= h;
-        let dv = vp[k] - vm[k];
-        forcing_v.set_column(k, &((f(q, &vp, u) - f(q, &vm, u)) / dv));
-    }
-    let mut forcing_u = SMatrix::<f64, N, M>::zeros();
-    for k in 0..M {
-        let (mut up, mut um) = (*u, *u);
-        let h = relative_step * u[k].abs().max(1.0);
-        up[k] += h;
-        um[k] -= h;
-        let du = up[k] - um[k];
-        forcing_u.set_column(k, &((f(q, v, &up) - f(q, v, &um)) / du));
-    }
-    Jacobians {
-        forcing_q,
-        forcing_v,
-        forcing_u,
-        mass_q,
-    }
-}
+// Defined beside `System::jacobians`, whose default it is.
+pub use crate::system::finite_difference_jacobians;
 
 /// The state-space matrices ẋ = A x + B u of `system` about (q0, q̇0, u0) at
 /// time `t`, for x = (δq, δq̇), from [`System::jacobians`].

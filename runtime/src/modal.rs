@@ -44,13 +44,8 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 
 use crate::System;
 
-/// Default relative finite-difference step, ε^(1/3) ≈ 6.06e-6 for f64.
-///
-/// For a central difference the truncation error is about h² |f'''| / 6 and the
-/// rounding error about ε |f| / h; they balance at h ≈ ε^(1/3), leaving a
-/// relative Jacobian error of order ε^(2/3) ≈ 4e-11 for smooth, order-one
-/// functions. The step for component i is `step · max(1, |x_i|)`.
-pub const DEFAULT_RELATIVE_STEP: f64 = 6.055_454_452_393_343e-6;
+// Defined beside `System::jacobians`, whose finite-difference default uses it.
+pub use crate::system::DEFAULT_RELATIVE_STEP;
 
 /// Default tolerance to call a mode rigid: |ω²| ≤ tolerance · max_k |ω_k²|.
 ///

@@ -87,7 +87,7 @@ pub trait System<const N: usize, const M: usize> {
     /// The Jacobians ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k at (t, q, q̇, u).
     ///
     /// The default takes central finite differences
-    /// ([`crate::linearize::finite_difference_jacobians`]); `#[lagrangian]`
+    /// ([`finite_difference_jacobians`]); `#[lagrangian]`
     /// systems override it with symbolically derived Jacobians.
     fn jacobians(
         &self,
@@ -96,14 +96,7 @@ pub trait System<const N: usize, const M: usize> {
         v: &SVector<f64, N>,
         u: &SVector<f64, M>,
     ) -> Jacobians<N, M> {
-        crate::linearize::finite_difference_jacobians(
-            self,
-            t,
-            q,
-            v,
-            u,
-            crate::modal::DEFAULT_RELATIVE_STEP,
-        )
+        finite_difference_jacobians(self, t, q, v, u, DEFAULT_RELATIVE_STEP)
     }
 }
 
@@ -118,6 +111,67 @@ pub struct Jacobians<const N: usize, const M: usize> {
     pub forcing_u: SMatrix<f64, N, M>,
     /// ∂M/∂q_k for k = 0..N.
     pub mass_q: [SMatrix<f64, N, N>; N],
+}
+
+/// Default relative finite-difference step, ε^(1/3) ≈ 6.06e-6 for f64.
+///
+/// For a central difference the truncation error is about h² |f'''| / 6 and the
+/// rounding error about ε |f| / h; they balance at h ≈ ε^(1/3), leaving a
+/// relative Jacobian error of order ε^(2/3) ≈ 4e-11 for smooth, order-one
+/// functions. The step for component i is `step · max(1, |x_i|)`.
+pub const DEFAULT_RELATIVE_STEP: f64 = 6.055_454_452_393_343e-6;
+
+/// Central-difference Jacobians of f and M, with component step
+/// `relative_step · max(1, |x_i|)` (see [`DEFAULT_RELATIVE_STEP`] for the
+/// error): the default of [`System::jacobians`].
+pub fn finite_difference_jacobians<S, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+    u: &SVector<f64, M>,
+    relative_step: f64,
+) -> Jacobians<N, M>
+where
+    S: System<N, M> + ?Sized,
+{
+    let f =
+        |q: &SVector<f64, N>, v: &SVector<f64, N>, u: &SVector<f64, M>| system.forcing(t, q, v, u);
+    let mut forcing_q = SMatrix::<f64, N, N>::zeros();
+    let mut forcing_v = SMatrix::<f64, N, N>::zeros();
+    let mut mass_q = [SMatrix::<f64, N, N>::zeros(); N];
+    for k in 0..N {
+        let (mut qp, mut qm) = (*q, *q);
+        let h = relative_step * q[k].abs().max(1.0);
+        qp[k] += h;
+        qm[k] -= h;
+        // Divide by the step actually represented in floating point.
+        let dq = qp[k] - qm[k];
+        forcing_q.set_column(k, &((f(&qp, v, u) - f(&qm, v, u)) / dq));
+        mass_q[k] = (system.mass_matrix(t, &qp) - system.mass_matrix(t, &qm)) / dq;
+
+        let (mut vp, mut vm) = (*v, *v);
+        let h = relative_step * v[k].abs().max(1.0);
+        vp[k] += h;
+        vm[k] -= h;
+        let dv = vp[k] - vm[k];
+        forcing_v.set_column(k, &((f(q, &vp, u) - f(q, &vm, u)) / dv));
+    }
+    let mut forcing_u = SMatrix::<f64, N, M>::zeros();
+    for k in 0..M {
+        let (mut up, mut um) = (*u, *u);
+        let h = relative_step * u[k].abs().max(1.0);
+        up[k] += h;
+        um[k] -= h;
+        let du = up[k] - um[k];
+        forcing_u.set_column(k, &((f(q, v, &up) - f(q, v, &um)) / du));
+    }
+    Jacobians {
+        forcing_q,
+        forcing_v,
+        forcing_u,
+        mass_q,
+    }
 }
 
 /// Solves M a = f for a symmetric positive definite M, by Cholesky

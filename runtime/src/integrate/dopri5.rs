@@ -17,8 +17,7 @@
 //! producing NaN, so a blow-up ends in [`SimError::StepSizeTooSmall`]; the
 //! work W is part of the error norm; there is no stiffness detection.
 
-use super::{MIN_STEP_FACTOR, Run, Span, State};
-use crate::error::SimError;
+use super::{MIN_STEP_FACTOR, Run, SimError, Span, State};
 use crate::{Input, System};
 
 const C2: f64 = 1.0 / 5.0;

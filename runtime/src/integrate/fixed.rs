@@ -7,8 +7,7 @@
 //! sliver steps appear when output times are multiples of `dt`. Outputs are
 //! therefore exact step-end values, never interpolated.
 
-use super::{Run, Span, State};
-use crate::error::SimError;
+use super::{Run, SimError, Span, State};
 use crate::{Input, System};
 
 /// Stops closer than this fraction of `dt` to a grid point replace it.

@@ -22,8 +22,7 @@
 //! on the first step and after a switch time it is K_i = f(t, y).
 
 use super::fixed::Stepper;
-use super::{Run, Span, State};
-use crate::error::SimError;
+use super::{Run, SimError, Span, State};
 use crate::{Input, System};
 
 /// √3/6.

@@ -50,16 +50,19 @@
 //! ```
 
 mod dopri5;
+mod error;
 mod fixed;
 mod gauss_legendre;
 mod rk4;
 mod state;
+mod stats;
 
 use nalgebra::SVector;
 
-use crate::error::{RunError, SimError, SinkError};
 use crate::{Input, Sample, System};
+pub use error::{RunError, SimError, SinkError};
 use state::{State, next_down, next_up};
+pub use stats::Stats;
 
 /// Default step budget (accepted plus rejected steps) of a run.
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
@@ -122,21 +125,6 @@ pub enum Output {
     Every(f64),
     /// At the given times: finite, strictly ascending, within [t0, t_end].
     Times(Vec<f64>),
-}
-
-/// Counts of one run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Stats {
-    /// Accepted steps.
-    pub steps: u64,
-    /// Rejected steps (adaptive methods only).
-    pub rejected_steps: u64,
-    /// Right-hand-side evaluations, one per `System::accelerations` call.
-    pub rhs_evaluations: u64,
-    /// Iterations of the implicit stage equations (implicit methods only).
-    pub implicit_iterations: u64,
-    /// Samples handed to the sink.
-    pub outputs: u64,
 }
 
 /// Builds a [`Solver`], validating its options.

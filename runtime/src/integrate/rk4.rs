@@ -6,8 +6,7 @@
 //! method): c = (0, 1/2, 1/2, 1), a21 = a32 = 1/2, a43 = 1, b = (1, 2, 2, 1)/6.
 
 use super::fixed::Stepper;
-use super::{Run, Span, State};
-use crate::error::SimError;
+use super::{Run, SimError, Span, State};
 use crate::{Input, System};
 
 /// Classic RK4, stateless.

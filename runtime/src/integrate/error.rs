@@ -4,8 +4,8 @@
 //! state (q then q̇, flattened into a `Vec<f64>` so that the error type has no
 //! generic parameters) at which it happened.
 
+use super::stats::Stats;
 use crate::MassMatrixError;
-use crate::integrate::Stats;
 
 /// Boxed error returned by an output sink.
 pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
@@ -129,7 +129,7 @@ impl SimError {
 }
 
 /// A [`SimError`] with how far the run got: the [`Stats`] up to the failure,
-/// as [`Solver::solve_with_stats`](crate::Solver::solve_with_stats) returns it.
+/// as [`Solver::solve_with_stats`](super::Solver::solve_with_stats) returns it.
 #[derive(Debug, thiserror::Error)]
 #[error(
     "{error} after {} steps ({} rejected, {} right-hand-side evaluations)",

@@ -1,0 +1,17 @@
+//! [`Stats`], the counts of a run: apart from the solver so that its
+//! errors, which carry them, depend on this file alone.
+
+/// Counts of one run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive methods only).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations, one per `System::accelerations` call.
+    pub rhs_evaluations: u64,
+    /// Iterations of the implicit stage equations (implicit methods only).
+    pub implicit_iterations: u64,
+    /// Samples handed to the sink.
+    pub outputs: u64,
+}
