@@ -4,11 +4,30 @@
 //! A [`RowBuilder`] turns each sample into a [`Row`]; a [`Recorder`] collects
 //! rows into a [`Trajectory`] and is usable as an integrator's sink:
 //!
-//! ```ignore
+//! ```
+//! use lagrangian_runtime::input::BangCoastBang;
+//! use lagrangian_runtime::integrate::{Method, Solver};
+//! use lagrangian_runtime::test_systems::HarmonicOscillator;
+//! use lagrangian_runtime::trajectory::Recorder;
+//! use nalgebra::SVector;
+//!
+//! let system = HarmonicOscillator { mass: 2.0, stiffness: 8.0 };
+//! // 1 N for a second, a second of coasting, −1 N for a second.
+//! let input = BangCoastBang::<1>::new(1.0, 1.0, 1.0)?;
+//! let solver = Solver::builder()
+//!     .method(Method::dopri5(1e-11, 1e-13))
+//!     .t_span(0.0, 5.0)
+//!     .output_dt(0.01)
+//!     .build()?;
 //! let mut recorder = Recorder::new(&system, &input);
-//! integrator.integrate(&system, &input, initial, t_end, |s| recorder.record(s))?;
+//! let (q0, v0) = (SVector::<f64, 1>::new(0.1), SVector::<f64, 1>::zeros());
+//! solver.solve(&system, &input, q0, v0, |s| recorder.record(s))?;
 //! let trajectory = recorder.finish();
+//! assert_eq!(trajectory.len(), 501);
+//! // The push did work on the oscillator, and the balance E − E₀ − W stays at round-off.
+//! assert!(trajectory.last().unwrap().work.abs() > 0.01);
 //! assert!(trajectory.max_abs_energy_balance() < 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
 //! The energy balance of a row is E(t) − E(t₀) − (W(t) − W(t₀)), with E = T + V
