@@ -25,6 +25,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::csv::create_temp;
@@ -201,6 +203,173 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - margin, hi + margin)
 }
 
+/// At most this many labelled ticks on an axis (plotters' default too).
+const MAX_TICKS: usize = 10;
+
+/// Labels in fixed notation for axes whose largest tick has a decimal
+/// exponent in this range (10⁻³ ≤ |x| < 10⁶); others share one power of ten.
+const FIXED_EXPONENTS: std::ops::RangeInclusive<i32> = -3..=5;
+
+/// The ticks of an axis over [lo, hi]: every multiple of a step s·10^e
+/// (s = 1, 2 or 5, the smallest giving at most `max` ticks), the minor
+/// ticks between them, and one label format for all of them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Ticks {
+    /// The labelled ticks, ascending.
+    pub(crate) values: Vec<f64>,
+    /// The light grid lines: a fifth of the step (a quarter for s = 2).
+    pub(crate) minor: Vec<f64>,
+    format: TickFormat,
+}
+
+/// How every label of one axis is written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum TickFormat {
+    /// `{:.decimals}`.
+    Fixed { decimals: usize },
+    /// The mantissa x / 10^exponent with `decimals`, then `e{exponent}`.
+    Scientific { exponent: i32, decimals: usize },
+}
+
+/// k·s·10^e, as the double nearest the decimal when 10^|e| is exact
+/// (|e| ≤ 22), so that 3 × 0.1 is 0.3 and not 0.30000000000000004.
+fn decimal(k: f64, s: f64, e: i32) -> f64 {
+    let v = if e < 0 {
+        (k * s) / 10f64.powi(-e)
+    } else {
+        (k * s) * 10f64.powi(e)
+    };
+    // No `-0`.
+    v + 0.0
+}
+
+/// The multiples of s·10^e within [lo, hi].
+fn multiples(lo: f64, hi: f64, s: f64, e: i32) -> Vec<f64> {
+    let step = s * 10f64.powi(e);
+    // A multiple within a billionth of a step of an end is on it: lo / step
+    // may round to just above an integer.
+    let slack = 1e-9;
+    let (first, last) = ((lo / step - slack).ceil(), (hi / step + slack).floor());
+    if !(first.is_finite() && last.is_finite()) || last - first > 1e4 {
+        return Vec::new();
+    }
+    let mut k = first;
+    let mut out = Vec::new();
+    while k <= last {
+        out.push(decimal(k, s, e));
+        k += 1.0;
+    }
+    out
+}
+
+impl Ticks {
+    /// The ticks of [lo, hi] (finite, lo < hi), at most `max` (≥ 2) of them.
+    pub(crate) fn new(lo: f64, hi: f64, max: usize) -> Self {
+        let span = hi - lo;
+        let smallest = span / (max.max(2) - 1) as f64;
+        let e0 = smallest.log10().floor() as i32;
+        let (s, e) = [
+            (1.0, e0),
+            (2.0, e0),
+            (5.0, e0),
+            (1.0, e0 + 1),
+            (2.0, e0 + 1),
+        ]
+        .into_iter()
+        .find(|&(s, e)| s * 10f64.powi(e) >= smallest)
+        .unwrap_or((5.0, e0 + 1));
+        // A step too fine for the offset of the range (|lo| / step past 2^53)
+        // leaves no representable multiples: label the two ends instead.
+        let values = match multiples(lo, hi, s, e) {
+            v if v.len() >= 2 => v,
+            _ => vec![lo, hi],
+        };
+        let (minor_s, minor_e) = match s as u8 {
+            1 => (2.0, e - 1),
+            2 => (5.0, e - 1),
+            _ => (1.0, e),
+        };
+        let minor = multiples(lo, hi, minor_s, minor_e);
+        let largest = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let magnitude = largest.log10().floor() as i32;
+        let decimals = |from: i32| usize::try_from(from - e).unwrap_or(0).min(16);
+        let format = if largest == 0.0 || FIXED_EXPONENTS.contains(&magnitude) {
+            TickFormat::Fixed {
+                decimals: decimals(0),
+            }
+        } else {
+            TickFormat::Scientific {
+                exponent: magnitude,
+                decimals: decimals(magnitude),
+            }
+        };
+        Self {
+            values,
+            minor,
+            format,
+        }
+    }
+
+    /// The label of a tick value.
+    pub(crate) fn label(&self, v: f64) -> String {
+        if v == 0.0 {
+            return "0".into();
+        }
+        match self.format {
+            TickFormat::Fixed { decimals } => format!("{v:.decimals$}"),
+            TickFormat::Scientific { exponent, decimals } => {
+                let mantissa = v / 10f64.powi(exponent);
+                format!("{mantissa:.decimals$}e{exponent}")
+            }
+        }
+    }
+
+    /// The labels of the ticks, in order.
+    #[cfg(test)]
+    fn labels(&self) -> Vec<String> {
+        self.values.iter().map(|&v| self.label(v)).collect()
+    }
+}
+
+/// An f64 axis whose ticks are [`Ticks`]: plotters maps the values, we
+/// choose where the ticks go (plotters' own rounding degrades for spans below
+/// `f64::EPSILON`, leaving ticks at unround values) and label them.
+struct Axis {
+    coord: RangedCoordf64,
+    ticks: Ticks,
+}
+
+impl Axis {
+    fn new(lo: f64, hi: f64, max: usize) -> Self {
+        Self {
+            coord: (lo..hi).into(),
+            ticks: Ticks::new(lo, hi, max),
+        }
+    }
+}
+
+impl Ranged for Axis {
+    // The labels are formatted by the mesh's formatters, from `ticks`.
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.coord.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.ticks.minor.clone()
+        } else {
+            self.ticks.values.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.coord.range()
+    }
+}
+
 fn render<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     figure: &Figure,
@@ -216,15 +385,22 @@ fn render<DB: DrawingBackend>(
     for (panel, area) in figure.panels.iter().zip(areas) {
         let x = range(panel.series.iter().flat_map(|s| s.x.iter().copied()), 0.0);
         let y = range(panel.series.iter().flat_map(|s| s.y.iter().copied()), 0.05);
+        let (x_axis, y_axis) = (
+            Axis::new(x.0, x.1, MAX_TICKS),
+            Axis::new(y.0, y.1, MAX_TICKS),
+        );
+        let (x_ticks, y_ticks) = (x_axis.ticks.clone(), y_axis.ticks.clone());
         let mut chart = ChartBuilder::on(&area)
             .caption(&panel.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(80)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
+            .build_cartesian_2d(x_axis, y_axis)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|v| x_ticks.label(*v))
+            .y_label_formatter(&|v| y_ticks.label(*v))
             .x_desc(&figure.x_label)
             .y_desc(&panel.y_label)
             .label_style(("sans-serif", 15))
@@ -400,5 +576,85 @@ impl Figure {
             });
         }
         rename_into_place(&temp, path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The labels of the ticks of [lo, hi], at most ten.
+    fn labels(lo: f64, hi: f64) -> Vec<String> {
+        Ticks::new(lo, hi, MAX_TICKS).labels()
+    }
+
+    #[test]
+    fn round_off_level_values_get_distinct_labels() {
+        // An energy balance between −1.3e-12 and 1.6e-12: plotters' own
+        // format printed `-0.0` and `0.0` at every tick.
+        assert_eq!(
+            labels(-1.3e-12, 1.6e-12),
+            ["-1.0e-12", "-0.5e-12", "0", "0.5e-12", "1.0e-12", "1.5e-12"]
+        );
+        assert_eq!(
+            labels(2.05e-9, 2.31e-9),
+            [
+                "2.05e-9", "2.10e-9", "2.15e-9", "2.20e-9", "2.25e-9", "2.30e-9"
+            ]
+        );
+    }
+
+    #[test]
+    fn ordinary_ranges_get_the_decimals_their_step_needs() {
+        assert_eq!(labels(0.0, 2.0), ["0", "0.5", "1.0", "1.5", "2.0"]);
+        assert_eq!(labels(-3.2, 3.2), ["-3", "-2", "-1", "0", "1", "2", "3"]);
+        assert_eq!(labels(0.0, 30.0), ["0", "5", "10", "15", "20", "25", "30"]);
+        assert_eq!(labels(0.0011, 0.0042)[..2], ["0.0015", "0.0020"]);
+        assert_eq!(
+            labels(0.0, 2.5e7),
+            ["0", "0.5e7", "1.0e7", "1.5e7", "2.0e7", "2.5e7"]
+        );
+        // A narrow window far from zero.
+        assert_eq!(
+            labels(1.0, 1.0 + 4e-9)[..2],
+            ["1.0000000000", "1.0000000005"]
+        );
+    }
+
+    /// Over ranges of every magnitude and offset: 2 to 10 ticks, labels all
+    /// distinct, each reading back as its tick to within a millionth of the
+    /// step (the decimals written are enough to tell the ticks apart).
+    #[test]
+    fn labels_are_distinct_and_read_back_as_the_ticks() {
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            // xorshift64*: a fixed stream, so the test is deterministic.
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            (x.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..20_000 {
+            let span = 10f64.powf(-15.0 + 23.0 * uniform());
+            let offset = span * 10f64.powf(-2.0 + 6.0 * uniform()) * (uniform() - 0.5);
+            let (lo, hi) = (offset, offset + span);
+            let ticks = Ticks::new(lo, hi, MAX_TICKS);
+            let labels = ticks.labels();
+            assert!(
+                (2..=MAX_TICKS).contains(&labels.len()),
+                "[{lo:e}, {hi:e}]: {labels:?}"
+            );
+            let step = ticks.values[1] - ticks.values[0];
+            for (label, &v) in labels.iter().zip(&ticks.values) {
+                let read: f64 = label.parse().unwrap();
+                assert!(
+                    (read - v).abs() <= 1e-6 * step,
+                    "[{lo:e}, {hi:e}]: {label} for {v:e}"
+                );
+            }
+            let mut sorted = labels.clone();
+            sorted.dedup();
+            assert_eq!(sorted.len(), labels.len(), "[{lo:e}, {hi:e}]: {labels:?}");
+        }
     }
 }

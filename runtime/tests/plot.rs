@@ -157,3 +157,37 @@ fn errors_are_values() {
     odd.save(dir.join("odd.png"), dir.join("odd.svg")).unwrap();
     assert!(std::fs::metadata(dir.join("odd.png")).unwrap().len() > 0);
 }
+
+/// An energy balance at round-off level: the y ticks are labelled as numbers
+/// sharing one power of ten, not as a column of `0.0` and `-0.0`.
+#[test]
+fn round_off_level_axis_has_readable_labels() {
+    let dir = out_dir("small");
+    let t: Vec<f64> = (0..=200).map(|i| f64::from(i) * 0.05).collect();
+    let balance: Vec<f64> = t.iter().map(|t| 1.4e-12 * (1.3 * t).sin()).collect();
+    let figure = Figure::new("balance").panel(
+        Panel::new("Energy balance")
+            .y_label("J")
+            .series(Series::new("E − E₀ − W", t, balance)),
+    );
+    let svg = dir.join("balance.svg");
+    figure.save_svg(&svg).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let labels: Vec<&str> = text
+        .split("</text>")
+        .filter_map(|s| s.rsplit('>').next())
+        .map(str::trim)
+        .collect();
+    println!("{labels:?}");
+    // The range with its 5 % margins is about ±1.54e-12: a step of 0.5e-12.
+    for label in [
+        "-1.5e-12", "-1.0e-12", "-0.5e-12", "0", "0.5e-12", "1.0e-12", "1.5e-12",
+    ] {
+        assert!(labels.contains(&label), "no y tick labelled {label}");
+    }
+    assert!(!labels.contains(&"0.0") && !labels.contains(&"-0.0"));
+    // The time axis keeps plain numbers.
+    for label in ["2", "4", "10"] {
+        assert!(labels.contains(&label), "no x tick labelled {label}");
+    }
+}
