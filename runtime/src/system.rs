@@ -69,6 +69,22 @@ pub trait System<const N: usize, const M: usize> {
     /// Generalized momenta p = ∂L/∂q̇.
     fn momenta(&self, t: f64, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, N>;
 
+    /// The derived expression of the mass-matrix entry `M[i][j]`, as text in the
+    /// notation of `EQUATIONS`, for systems whose equations were derived;
+    /// `None` for hand-written systems and out-of-range indices.
+    fn mass_matrix_entry_text(&self, i: usize, j: usize) -> Option<&'static str> {
+        let _ = (i, j);
+        None
+    }
+
+    /// The derived expression of the forcing entry `f[i]`, as text in the
+    /// notation of `EQUATIONS`; `None` for hand-written systems and
+    /// out-of-range indices.
+    fn forcing_entry_text(&self, i: usize) -> Option<&'static str> {
+        let _ = i;
+        None
+    }
+
     /// The accelerations q̈ = M⁻¹ f, by Cholesky factorization.
     ///
     /// Returns an error, never NaN, when M is not positive definite or M, f are
