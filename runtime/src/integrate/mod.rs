@@ -52,6 +52,7 @@
 mod dopri5;
 mod fixed;
 mod gauss_legendre;
+mod kind;
 mod rk4;
 mod state;
 
@@ -61,6 +62,8 @@ use crate::error::{RunError, SimError, SinkError};
 use crate::{Input, Sample, System};
 use state::{State, next_down, next_up};
 
+pub use kind::{MethodKind, UnknownMethod};
+
 /// Default step budget (accepted plus rejected steps) of a run.
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 /// Default tolerance of the implicit stage iteration: it stops when
@@ -68,6 +71,9 @@ pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 pub const DEFAULT_IMPLICIT_TOLERANCE: f64 = 1e-14;
 /// Default maximum number of implicit stage iterations per step.
 pub const DEFAULT_MAX_ITERATIONS: u32 = 50;
+/// The smallest relative tolerance [`SolverBuilder::build`] accepts for
+/// [`Method::Dopri5`]: one unit of round-off.
+pub const MIN_RTOL: f64 = f64::EPSILON;
 /// The adaptive step size may not fall below this times max(|t|, |t_end|).
 pub const MIN_STEP_FACTOR: f64 = 1e-14;
 
@@ -278,10 +284,10 @@ impl SolverBuilder {
                 initial_step,
                 max_step,
             } => {
-                if !(rtol.is_finite() && rtol >= f64::EPSILON) {
+                if !(rtol.is_finite() && rtol >= MIN_RTOL) {
                     return Err(SimError::invalid(
                         "rtol",
-                        format!("must be finite and at least {:e}, got {rtol}", f64::EPSILON),
+                        format!("must be finite and at least {MIN_RTOL:e}, got {rtol}"),
                     ));
                 }
                 if !(atol.is_finite() && atol >= 0.0) {
@@ -299,7 +305,7 @@ impl SolverBuilder {
             }
         }
         if self.max_steps == 0 {
-            return Err(SimError::invalid("max_steps", "must be at least 1"));
+            return Err(SimError::invalid("max_steps", "must be at least 1, got 0"));
         }
         if !(self.implicit_tolerance >= f64::EPSILON && self.implicit_tolerance <= 1e-3) {
             return Err(SimError::invalid(
