@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Compile time of the code `#[lagrangian]` emits for the N-link pendulum
-# (the declaration of src/models/n_pendulum.rs), in release, for N = 2 3 5
+# (the declaration of models/src/n_pendulum.rs), in release, for N = 2 3 5
 # 10 20, and for the brick-rod (the declaration of
-# src/models/brick_rod/generated.rs, read from that file).
+# models/src/brick_rod/generated.rs, read from that file).
 #
 #   benches/compile_time.sh [N ...]         default: 2 3 5 10 20
 #   BRICK=0 benches/compile_time.sh ...     without the brick-rod
@@ -123,10 +123,10 @@ for n in "${NS[@]}"; do
         exercise_of "$n"
     } | crate "macro_$n" "" lib.rs
 done
-BRICK_SRC="$LAGRANGIAN/src/models/brick_rod/generated.rs"
-# The brick-rod's attribute and struct, as declared in the library (without
-# `crate = crate`, which only the library itself needs), and the struct alone.
-brick_declaration() { awk '/^#\[lagrangian\(/ { p = 1 } p { print } p && /^}/ { exit }' "$BRICK_SRC" | grep -v 'crate = crate'; }
+BRICK_SRC="$LAGRANGIAN/models/src/brick_rod/generated.rs"
+# The brick-rod's attribute and struct, as declared in lagrangian-models,
+# and the struct alone.
+brick_declaration() { awk '/^#\[lagrangian\(/ { p = 1 } p { print } p && /^}/ { exit }' "$BRICK_SRC"; }
 brick_struct() { awk '/^#\[derive/ { p = 1 } p { print } p && /^}/ { exit }' "$BRICK_SRC"; }
 if [[ " ${CASES[*]} " == *" brick "* ]]; then
     {

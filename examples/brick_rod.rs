@@ -9,17 +9,15 @@
 //! cargo run --release --example brick_rod -- --out results/
 //! ```
 //!
-//! The work is done by [`app::run`]; see `app.rs` for what is written and how
-//! the summary's figures are defined.
-
-// `app` is also the API the tests use, so not all of it is used here.
-#[allow(dead_code)]
-mod app;
+//! The work is done by `lagrangian_jobs::brick_rod::run`; see its
+//! documentation (`jobs/src/brick_rod/`) for what is written and how the
+//! summary's figures are defined.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use lagrangian_jobs::brick_rod;
 
 /// Simulate the brick-rod system, verify it against two independent models,
 /// and write CSV files and plots.
@@ -36,11 +34,11 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let options = app::Options {
+    let options = brick_rod::Options {
         scenario: cli.scenario,
         out: cli.out,
     };
-    match app::run(&options) {
+    match brick_rod::run(&options) {
         Ok(summary) => {
             print!("{summary}");
             ExitCode::SUCCESS

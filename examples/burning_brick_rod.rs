@@ -11,9 +11,9 @@
 //!
 //! Run with `cargo run --example burning_brick_rod`.
 
-use lagrangian::models::brick_rod::BurningBrickRods;
 use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::{BangCoastBang, Solver};
+use lagrangian_models::brick_rod::BurningBrickRods;
 
 fn main() {
     let sys = BurningBrickRods {

@@ -16,9 +16,9 @@
 //! Run with `cargo run --example damped_brick_rod`.
 
 use lagrangian::System;
-use lagrangian::models::brick_rod::DampedBrickRods;
 use lagrangian::nalgebra::{SMatrix, SVector, Vector3};
 use lagrangian::runtime::{Solver, SwingFree};
+use lagrangian_models::brick_rod::DampedBrickRods;
 
 /// 2D at (q, q̇).
 fn two_d(sys: &DampedBrickRods, q: &Vector3<f64>, v: &Vector3<f64>) -> f64 {

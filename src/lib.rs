@@ -1,14 +1,10 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-extern crate self as lagrangian;
-
 pub use lagrangian_derive::lagrangian;
 pub use lagrangian_runtime as runtime;
 pub use lagrangian_runtime::{MassMatrixError, System};
 pub use nalgebra;
-
-pub mod models;
 
 #[doc(hidden)]
 pub mod __private {

@@ -1,16 +1,14 @@
-//! The brick-rod job end to end through `app::run`: the files it writes, the
+//! The brick-rod job end to end through `brick_rod::run`: the files it writes, the
 //! CSV's exact shape, the summary's figures, and every kind of bad scenario
 //! refused with the field named and nothing left in the output directory.
 
 mod support;
 
-#[allow(dead_code)]
-#[path = "../examples/brick_rod/app.rs"]
-mod app;
+use lagrangian_jobs::brick_rod;
 
 use std::path::{Path, PathBuf};
 
-use app::{AppError, Options};
+use brick_rod::{AppError, Options};
 use support::Cleanup;
 
 /// A fresh, not yet existing path under the system temp dir.
@@ -52,7 +50,7 @@ fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
 fn default_run_writes_both_profiles_and_summarizes_them() {
     let out = temp_path("default");
     let _cleanup = Cleanup(vec![out.clone()]);
-    let summary = app::run(&Options {
+    let summary = brick_rod::run(&Options {
         scenario: None,
         out: out.clone(),
     })
@@ -86,7 +84,7 @@ fn default_run_writes_both_profiles_and_summarizes_them() {
 
     for name in ["bang-coast-bang", "swing-free"] {
         let (header, rows) = read_csv(&out.join(format!("{name}.csv")));
-        assert_eq!(header, app::CSV_COLUMNS.join(","));
+        assert_eq!(header, brick_rod::CSV_COLUMNS.join(","));
         assert_eq!(rows.len(), 2001, "20 s / 0.01 s + 1 rows");
         assert_eq!(rows.last().unwrap()[0], 20.0);
     }
@@ -105,7 +103,10 @@ fn default_run_writes_both_profiles_and_summarizes_them() {
         assert!(s.max_energy_balance <= 1e-9, "{s:?}");
         assert!(s.momentum_drift.unwrap() <= 1e-10, "{s:?}");
         // The same rigid-body distance, 4 m, within the residual motion.
-        assert!((s.final_x - app::DEFAULT_DISTANCE).abs() < 0.3, "{s:?}");
+        assert!(
+            (s.final_x - brick_rod::DEFAULT_DISTANCE).abs() < 0.3,
+            "{s:?}"
+        );
         assert!(s.stats[0].steps > 0 && s.stats[0].rhs_evaluations > 0);
     }
     assert!(summary.swing_ratio().unwrap() >= 50.0, "{text}");
@@ -134,7 +135,7 @@ fn scenario_csv_has_the_exact_header_and_one_row_per_output_time() {
     );
     let out = temp_path("short");
     let _cleanup = Cleanup(vec![dir, out.clone()]);
-    let summary = app::run(&Options {
+    let summary = brick_rod::run(&Options {
         scenario: Some(file),
         out: out.clone(),
     })
@@ -174,7 +175,7 @@ fn assert_refused(text: &str, field: &str, contains: &str) {
     std::fs::create_dir_all(&empty_out).unwrap();
     let _cleanup = Cleanup(vec![dir, missing_out.clone(), empty_out.clone()]);
     for out in [&missing_out, &empty_out] {
-        let e = app::run(&Options {
+        let e = brick_rod::run(&Options {
             scenario: Some(file.clone()),
             out: out.clone(),
         })
@@ -240,7 +241,7 @@ fn swing_free_distance_too_short_for_the_thrust_is_refused() {
 #[test]
 fn missing_scenario_file_is_refused() {
     let out = temp_path("no-file");
-    let e = app::run(&Options {
+    let e = brick_rod::run(&Options {
         scenario: Some(PathBuf::from("no/such/scenario.toml")),
         out: out.clone(),
     })
@@ -262,7 +263,7 @@ fn failed_integration_names_the_time_and_leaves_no_file() {
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("keep.txt"), "not ours").unwrap();
     let _cleanup = Cleanup(vec![dir, out.clone()]);
-    let e = app::run(&Options {
+    let e = brick_rod::run(&Options {
         scenario: Some(file),
         out: out.clone(),
     })

@@ -6,8 +6,8 @@
 //! run with `--nocapture` to print them.
 
 use lagrangian::System;
-use lagrangian::models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler, hand_written};
 use lagrangian::nalgebra::{DMatrix, Matrix3, SMatrix, Vector2, Vector3};
+use lagrangian_models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler, hand_written};
 
 mod support;
 use support::SplitMix64;

@@ -6,16 +6,15 @@
 //! periods are the ones of `brick-rod.md`.
 //!
 //! Every run uses DOPRI5 at rtol 1e-12, atol 1e-14 over 20 s, sampled every
-//! 0.01 s (the job's defaults, [`app::DEFAULT_RTOL`], [`app::DEFAULT_ATOL`]).
+//! 0.01 s (the job's defaults, [`scenario::DEFAULT_RTOL`](brick_rod::scenario::DEFAULT_RTOL),
+//! [`scenario::DEFAULT_ATOL`](brick_rod::scenario::DEFAULT_ATOL)).
 
-#[allow(dead_code)]
-#[path = "../examples/brick_rod/app.rs"]
-mod app;
+use lagrangian_jobs::brick_rod;
 
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, NewtonEuler};
 use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::trajectory::Trajectory;
 use lagrangian::runtime::{BangCoastBang, Recorder, Sample};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, NewtonEuler};
 
 /// One default profile, integrated with all three models.
 struct Runs {
@@ -28,17 +27,19 @@ struct Runs {
 
 /// The default profiles, then the same at 1 N per thruster and 4 m.
 fn all_runs() -> Vec<Runs> {
-    let mut jobs = app::default_jobs();
-    jobs.extend(app::jobs_with(1.0, 4.0, "-1N"));
+    let mut jobs = brick_rod::default_jobs();
+    jobs.extend(brick_rod::jobs_with(1.0, 4.0, "-1N"));
     runs_of(jobs)
 }
 
-fn runs_of(jobs: Vec<app::Job>) -> Vec<Runs> {
+fn runs_of(jobs: Vec<brick_rod::Job>) -> Vec<Runs> {
     jobs.into_iter()
         .map(|job| {
-            let input = app::build_profile(&job.name, &job.scenario).unwrap().input;
+            let input = brick_rod::build_profile(&job.name, &job.scenario)
+                .unwrap()
+                .input;
             let s = &job.scenario;
-            let solver = app::solver(&s.simulation).unwrap();
+            let solver = s.simulation.solver().unwrap();
             let p = s.parameters;
             let (q0, v0) = (Vector3::from(s.initial.q()), Vector3::from(s.initial.v()));
             let generated = BrickRods::from(p);
@@ -187,14 +188,16 @@ fn energy_balance_stays_at_round_off() {
 /// whole number of periods (default profiles, 0.25 N).
 #[test]
 fn swing_free_leaves_at_least_50_times_less_swing() {
-    let runs = runs_of(app::default_jobs());
+    let runs = runs_of(brick_rod::default_jobs());
     let [bang, free] = [&runs[0], &runs[1]];
     assert_eq!(
         (bang.name.as_str(), free.name.as_str()),
         ("bang-coast-bang", "swing-free")
     );
     assert_eq!(bang.input.thrust(), free.input.thrust());
-    let period = app::periods(&BrickRodParams::default()).unwrap().symmetric;
+    let period = brick_rod::periods(&BrickRodParams::default())
+        .unwrap()
+        .symmetric;
     let cycles = bang.input.burn() / period;
     assert!(
         (cycles - cycles.round()).abs() > 0.2,
@@ -212,7 +215,7 @@ fn swing_free_leaves_at_least_50_times_less_swing() {
     // For the record: at 1 N the rods reach 0.28 rad, the period's amplitude
     // dependence leaves ~1.7e-2 rad per swing-free pulse, and the ratio
     // depends on how the two pulses' residuals combine (not asserted).
-    let big = runs_of(app::jobs_with(1.0, 4.0, "-1N"));
+    let big = runs_of(brick_rod::jobs_with(1.0, 4.0, "-1N"));
     let (a, b) = (residual_swing(&big[0]), residual_swing(&big[1]));
     eprintln!(
         "at 1 N, 4 m: bang-coast-bang {a:.4e} rad, swing-free {b:.4e} rad, ratio {:.1}",
@@ -226,7 +229,7 @@ fn swing_free_leaves_at_least_50_times_less_swing() {
 #[test]
 fn mode_periods_of_the_default_parameters() {
     let p = BrickRodParams::default();
-    let periods = app::periods(&p).unwrap();
+    let periods = brick_rod::periods(&p).unwrap();
     eprintln!(
         "symmetric {:.6} s, antisymmetric {:.6} s",
         periods.symmetric, periods.antisymmetric

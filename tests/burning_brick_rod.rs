@@ -13,8 +13,8 @@
 //! with J1 = ∂J/∂mr = (4 l² + 3 r²) / 12, and f = f_brick-rod(mr(t)) − ∂p/∂t.
 //! The forces stay in the `power` form.
 
-use lagrangian::models::brick_rod::BurningBrickRods;
 use lagrangian::nalgebra::{SVector, Vector3};
+use lagrangian_models::brick_rod::BurningBrickRods;
 
 mod support;
 use support::SplitMix64;
@@ -114,7 +114,7 @@ fn zero_rate_is_the_brick_rod() {
         rate: 0.0,
         g: 9.81,
     };
-    let b = lagrangian::models::brick_rod::BrickRods::default();
+    let b = lagrangian_models::brick_rod::BrickRods::default();
     let q = Vector3::new(0.3, -0.4, 0.9);
     let v = Vector3::new(1.0, 2.0, -0.5);
     let u = SVector::<f64, 2>::new(0.7, -0.2);

@@ -10,9 +10,9 @@
 //!   rods' centres of mass) against its Q and f derived by hand.
 
 use lagrangian::lagrangian;
-use lagrangian::models::brick_rod::DampedBrickRods;
 use lagrangian::nalgebra::{SVector, Vector3};
 use lagrangian::runtime::Solver;
+use lagrangian_models::brick_rod::DampedBrickRods;
 
 mod support;
 use support::SplitMix64;

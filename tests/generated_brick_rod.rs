@@ -9,8 +9,8 @@
 //! while any wrong term, coefficient or sign shows up as an O(1) error.
 
 use lagrangian::System;
-use lagrangian::models::brick_rod::{self, BrickRodParams, BrickRods, HandWritten};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
+use lagrangian_models::brick_rod::{self, BrickRodParams, BrickRods, HandWritten};
 
 mod support;
 use support::SplitMix64;

@@ -15,11 +15,11 @@
 //! - The brick-rod's two swing frequencies from the eigenvalues of A at rest
 //!   against the closed forms of `brick-rod.md`.
 
-use lagrangian::models::brick_rod::BrickRods;
 use lagrangian::nalgebra::{DMatrix, SVector, Vector3};
 use lagrangian::runtime::linearize::{finite_difference_jacobians, linearize};
 use lagrangian::runtime::modal::DEFAULT_RELATIVE_STEP;
 use lagrangian::{System, lagrangian};
+use lagrangian_models::brick_rod::BrickRods;
 
 mod support;
 use support::SplitMix64;

@@ -2,17 +2,11 @@
 //! elastic pendulum, against analytic results (their equations of motion are
 //! checked against hand derivations in tests/textbook_systems.rs).
 
-#[allow(dead_code)]
-#[path = "../examples/double_pendulum.rs"]
-mod double_pendulum;
+use lagrangian_models::double_pendulum;
 
-#[allow(dead_code)]
-#[path = "../examples/cart_pole.rs"]
-mod cart_pole;
+use lagrangian_models::cart_pole;
 
-#[allow(dead_code)]
-#[path = "../examples/elastic_pendulum.rs"]
-mod elastic_pendulum;
+use lagrangian_models::elastic_pendulum;
 
 use lagrangian::nalgebra::{SVector, Vector2};
 use lagrangian::runtime::{Solver, linearize, modal};

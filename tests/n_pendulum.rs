@@ -23,8 +23,8 @@
 //! error at least. The largest error seen at each N is printed
 //! (`cargo test --test n_pendulum -- --nocapture`).
 
-use lagrangian::models::n_pendulum::{Pendulum2, Pendulum5, Pendulum10, Pendulum20};
 use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian_models::n_pendulum::{Pendulum2, Pendulum5, Pendulum10, Pendulum20};
 
 mod support;
 use support::SplitMix64;

@@ -1,7 +1,7 @@
 //! Robustness of the runtime and the main job: every bad run ends in an error
 //! whose message says what went wrong and when, and leaves no file behind.
 //!
-//! One test per case, through the main job's [`app::run`] where a scenario can
+//! One test per case, through the main job's [`brick_rod::run`] where a scenario can
 //! express the case, and through the runtime API. Each test prints its
 //! message (`cargo test --test robustness -- --nocapture` shows them all).
 //!
@@ -12,13 +12,11 @@
 
 mod support;
 
-#[allow(dead_code)]
-#[path = "../examples/brick_rod/app.rs"]
-mod app;
+use lagrangian_jobs::brick_rod;
 
 use std::path::{Path, PathBuf};
 
-use app::{AppError, Options};
+use brick_rod::{AppError, Options};
 use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::integrate::Method;
 use lagrangian::runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
@@ -70,7 +68,7 @@ fn failing_run(tag: &str, simulation: &str) -> AppError {
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("keep.txt"), "not ours").unwrap();
     let _cleanup = Cleanup(vec![dir]);
-    let e = app::run(&Options {
+    let e = brick_rod::run(&Options {
         scenario: Some(file),
         out: out.clone(),
     })
@@ -250,7 +248,8 @@ fn blow_up_is_reported_through_the_job() {
 }
 
 // ---------------------------------------------------------------------------
-// Bad options: t_end ≤ 0, dt = 0, rtol = 0, output_dt > t_end
+// Bad options: t_end ≤ 0, dt = 0, rtol = 0, output_dt > t_end. The job refuses
+// them with the runtime's own message (its builder checks them), at the field.
 
 /// A scenario error naming `field`.
 fn assert_refused_field(e: &AppError, field: &str, contains: &str) {
@@ -262,9 +261,17 @@ fn assert_refused_field(e: &AppError, field: &str, contains: &str) {
 #[test]
 fn t_end_not_positive_is_refused_by_the_job() {
     let e = failing_run("t-end-zero", "t_end = 0.0\n");
-    assert_refused_field(&e, "simulation.t_end", "must be positive, got 0");
+    assert_refused_field(
+        &e,
+        "simulation.t_end",
+        "t_end = 0 must be greater than t0 = 0",
+    );
     let e = failing_run("t-end-negative", "t_end = -1.0\n");
-    assert_refused_field(&e, "simulation.t_end", "must be positive, got -1");
+    assert_refused_field(
+        &e,
+        "simulation.t_end",
+        "t_end = -1 must be greater than t0 = 0",
+    );
 }
 
 #[test]
@@ -279,7 +286,7 @@ fn t_end_not_after_t0_is_refused_by_the_runtime() {
 #[test]
 fn zero_dt_is_refused_by_the_job() {
     let e = failing_run("dt-zero", "integrator = \"rk4\"\ndt = 0.0\n");
-    assert_refused_field(&e, "simulation.dt", "must be positive, got 0");
+    assert_refused_field(&e, "simulation.dt", "must be positive and finite, got 0");
 }
 
 #[test]
@@ -300,7 +307,11 @@ fn zero_dt_is_refused_by_the_runtime() {
 #[test]
 fn zero_rtol_is_refused_by_the_job() {
     let e = failing_run("rtol-zero", "rtol = 0.0\n");
-    assert_refused_field(&e, "simulation.rtol", "must be positive, got 0");
+    assert_refused_field(
+        &e,
+        "simulation.rtol",
+        "at least 2.220446049250313e-16, got 0",
+    );
 }
 
 #[test]
@@ -405,7 +416,7 @@ fn out_under_a_regular_file_is_refused_by_the_job() {
     let (dir, file) = regular_file("out-under-file");
     let _cleanup = Cleanup(vec![dir.clone()]);
     let out = file.join("out");
-    let e = app::run(&Options {
+    let e = brick_rod::run(&Options {
         scenario: None,
         out: out.clone(),
     })
@@ -427,7 +438,7 @@ fn out_under_a_regular_file_is_refused_by_the_job() {
 #[test]
 fn out_in_procfs_is_refused_by_the_job() {
     let out = PathBuf::from("/proc/self");
-    let e = app::run(&Options {
+    let e = brick_rod::run(&Options {
         scenario: None,
         out: out.clone(),
     })
@@ -501,14 +512,20 @@ fn csv_rename_failure_leaves_no_temp_file() {
 #[test]
 fn long_run_keeps_a_bounded_number_of_rows() {
     let text = format!("{PROFILE}[simulation]\nt_end = 200.0\noutput_dt = 0.001\n");
-    let scenario = app::scenario::Scenario::from_toml_str(&text, "long").unwrap();
-    let profile = app::build_profile("long", &scenario).unwrap();
-    let runs = app::simulate("long", &scenario, &profile.input, None).unwrap();
+    let scenario = brick_rod::scenario::Scenario::from_toml_str(&text, "long").unwrap();
+    let profile = brick_rod::build_profile("long", &scenario).unwrap();
+    let runs = brick_rod::simulate("long", &scenario, &profile.input, None).unwrap();
     assert_eq!(runs.samples, 200_001);
     assert_eq!(runs.stats[0].outputs, 200_001);
     let kept = runs.generated.len();
-    assert!(kept as u64 <= app::MAX_PLOT_ROWS + 1, "{kept} rows kept");
-    assert!(kept as u64 >= app::MAX_PLOT_ROWS / 2, "{kept} rows kept");
+    assert!(
+        kept as u64 <= brick_rod::MAX_PLOT_ROWS + 1,
+        "{kept} rows kept"
+    );
+    assert!(
+        kept as u64 >= brick_rod::MAX_PLOT_ROWS / 2,
+        "{kept} rows kept"
+    );
     assert_eq!(runs.generated.last().unwrap().t, 200.0);
     for d in [&runs.hand_written, &runs.newton_euler] {
         assert_eq!((d.theta.len(), d.x.len()), (kept, kept));

@@ -1,14 +1,14 @@
-//! The scenario format of the brick-rod example: every shipped scenario parses,
+//! The scenario format of the brick-rod job: every shipped scenario parses,
 //! and every kind of bad file is refused with an error naming the file and the
 //! field.
 
-#[path = "../examples/brick_rod/scenario.rs"]
-mod scenario;
-
 use std::path::Path;
 
-use lagrangian::models::brick_rod::BrickRodParams;
-use scenario::{Integrator, Profile, Scenario, ScenarioErrorKind, SwingFreeCoast};
+use lagrangian::runtime::integrate::Method;
+use lagrangian_jobs::brick_rod::scenario::{
+    self, Profile, Scenario, ScenarioErrorKind, SwingFreeCoast,
+};
+use lagrangian_models::brick_rod::BrickRodParams;
 
 const SHIPPED: [&str; 5] = [
     "default.toml",
@@ -53,11 +53,12 @@ fn default_scenario_is_the_defaults() {
     assert_eq!(d.simulation.t_end, scenario::DEFAULT_T_END);
     assert_eq!(d.simulation.output_dt, scenario::DEFAULT_OUTPUT_DT);
     assert_eq!(
-        d.simulation.integrator,
-        Integrator::Dopri5 {
-            rtol: scenario::DEFAULT_RTOL,
-            atol: scenario::DEFAULT_ATOL
-        }
+        d.simulation.method,
+        Method::dopri5(scenario::DEFAULT_RTOL, scenario::DEFAULT_ATOL)
+    );
+    assert_eq!(
+        d.simulation.max_steps,
+        lagrangian::runtime::integrate::DEFAULT_MAX_STEPS
     );
 }
 
@@ -85,10 +86,7 @@ fn shipped_scenarios_say_what_their_names_say() {
     let off = shipped("off-rest-start.toml");
     assert_eq!(off.initial.q(), [0.0, 0.3, -0.2]);
     assert_eq!(off.initial.v(), [0.1, 0.5, 0.0]);
-    assert_eq!(
-        off.simulation.integrator,
-        Integrator::GaussLegendre { dt: 0.001 }
-    );
+    assert_eq!(off.simulation.method, Method::GaussLegendre { dt: 0.001 });
 }
 
 #[test]
@@ -101,7 +99,7 @@ fn good_variants_parse() {
     );
     assert_eq!(s.parameters.mb, 3.0);
     assert_eq!(s.profile.thrust(), -2.0);
-    assert_eq!(s.simulation.integrator, Integrator::Rk4 { dt: 0.01 });
+    assert_eq!(s.simulation.method, Method::Rk4 { dt: 0.01 });
     ok("[profile]\nkind = \"swing-free\"\nthrust = 0.0\ncoast = 0.0\nperiods = 3\n");
     // A negative distance parses: its feasibility is the profile builder's business.
     ok("[profile]\nkind = \"swing-free\"\nthrust = 1.0\ndistance = -4.0\n");
@@ -276,12 +274,12 @@ const BAD: &[(&str, &str, &str)] = &[
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nt_end = 0.0\n",
         "simulation.t_end",
-        "must be positive",
+        "must be greater than t0 = 0",
     ),
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nt_end = -5.0\n",
         "simulation.t_end",
-        "must be positive",
+        "must be greater than t0 = 0",
     ),
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nt_end = inf\n",
@@ -301,7 +299,7 @@ const BAD: &[(&str, &str, &str)] = &[
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nrtol = 0.0\n",
         "simulation.rtol",
-        "must be positive",
+        "must be finite and at least",
     ),
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nrtol = 1e-20\n",
@@ -311,7 +309,7 @@ const BAD: &[(&str, &str, &str)] = &[
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\natol = -1e-12\n",
         "simulation.atol",
-        "must be positive",
+        "must be finite and non-negative",
     ),
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\ndt = 0.01\n",

@@ -7,12 +7,10 @@
 //! amplitude-dependent period, ∝ amplitude². A bang-coast-bang's residual is
 //! already there in the linear limit and goes as thrust.
 
-#[allow(dead_code)]
-#[path = "../examples/thrust_sweep.rs"]
-mod thrust_sweep;
+use lagrangian_jobs::thrust_sweep;
 
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods};
 use lagrangian::runtime::SwingFree;
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 use thrust_sweep::{Kind, log_log_slope, run_point, sweep};
 
 fn sci(v: &[f64]) -> String {

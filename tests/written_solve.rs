@@ -7,10 +7,10 @@
 mod support;
 
 use lagrangian::lagrangian;
-use lagrangian::models::brick_rod::BrickRods;
-use lagrangian::models::n_pendulum::{Pendulum3, Pendulum20};
 use lagrangian::nalgebra::{SMatrix, SVector};
 use lagrangian::runtime::{MassMatrixError, System, solve_spd};
+use lagrangian_models::brick_rod::BrickRods;
+use lagrangian_models::n_pendulum::{Pendulum3, Pendulum20};
 use support::SplitMix64;
 
 /// A point in the plane in polar coordinates, with a radial thrust: M =

@@ -12,8 +12,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use lagrangian::System;
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 use lagrangian_bench::brick_rod_states;
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 
 const STATES: usize = 64;
 

@@ -1,4 +1,4 @@
-//! The generated N-link pendulums (`lagrangian::models::n_pendulum`, also
+//! The generated N-link pendulums (`lagrangian_models::n_pendulum`, also
 //! what `tests/n_pendulum.rs` checks) for N = 2, 3, 5, 10, 20, and the fixed parameters
 //! and states they are evaluated at, shared by `benches/npendulum.rs` and the
 //! `instructions` binary.
@@ -7,7 +7,7 @@ use lagrangian::nalgebra::SVector;
 
 use crate::npendulum_closed::ClosedPendulum;
 
-pub use lagrangian::models::n_pendulum::{Pendulum2, Pendulum3, Pendulum5, Pendulum10, Pendulum20};
+pub use lagrangian_models::n_pendulum::{Pendulum2, Pendulum3, Pendulum5, Pendulum10, Pendulum20};
 
 /// The closed-form baseline's parameters, for the generated system.
 macro_rules! from_closed {

@@ -10,7 +10,7 @@ use std::time::Instant;
 #[path = "../tests/common/pendulum.rs"]
 mod pendulum;
 
-/// The brick-rod of `src/models/brick_rod/generated.rs`, with symbolic
+/// The brick-rod of `models/src/brick_rod/generated.rs`, with symbolic
 /// Jacobians as declared there.
 #[path = "../tests/common/brick_rod.rs"]
 mod brick_rod;

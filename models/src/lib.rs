@@ -1,9 +1,22 @@
-//! Reference models written by hand, against which the `#[lagrangian]`-generated
-//! systems are verified, and the generated systems the tests and benchmarks
-//! share.
+//! The systems the project's tests, examples and benchmarks share, kept out
+//! of the `lagrangian` facade so that its users never compile them (the
+//! 20-link pendulum alone costs about a second in release):
 //!
-//! Each model implements [`System`](crate::System), so the runtime integrates it
-//! exactly like a generated one.
+//! - [`brick_rod`]: the generated [`BrickRods`](brick_rod::BrickRods) and the
+//!   reference models written by hand against which it is verified
+//!   ([`HandWritten`](brick_rod::HandWritten), the equations of
+//!   `brick-rod.md`, and [`NewtonEuler`](brick_rod::NewtonEuler)), with the
+//!   damped and burning variants;
+//! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
+//! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
+//!   the examples of the same names, with the runs they print.
+//!
+//! Each model implements [`System`](lagrangian::System), so the runtime
+//! integrates it exactly like a generated one.
+#![warn(missing_docs)]
 
 pub mod brick_rod;
+pub mod cart_pole;
+pub mod double_pendulum;
+pub mod elastic_pendulum;
 pub mod n_pendulum;

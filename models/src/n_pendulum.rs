@@ -3,7 +3,7 @@
 //! against the closed form and `benches/` measures against SymPy, CasADi and
 //! a hand-written baseline.
 
-use crate::lagrangian;
+use lagrangian::lagrangian;
 
 /// Stamps out one N-link pendulum: N is a compile-time constant, so each N
 /// is its own struct.
@@ -23,7 +23,6 @@ macro_rules! n_pendulum {
             }),
             kinetic = sum(0..N, |i| 0.5 * m[i] * dt(p[i]).norm_squared()),
             potential = sum(0..N, |i| m[i] * g * p[i][1]),
-            crate = crate,
         )]
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct $name {

@@ -27,8 +27,8 @@
 use std::hint::black_box;
 
 use lagrangian::System;
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 
 type V3 = SVector<f64, 3>;
 type V2 = SVector<f64, 2>;

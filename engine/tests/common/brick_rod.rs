@@ -1,14 +1,14 @@
 //! The brick-rod declaration, read from the library's own
-//! `src/models/brick_rod/generated.rs` (so there is no copy to drift), for
+//! `models/src/brick_rod/generated.rs` (so there is no copy to drift), for
 //! `tests/brick_rod_expansion.rs` and `examples/npendulum_expand.rs`.
 
 use proc_macro2::TokenStream;
 use quote::ToTokens;
 
-/// The attribute's tokens (with its `crate = crate` and `jacobians` keys, as
+/// The attribute's tokens (with its `jacobians` key, as
 /// the library declares it) and the struct's, without the attribute.
 pub fn brick_rod() -> (TokenStream, TokenStream) {
-    let src = include_str!("../../../src/models/brick_rod/generated.rs");
+    let src = include_str!("../../../models/src/brick_rod/generated.rs");
     let file = syn::parse_file(src).expect("generated.rs parses");
     for item in file.items {
         if let syn::Item::Struct(mut s) = item {
@@ -22,5 +22,5 @@ pub fn brick_rod() -> (TokenStream, TokenStream) {
             return (list.tokens, s.into_token_stream());
         }
     }
-    panic!("no `#[lagrangian]` struct in src/models/brick_rod/generated.rs")
+    panic!("no `#[lagrangian]` struct in models/src/brick_rod/generated.rs")
 }

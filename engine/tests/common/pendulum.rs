@@ -1,5 +1,5 @@
 //! The planar N-link pendulum of point masses in the indexed syntax, as
-//! `src/models/n_pendulum.rs` declares it, shared by `tests/indexed.rs`,
+//! `models/src/n_pendulum.rs` declares it, shared by `tests/indexed.rs`,
 //! `tests/solve.rs` and `examples/npendulum_expand.rs`.
 
 use proc_macro2::TokenStream;

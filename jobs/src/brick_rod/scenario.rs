@@ -1,4 +1,4 @@
-//! Scenario files of the brick-rod example: what to simulate, read from TOML.
+//! Scenario files of the brick-rod job: what to simulate, read from TOML.
 //!
 //! ```toml
 //! [parameters]   # BrickRodParams; every field optional, defaults from brick-rod.md
@@ -28,8 +28,8 @@
 //! [simulation]   # every field optional
 //! t_end = 20.0          # s, default 20
 //! integrator = "dopri5" # "dopri5" (default), "rk4" or "gauss-legendre"
-//! rtol = 1e-10          # dopri5 only, default 1e-10
-//! atol = 1e-12          # dopri5 only, default 1e-12
+//! rtol = 1e-12          # dopri5 only, default 1e-12
+//! atol = 1e-14          # dopri5 only, default 1e-14
 //! # dt = 1e-3           # s, fixed step: required by rk4 and gauss-legendre, refused by dopri5
 //! output_dt = 0.01      # s, sampling interval of the output, default 0.01
 //! max_steps = 10000000  # step budget of each model's run (accepted plus rejected
@@ -48,10 +48,13 @@
 //!   swing-free with exactly one of `distance` and `coast`; no field that the
 //!   chosen `kind` does not use (`burn` in swing-free, `periods` or `distance` in
 //!   bang-coast-bang);
-//! - `t_end` positive; `output_dt` positive and at most `t_end`; `rtol` at least
-//!   [`MIN_RTOL`] and below 1, `atol` positive; `dt` positive and at most `t_end`;
-//!   `dt` only with a fixed-step integrator (and then required), `rtol` and
-//!   `atol` only with dopri5; `max_steps` a whole number ≥ 1.
+//! - `dt` only with a fixed-step integrator (and then required), `rtol` and
+//!   `atol` only with dopri5; `output_dt` and `dt` at most `t_end`;
+//! - the integration settings as the runtime's [`SolverBuilder::build`] checks
+//!   them (the one place these rules live): `t_end` positive, `output_dt` and
+//!   `dt` positive, `rtol` at least
+//!   [`MIN_RTOL`](lagrangian::runtime::integrate::MIN_RTOL), `atol` not negative,
+//!   `max_steps` at least 1.
 //!
 //! Whether a swing-free `distance` can be reached with the given thrust (it needs
 //! a non-negative coast) is checked when the profile is built, not here.
@@ -59,24 +62,25 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use lagrangian::models::brick_rod::BrickRodParams;
+use lagrangian::runtime::SimError;
+use lagrangian::runtime::integrate::{
+    DEFAULT_MAX_STEPS, Method, MethodKind, Solver, SolverBuilder,
+};
+use lagrangian_models::brick_rod::BrickRodParams;
 use serde::Deserialize;
 
 /// Default end time of the simulation (s).
 pub const DEFAULT_T_END: f64 = 20.0;
-/// Default relative tolerance of dopri5.
-pub const DEFAULT_RTOL: f64 = 1e-10;
-/// Default absolute tolerance of dopri5.
-pub const DEFAULT_ATOL: f64 = 1e-12;
+/// Default relative tolerance of dopri5, in a scenario file and in the two
+/// default profiles alike: DOPRI5's global error over the 20 s runs is then of
+/// order 1e-12, far below the 1e-10 the model comparison must resolve (at
+/// 1e-10 the integration error would be of the size of what is compared).
+pub const DEFAULT_RTOL: f64 = 1e-12;
+/// Default absolute tolerance of dopri5: [`DEFAULT_RTOL`] times 1e-2, for
+/// states that pass through zero (angles, velocities of order 0.1 to 1).
+pub const DEFAULT_ATOL: f64 = 1e-14;
 /// Default sampling interval of the output (s).
 pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
-/// Default step budget of each model's run: accepted plus rejected steps (the
-/// runtime's default).
-pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
-/// The smallest accepted `rtol`: ten units of round-off, below which an
-/// explicit integrator in f64 cannot control its error.
-pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
-
 /// A checked scenario: parameters, initial state, thrust profile, integration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -183,33 +187,43 @@ pub struct Simulation {
     /// End time (s); the simulation starts at t = 0.
     pub t_end: f64,
     /// The integrator and its settings.
-    pub integrator: Integrator,
+    pub method: Method,
     /// Sampling interval of the output (s).
     pub output_dt: f64,
     /// Step budget of each model's run, accepted plus rejected steps (≥ 1).
     pub max_steps: u64,
 }
 
-/// The integrator and its settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Integrator {
-    /// Dormand–Prince 5(4), adaptive.
-    Dopri5 {
-        /// Relative tolerance.
-        rtol: f64,
-        /// Absolute tolerance.
-        atol: f64,
-    },
-    /// Classical Runge–Kutta, fixed step.
-    Rk4 {
-        /// Step (s).
-        dt: f64,
-    },
-    /// Gauss–Legendre (implicit, symplectic), fixed step.
-    GaussLegendre {
-        /// Step (s).
-        dt: f64,
-    },
+impl Default for Simulation {
+    /// What a scenario file without a `[simulation]` table runs, and the
+    /// default profiles: dopri5 at [`DEFAULT_RTOL`] and [`DEFAULT_ATOL`] for
+    /// [`DEFAULT_T_END`], sampled every [`DEFAULT_OUTPUT_DT`], with the
+    /// runtime's [`DEFAULT_MAX_STEPS`].
+    fn default() -> Self {
+        Simulation {
+            t_end: DEFAULT_T_END,
+            method: Method::dopri5(DEFAULT_RTOL, DEFAULT_ATOL),
+            output_dt: DEFAULT_OUTPUT_DT,
+            max_steps: DEFAULT_MAX_STEPS,
+        }
+    }
+}
+
+impl Simulation {
+    /// The solver of these settings, from t = 0 to `t_end`, as the runtime's
+    /// [`SolverBuilder::build`] checks them.
+    pub fn solver(&self) -> Result<Solver, SimError> {
+        self.builder().build()
+    }
+
+    /// The runtime's builder with these settings.
+    pub fn builder(&self) -> SolverBuilder {
+        Solver::builder()
+            .method(self.method)
+            .t_span(0.0, self.t_end)
+            .output_dt(self.output_dt)
+            .max_steps(self.max_steps)
+    }
 }
 
 /// Why a scenario could not be read.
@@ -380,36 +394,26 @@ struct RawProfile {
     distance: Option<f64>,
 }
 
-#[derive(Deserialize, Clone, Copy, PartialEq, Default)]
-#[serde(rename_all = "kebab-case")]
-enum IntegratorKind {
-    #[default]
-    Dopri5,
-    Rk4,
-    GaussLegendre,
-}
-
-impl IntegratorKind {
-    fn name(self) -> &'static str {
-        match self {
-            IntegratorKind::Dopri5 => "dopri5",
-            IntegratorKind::Rk4 => "rk4",
-            IntegratorKind::GaussLegendre => "gauss-legendre",
-        }
-    }
-}
-
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct RawSimulation {
     t_end: Option<f64>,
-    #[serde(default)]
-    integrator: IntegratorKind,
+    #[serde(default, deserialize_with = "method_kind")]
+    integrator: Option<MethodKind>,
     rtol: Option<f64>,
     atol: Option<f64>,
     dt: Option<f64>,
     output_dt: Option<f64>,
-    max_steps: Option<i64>,
+    max_steps: Option<u64>,
+}
+
+/// The runtime's integrator names, as an unknown variant of an enum would be
+/// refused.
+fn method_kind<'de, D: serde::Deserializer<'de>>(de: D) -> Result<Option<MethodKind>, D::Error> {
+    let name = String::deserialize(de)?;
+    name.parse()
+        .map(Some)
+        .map_err(|_| serde::de::Error::unknown_variant(&name, &MethodKind::NAMES))
 }
 
 fn parse(source: &str) -> Result<RawScenario, ScenarioErrorKind> {
@@ -452,30 +456,11 @@ fn finite(field: &str, value: f64) -> Result<f64, Invalid> {
     }
 }
 
-fn positive(field: &str, value: f64) -> Result<f64, Invalid> {
-    if finite(field, value)? > 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(field, format!("must be positive, got {value}")))
-    }
-}
-
 fn non_negative(field: &str, value: f64) -> Result<f64, Invalid> {
     if finite(field, value)? >= 0.0 {
         Ok(value)
     } else {
         Err(invalid(field, format!("must not be negative, got {value}")))
-    }
-}
-
-fn at_most_t_end(field: &str, value: f64, t_end: f64) -> Result<f64, Invalid> {
-    if positive(field, value)? <= t_end {
-        Ok(value)
-    } else {
-        Err(invalid(
-            field,
-            format!("must not exceed simulation.t_end = {t_end}, got {value}"),
-        ))
     }
 }
 
@@ -589,71 +574,73 @@ impl RawProfile {
 }
 
 impl RawSimulation {
+    /// The scenario's own rules (which settings go with which integrator, and
+    /// the intervals within the run), then the runtime's checks of the
+    /// settings, each error named by its field.
     fn check(self) -> Result<Simulation, Invalid> {
-        let t_end = positive("simulation.t_end", self.t_end.unwrap_or(DEFAULT_T_END))?;
-        let output_dt = at_most_t_end(
-            "simulation.output_dt",
-            self.output_dt.unwrap_or(DEFAULT_OUTPUT_DT),
-            t_end,
-        )?;
-        let max_steps = match self.max_steps {
-            None => DEFAULT_MAX_STEPS,
-            Some(n) if n >= 1 => n as u64,
-            Some(n) => {
+        let defaults = Simulation::default();
+        let t_end = self.t_end.unwrap_or(defaults.t_end);
+        let kind = self.integrator.unwrap_or(MethodKind::Dopri5);
+        let name = kind.name();
+        let method = if kind.is_adaptive() {
+            if self.dt.is_some() {
                 return Err(invalid(
-                    "simulation.max_steps",
-                    format!("must be a whole number of at least 1, got {n}"),
+                    "simulation.dt",
+                    format!(
+                        "only applies to the fixed-step integrators; {name} chooses its own \
+                         steps from rtol and atol"
+                    ),
                 ));
             }
-        };
-        let name = self.integrator.name();
-        let integrator = match self.integrator {
-            IntegratorKind::Dopri5 => {
-                if self.dt.is_some() {
+            Method::dopri5(
+                self.rtol.unwrap_or(DEFAULT_RTOL),
+                self.atol.unwrap_or(DEFAULT_ATOL),
+            )
+        } else {
+            for (field, value) in [("rtol", self.rtol), ("atol", self.atol)] {
+                if value.is_some() {
                     return Err(invalid(
-                        "simulation.dt",
-                        "only applies to the fixed-step integrators (\"rk4\", \
-                         \"gauss-legendre\"); dopri5 chooses its own steps from rtol and atol",
+                        &format!("simulation.{field}"),
+                        format!("only applies to dopri5, not to the fixed-step \"{name}\""),
                     ));
                 }
-                let rtol = positive("simulation.rtol", self.rtol.unwrap_or(DEFAULT_RTOL))?;
-                if !(MIN_RTOL..1.0).contains(&rtol) {
-                    return Err(invalid(
-                        "simulation.rtol",
-                        format!("must be at least {MIN_RTOL:e} and below 1, got {rtol:e}"),
-                    ));
-                }
-                let atol = positive("simulation.atol", self.atol.unwrap_or(DEFAULT_ATOL))?;
-                Integrator::Dopri5 { rtol, atol }
             }
-            IntegratorKind::Rk4 | IntegratorKind::GaussLegendre => {
-                for (field, value) in [("rtol", self.rtol), ("atol", self.atol)] {
-                    if value.is_some() {
-                        return Err(invalid(
-                            &format!("simulation.{field}"),
-                            format!("only applies to dopri5, not to the fixed-step \"{name}\""),
-                        ));
-                    }
-                }
-                let dt = self.dt.ok_or_else(|| {
-                    invalid(
-                        "simulation.dt",
-                        format!("is required by the fixed-step integrator \"{name}\""),
-                    )
-                })?;
-                let dt = at_most_t_end("simulation.dt", dt, t_end)?;
-                if self.integrator == IntegratorKind::Rk4 {
-                    Integrator::Rk4 { dt }
-                } else {
-                    Integrator::GaussLegendre { dt }
-                }
+            let dt = self.dt.ok_or_else(|| {
+                invalid(
+                    "simulation.dt",
+                    format!("is required by the fixed-step integrator \"{name}\""),
+                )
+            })?;
+            match kind {
+                MethodKind::Rk4 => Method::Rk4 { dt },
+                _ => Method::GaussLegendre { dt },
             }
         };
-        Ok(Simulation {
+        let simulation = Simulation {
             t_end,
-            integrator,
-            output_dt,
-            max_steps,
-        })
+            method,
+            output_dt: self.output_dt.unwrap_or(defaults.output_dt),
+            max_steps: self.max_steps.unwrap_or(defaults.max_steps),
+        };
+        simulation.solver().map_err(|e| match e {
+            SimError::InvalidOption { option, reason } => {
+                let field = if option == "t_span" { "t_end" } else { option };
+                invalid(&format!("simulation.{field}"), reason)
+            }
+            other => invalid("simulation", other.to_string()),
+        })?;
+        let dt = match method {
+            Method::Rk4 { dt } | Method::GaussLegendre { dt } => Some(dt),
+            Method::Dopri5 { .. } => None,
+        };
+        for (field, value) in [("output_dt", Some(simulation.output_dt)), ("dt", dt)] {
+            if let Some(value) = value.filter(|&v| v > t_end) {
+                return Err(invalid(
+                    &format!("simulation.{field}"),
+                    format!("must not exceed simulation.t_end = {t_end}, got {value}"),
+                ));
+            }
+        }
+        Ok(simulation)
     }
 }

@@ -2,13 +2,13 @@
 //! and the thrusters' power, as in the report; the macro derives the rest.
 
 use super::BrickRodParams;
-use crate::lagrangian;
+use lagrangian::lagrangian;
 
 /// The brick-rod system whose equations of motion `#[lagrangian]` derives at
 /// compile time. Fields are the parameters of [`BrickRodParams`].
 ///
 /// ```
-/// use lagrangian::models::brick_rod::BrickRods;
+/// use lagrangian_models::brick_rod::BrickRods;
 /// println!("{}", BrickRods::EQUATIONS);
 /// assert_eq!(BrickRods::COORDINATES, ["x", "theta1", "theta2"]);
 /// ```
@@ -27,7 +27,6 @@ use crate::lagrangian;
     // Each thrust pushes perpendicular to its rod, at the rod's centre of mass.
     power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-    crate = crate,
     // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
     jacobians,
 )]

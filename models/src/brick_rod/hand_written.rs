@@ -17,10 +17,10 @@
 //! are what an engineer would code by hand (each sine and cosine computed once);
 //! they are the baseline the benchmarks compare the generated code with.
 
-use nalgebra::{Matrix3, Vector2, Vector3};
+use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::BrickRodParams;
-use crate::System;
+use lagrangian::System;
 
 /// The hand-written brick-rod model (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -17,7 +17,7 @@
 //!   linear system at every evaluation. It never uses the Lagrangian.
 //!
 //! ```
-//! use lagrangian::models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler};
+//! use lagrangian_models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler};
 //! use lagrangian::nalgebra::{Vector2, Vector3};
 //! use lagrangian::System;
 //!

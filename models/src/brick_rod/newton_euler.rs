@@ -44,10 +44,10 @@
 //! - energies are `Σ ½ m |v_cm|² + ½ Jc ω²` and `Σ m g y_cm`;
 //! - momenta are `Σ Jvᵀ (m v_cm) + Jωᵀ (Jc ω)`, generalized forces `Σ Jvᵀ F_j`.
 
-use nalgebra::{Matrix2x3, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use lagrangian::nalgebra::{Matrix2x3, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 use super::BrickRodParams;
-use crate::{MassMatrixError, System};
+use lagrangian::{MassMatrixError, System};
 
 /// The Newton–Euler brick-rod model (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -2,7 +2,7 @@
 //! shared by the examples and tests: viscous damping, and rods that lose mass
 //! as their thrusters burn fuel.
 
-use crate::lagrangian;
+use lagrangian::lagrangian;
 
 /// The brick-rod of `brick-rod.md` with viscous friction on the rail
 /// (`cx`), at the pivots (`ctheta`) and a linear air drag on the rods'
@@ -22,7 +22,6 @@ use crate::lagrangian;
     dissipation = 0.5 * cx * dt(x).powi(2)
         + 0.5 * ctheta * (dt(theta1).powi(2) + dt(theta2).powi(2))
         + 0.5 * cd * (dt(rod1).norm_squared() + dt(rod2).norm_squared()),
-    crate = crate,
     // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
     jacobians,
 )]
@@ -63,7 +62,6 @@ pub struct DampedBrickRods {
     potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
     power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-    crate = crate,
     // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
     jacobians,
 )]

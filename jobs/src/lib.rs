@@ -1,0 +1,12 @@
+//! The project's jobs as a library, so that the examples that run them stay
+//! thin and the tests call them directly:
+//!
+//! - [`brick_rod`]: the main job (`cargo run --release --example brick_rod`),
+//!   both thrust profiles or one scenario file, three models compared, CSVs,
+//!   plots and a summary table;
+//! - [`thrust_sweep`]: the thrust limits of the swing-free profile
+//!   (`cargo run --release --example thrust_sweep`).
+#![warn(missing_docs)]
+
+pub mod brick_rod;
+pub mod thrust_sweep;
