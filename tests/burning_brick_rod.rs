@@ -21,7 +21,7 @@ use support::SplitMix64;
 
 /// Engine against hand, relative to the sum of the absolute values of the
 /// hand terms widened by |M| |q̇|² for the ∂L/∂q − (∂p/∂q) q̇ terms that the
-/// Lagrange form builds and cancels (as in textbook_systems.rs).
+/// Lagrange form builds and cancels (as in tests/support/textbook.rs).
 const TOL: f64 = 1e-12;
 
 #[test]

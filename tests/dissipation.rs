@@ -211,7 +211,7 @@ fn hand(
 
 /// Engine against hand: a few roundings of the per-entry scale. The Lagrange
 /// form also builds the undamped ∂L/∂q − (∂p/∂q) q̇ terms that cancel, so the
-/// scale is widened by the kinetic terms |M| |q̇|² (see textbook_systems.rs).
+/// scale is widened by the kinetic terms |M| |q̇|² (see tests/support/textbook.rs).
 const TOL: f64 = 1e-12;
 
 #[test]

@@ -1,6 +1,6 @@
 //! The systems of the "More examples": double pendulum, cart-pole and
 //! elastic pendulum, against analytic results (their equations of motion are
-//! checked against hand derivations in tests/textbook_systems.rs).
+//! checked against hand derivations in tests/textbook_*.rs).
 
 use lagrangian_models::double_pendulum;
 

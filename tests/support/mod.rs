@@ -8,6 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lagrangian::nalgebra::SVector;
 
+pub mod textbook;
+
 /// SplitMix64 (Steele, Lea, Flood 2014): a tiny, well-mixed seeded generator,
 /// so every test samples the same states on every run.
 pub struct SplitMix64(pub u64);
