@@ -5,7 +5,7 @@
 //! (which must equal the impulse once the push ends, x being cyclic) and the
 //! energy balance E − E0 − ∫ Q·q̇ dt.
 //!
-//! Run with `cargo run --release --example cart_pole`.
+//! `examples/cart_pole.rs` prints it: `cargo run --release --example cart_pole`.
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector1, Vector2};

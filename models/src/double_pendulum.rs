@@ -5,7 +5,7 @@
 //! its energy error stays bounded instead of drifting), and reports the
 //! energy kept, max |E − E0| over the output samples.
 //!
-//! Run with `cargo run --release --example double_pendulum`.
+//! `examples/double_pendulum.rs` prints it: `cargo run --release --example double_pendulum`.
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector2};

@@ -5,7 +5,7 @@
 //! the swing and back. Prints the spring and swing energies over time and the
 //! largest fraction of the energy the swing takes.
 //!
-//! Run with `cargo run --release --example elastic_pendulum`.
+//! `examples/elastic_pendulum.rs` prints it: `cargo run --release --example elastic_pendulum`.
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector2};
