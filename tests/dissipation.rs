@@ -10,9 +10,9 @@
 //!   rods' centres of mass) against its Q and f derived by hand.
 
 use lagrangian::lagrangian;
-use lagrangian::models::brick_rod::DampedBrickRods;
 use lagrangian::nalgebra::{SVector, Vector3};
 use lagrangian::runtime::Solver;
+use lagrangian_models::brick_rod::DampedBrickRods;
 
 mod support;
 use support::SplitMix64;
@@ -211,7 +211,7 @@ fn hand(
 
 /// Engine against hand: a few roundings of the per-entry scale. The Lagrange
 /// form also builds the undamped ∂L/∂q − (∂p/∂q) q̇ terms that cancel, so the
-/// scale is widened by the kinetic terms |M| |q̇|² (see textbook_systems.rs).
+/// scale is widened by the kinetic terms |M| |q̇|² (see tests/support/textbook.rs).
 const TOL: f64 = 1e-12;
 
 #[test]
