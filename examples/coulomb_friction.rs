@@ -23,7 +23,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector3};
-use lagrangian::runtime::{BangCoastBang, Solver};
+use lagrangian::runtime::{input::BangCoastBang, integrate::Solver};
 
 /// The brick-rod with smoothed Coulomb friction on the rail.
 #[lagrangian(

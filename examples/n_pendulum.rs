@@ -11,7 +11,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::SVector;
-use lagrangian::runtime::Solver;
+use lagrangian::runtime::integrate::Solver;
 
 /// Number of links.
 const N: usize = 5;

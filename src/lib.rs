@@ -3,7 +3,6 @@
 
 pub use lagrangian_derive::lagrangian;
 pub use lagrangian_runtime as runtime;
-pub use lagrangian_runtime::{MassMatrixError, System};
 pub use nalgebra;
 
 #[doc(hidden)]

@@ -121,9 +121,12 @@ fn equations_are_the_hand_written_ones() {
     let a = P.accelerations(0.0, &q, &dq, &input).unwrap();
     assert!(close(a[0], want[0] / P.q) && close(a[1], want[1] / P.m));
     // The same through the trait.
-    let a2 = lagrangian::System::accelerations(&P, 0.0, &q, &dq, &input).unwrap();
+    let a2 = lagrangian::runtime::System::accelerations(&P, 0.0, &q, &dq, &input).unwrap();
     assert_eq!(a, a2);
-    assert_eq!(<Names as lagrangian::System<2, 1>>::COORDINATES, ["x", "u"]);
+    assert_eq!(
+        <Names as lagrangian::runtime::System<2, 1>>::COORDINATES,
+        ["x", "u"]
+    );
     assert_eq!(Names::INPUTS, ["v"]);
 }
 
@@ -137,7 +140,7 @@ fn a_struct_named_system() {
     let f = s.forcing(0.0, &q, &Vector1::zeros());
     assert!(close(f[0], -8.0 * 0.25));
     assert_eq!(s.mass_matrix(0.0, &q)[(0, 0)], 2.0);
-    let a = <shadow::System as lagrangian::System<1, 0>>::accelerations(
+    let a = <shadow::System as lagrangian::runtime::System<1, 0>>::accelerations(
         &s,
         0.0,
         &q,

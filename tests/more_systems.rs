@@ -9,7 +9,7 @@ use lagrangian_models::cart_pole;
 use lagrangian_models::elastic_pendulum;
 
 use lagrangian::nalgebra::{SVector, Vector2};
-use lagrangian::runtime::{Solver, linearize, modal};
+use lagrangian::runtime::{integrate::Solver, linearize, modal};
 
 /// DOPRI5 at rtol 1e-10 over 100 s of chaotic motion: the local errors are
 /// not symplectic, so the energy error accumulates, but stays far below the

@@ -20,7 +20,9 @@ use brick_rod::{AppError, Options};
 use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::integrate::Method;
 use lagrangian::runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
-use lagrangian::runtime::{CsvSink, CsvWriter, MassMatrixError, SimError, Solver, System};
+use lagrangian::runtime::{
+    MassMatrixError, System, csv::CsvSink, csv::CsvWriter, integrate::SimError, integrate::Solver,
+};
 use support::Cleanup;
 
 type V1 = SVector<f64, 1>;
@@ -96,7 +98,7 @@ fn simulation_error(e: &AppError) -> (&'static str, &SimError) {
 fn failing_csv_run<S, I>(tag: &str, solver: &Solver, system: &S, input: &I) -> (SimError, String)
 where
     S: System<1, 1>,
-    I: lagrangian::runtime::Input<1, 1>,
+    I: lagrangian::runtime::input::Input<1, 1>,
 {
     let dir = temp_path(tag);
     std::fs::create_dir_all(&dir).unwrap();
@@ -112,7 +114,9 @@ where
     (e.error, message)
 }
 
-fn invalid_option(builder: lagrangian::runtime::SolverBuilder) -> (&'static str, String) {
+fn invalid_option(
+    builder: lagrangian::runtime::integrate::SolverBuilder,
+) -> (&'static str, String) {
     let e = builder.build().expect_err("the option must be refused");
     eprintln!("{e}");
     match &e {

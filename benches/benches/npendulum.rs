@@ -21,8 +21,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use lagrangian::System;
 use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian::runtime::System;
 use lagrangian_bench::npendulum_closed::ClosedPendulum;
 use lagrangian_bench::npendulum_systems::{
     Pendulum2, Pendulum3, Pendulum5, Pendulum10, Pendulum20, State, setup,

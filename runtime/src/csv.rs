@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::trajectory::{Row, RowBuilder};
-use crate::{Input, Sample, System};
+use crate::{Sample, System, input::Input};
 
 /// Why a CSV file could not be written.
 #[derive(Debug, thiserror::Error)]

@@ -16,15 +16,10 @@ mod system;
 pub mod test_systems;
 pub mod trajectory;
 
-pub use csv::{CsvError, CsvSink, CsvWriter};
-pub use input::{BangCoastBang, Input, ProfileError, SwingFree};
-pub use integrate::{Method, Output, RunError, SimError, Solver, SolverBuilder, Stats};
+// One path per item: each is named by its module (`integrate::Solver`,
+// `input::SwingFree`, `check::Check`), and only the contract every module is
+// written against is named at the root, from the private `system` and
+// `sample` (whose finite-difference Jacobians and their step are named by
+// `linearize` and `modal`, the modules they serve).
 pub use sample::Sample;
 pub use system::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
-pub use trajectory::{Recorder, Row, RowBuilder, Trajectory};
-
-/// The errors of a run, under their former path (kept until every use names
-/// [`integrate`]).
-pub mod error {
-    pub use crate::integrate::{RunError, SimError, SinkError};
-}

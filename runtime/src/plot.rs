@@ -79,7 +79,7 @@ pub enum PlotError {
     },
     /// The temporary file could not be created.
     #[error(transparent)]
-    Create(#[from] crate::CsvError),
+    Create(#[from] crate::csv::CsvError),
 }
 
 /// A named curve y(x).

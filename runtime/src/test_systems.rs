@@ -5,7 +5,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::{Input, System};
+use crate::{System, input::Input};
 
 /// A one-coordinate system given by functions of (t, q): mass m(t, q) and
 /// force F(t, q), with m q̈ = F + u and T = ½ m q̇², V = 0. For failure cases:

@@ -39,7 +39,7 @@ use std::marker::PhantomData;
 
 use nalgebra::SVector;
 
-use crate::{Input, Sample, System};
+use crate::{Sample, System, input::Input};
 
 /// One point of a trajectory with everything derived from it.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,7 +3,7 @@
 
 use lagrangian_runtime::integrate::{Method, Output, Solver};
 use lagrangian_runtime::test_systems::{FnSystem, HarmonicOscillator, ZeroInput};
-use lagrangian_runtime::{MassMatrixError, Sample, SimError};
+use lagrangian_runtime::{MassMatrixError, Sample, integrate::SimError};
 use nalgebra::SVector;
 
 type V1 = SVector<f64, 1>;
@@ -90,7 +90,7 @@ fn nan_input_is_reported_with_its_time() {
     }
 }
 
-fn invalid_option(builder: lagrangian_runtime::SolverBuilder) -> &'static str {
+fn invalid_option(builder: lagrangian_runtime::integrate::SolverBuilder) -> &'static str {
     match builder.build() {
         Err(SimError::InvalidOption { option, reason }) => {
             println!("{option}: {reason}");

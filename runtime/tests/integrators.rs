@@ -3,7 +3,7 @@
 
 use lagrangian_runtime::integrate::{Method, Output, Solver};
 use lagrangian_runtime::test_systems::{HarmonicOscillator, PiecewiseConstant, ZeroInput};
-use lagrangian_runtime::{Input, Sample, Stats};
+use lagrangian_runtime::{Sample, input::Input, integrate::Stats};
 use nalgebra::SVector;
 
 fn s1(x: f64) -> SVector<f64, 1> {

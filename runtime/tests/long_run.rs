@@ -15,7 +15,7 @@
 
 use lagrangian_runtime::integrate::{Method, Solver};
 use lagrangian_runtime::test_systems::{Pendulum, ZeroInput};
-use lagrangian_runtime::{Sample, Stats};
+use lagrangian_runtime::{Sample, integrate::Stats};
 use nalgebra::SVector;
 
 const PENDULUM: Pendulum = Pendulum {

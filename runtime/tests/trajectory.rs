@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use io_support::{BrickRod, rk4};
 use lagrangian_runtime::input::BangCoastBang;
 use lagrangian_runtime::trajectory::{Recorder, RowBuilder, Trajectory};
-use lagrangian_runtime::{CsvError, CsvSink, CsvWriter, Sample, System};
+use lagrangian_runtime::{Sample, System, csv::CsvError, csv::CsvSink, csv::CsvWriter};
 use nalgebra::SVector;
 
 /// A fresh, empty scratch directory for one test.

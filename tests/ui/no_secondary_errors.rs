@@ -1,4 +1,4 @@
-use lagrangian::System;
+use lagrangian::runtime::System;
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector1};
 

@@ -19,7 +19,7 @@
 //! ```
 //! use lagrangian_models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler};
 //! use lagrangian::nalgebra::{Vector2, Vector3};
-//! use lagrangian::System;
+//! use lagrangian::runtime::System;
 //!
 //! let p = BrickRodParams::default();
 //! let q = Vector3::new(0.0, 0.3, -0.2);

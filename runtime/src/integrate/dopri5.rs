@@ -18,7 +18,7 @@
 //! work W is part of the error norm; there is no stiffness detection.
 
 use super::{MIN_STEP_FACTOR, Run, SimError, Span, State};
-use crate::{Input, System};
+use crate::{System, input::Input};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;

@@ -8,7 +8,7 @@
 //! therefore exact step-end values, never interpolated.
 
 use super::{Run, SimError, Span, State};
-use crate::{Input, System};
+use crate::{System, input::Input};
 
 /// Stops closer than this fraction of `dt` to a grid point replace it.
 const MERGE_FRACTION: f64 = 1e-7;

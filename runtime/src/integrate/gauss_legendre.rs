@@ -23,7 +23,7 @@
 
 use super::fixed::Stepper;
 use super::{Run, SimError, Span, State};
-use crate::{Input, System};
+use crate::{System, input::Input};
 
 /// √3/6.
 const SQRT3_6: f64 = 0.288_675_134_594_812_9;

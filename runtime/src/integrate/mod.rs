@@ -46,7 +46,7 @@
 //! assert_eq!(samples[20].t, 10.0);
 //! assert!((samples[20].q[0] - 10.0f64.cos()).abs() < 1e-8);
 //! assert!(stats.steps > 0);
-//! # Ok::<(), lagrangian_runtime::SimError>(())
+//! # Ok::<(), lagrangian_runtime::integrate::SimError>(())
 //! ```
 
 mod dopri5;
@@ -60,7 +60,7 @@ mod stats;
 
 use nalgebra::SVector;
 
-use crate::{Input, Sample, System};
+use crate::{Sample, System, input::Input};
 pub use error::{RunError, SimError, SinkError};
 use state::{State, next_down, next_up};
 pub use stats::Stats;
@@ -445,7 +445,7 @@ impl Solver {
     ///     .unwrap_err();
     /// assert_eq!(e.stats.steps, 10);
     /// assert!(e.to_string().ends_with("after 10 steps (0 rejected, 40 right-hand-side evaluations)"), "{e}");
-    /// # Ok::<(), lagrangian_runtime::SimError>(())
+    /// # Ok::<(), lagrangian_runtime::integrate::SimError>(())
     /// ```
     pub fn solve_with_stats<S, I, F, E, const N: usize, const M: usize>(
         &self,

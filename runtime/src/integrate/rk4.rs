@@ -7,7 +7,7 @@
 
 use super::fixed::Stepper;
 use super::{Run, SimError, Span, State};
-use crate::{Input, System};
+use crate::{System, input::Input};
 
 /// Classic RK4, stateless.
 pub(crate) struct Rk4;

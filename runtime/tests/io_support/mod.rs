@@ -3,7 +3,7 @@
 //! generated models.
 #![allow(dead_code)]
 
-use lagrangian_runtime::{Input, System};
+use lagrangian_runtime::{System, input::Input};
 use nalgebra::{SMatrix, SVector};
 
 /// The brick on a rail with two hanging rods and rod-mounted thrusters.
