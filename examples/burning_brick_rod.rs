@@ -12,7 +12,7 @@
 //! Run with `cargo run --example burning_brick_rod`.
 
 use lagrangian::nalgebra::Vector3;
-use lagrangian::runtime::{BangCoastBang, Solver};
+use lagrangian::runtime::{input::BangCoastBang, integrate::Solver};
 use lagrangian_models::brick_rod::BurningBrickRods;
 
 fn main() {

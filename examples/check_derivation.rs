@@ -15,7 +15,7 @@
 //! cargo run --release --example check_derivation
 //! ```
 
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 use lagrangian::runtime::check::{Check, CheckError, Parameters, equations};
 

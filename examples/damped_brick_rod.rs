@@ -15,9 +15,9 @@
 //!
 //! Run with `cargo run --example damped_brick_rod`.
 
-use lagrangian::System;
 use lagrangian::nalgebra::{SMatrix, SVector, Vector3};
-use lagrangian::runtime::{Solver, SwingFree};
+use lagrangian::runtime::System;
+use lagrangian::runtime::{input::SwingFree, integrate::Solver};
 use lagrangian_models::brick_rod::DampedBrickRods;
 
 /// 2D at (q, q̇).

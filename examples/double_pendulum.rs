@@ -8,7 +8,7 @@
 //! Run with `cargo run --release --example double_pendulum`.
 
 use lagrangian::nalgebra::Vector2;
-use lagrangian::runtime::Solver;
+use lagrangian::runtime::integrate::Solver;
 use lagrangian_models::double_pendulum::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -5,8 +5,8 @@
 //! Figures measured when these tests were written are quoted in each test's docs;
 //! run with `--nocapture` to print them.
 
-use lagrangian::System;
 use lagrangian::nalgebra::{DMatrix, Matrix3, SMatrix, Vector2, Vector3};
+use lagrangian::runtime::System;
 use lagrangian_models::brick_rod::{BrickRodParams, HandWritten, NewtonEuler, hand_written};
 
 mod support;

@@ -13,7 +13,7 @@ use lagrangian_jobs::brick_rod;
 
 use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::trajectory::Trajectory;
-use lagrangian::runtime::{BangCoastBang, Recorder, Sample};
+use lagrangian::runtime::{Sample, input::BangCoastBang, trajectory::Recorder};
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, NewtonEuler};
 
 /// One default profile, integrated with all three models.

@@ -3,7 +3,7 @@
 //! makes is caught at its entry, and only there, with the diagnosis the
 //! numbers allow.
 
-use lagrangian::models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 use lagrangian::runtime::System;
 use lagrangian::runtime::check::{Check, Diagnosis, EntryIndex, Parameters, Report, equations};

@@ -11,7 +11,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector3};
-use lagrangian::runtime::Solver;
+use lagrangian::runtime::integrate::Solver;
 use lagrangian_models::brick_rod::DampedBrickRods;
 
 mod support;

@@ -8,8 +8,8 @@
 //! few ulp of that scale; 1e-12 leaves three orders of magnitude of margin
 //! while any wrong term, coefficient or sign shows up as an O(1) error.
 
-use lagrangian::System;
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
+use lagrangian::runtime::System;
 use lagrangian_models::brick_rod::{self, BrickRodParams, BrickRods, HandWritten};
 
 mod support;
@@ -172,7 +172,10 @@ fn accelerations_match_and_fail_cleanly() {
         &Vector3::zeros(),
         &Vector2::zeros(),
     );
-    assert_eq!(r, Err(lagrangian::MassMatrixError::NotPositiveDefinite));
+    assert_eq!(
+        r,
+        Err(lagrangian::runtime::MassMatrixError::NotPositiveDefinite)
+    );
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! inherent methods that take no `u`.
 
 use lagrangian::nalgebra::{SMatrix, SVector, Vector1, Vector2};
-use lagrangian::{System, lagrangian};
+use lagrangian::{lagrangian, runtime::System};
 
 /// The cart-pole of README's first example.
 #[lagrangian(

@@ -18,7 +18,7 @@
 use lagrangian::nalgebra::{DMatrix, SVector, Vector3};
 use lagrangian::runtime::linearize::{finite_difference_jacobians, linearize};
 use lagrangian::runtime::modal::DEFAULT_RELATIVE_STEP;
-use lagrangian::{System, lagrangian};
+use lagrangian::{lagrangian, runtime::System};
 use lagrangian_models::brick_rod::BrickRods;
 
 mod support;

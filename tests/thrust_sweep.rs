@@ -9,7 +9,7 @@
 
 use lagrangian_jobs::thrust_sweep;
 
-use lagrangian::runtime::SwingFree;
+use lagrangian::runtime::input::SwingFree;
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 use thrust_sweep::{Kind, log_log_slope, run_point, sweep};
 

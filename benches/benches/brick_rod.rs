@@ -11,7 +11,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use lagrangian::System;
+use lagrangian::runtime::System;
 use lagrangian_bench::brick_rod_states;
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 

@@ -38,7 +38,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::plot::{Figure, Panel, Series};
-use lagrangian::runtime::{BangCoastBang, Sample, SimError, Solver, SwingFree};
+use lagrangian::runtime::{
+    Sample, input::BangCoastBang, input::SwingFree, integrate::SimError, integrate::Solver,
+};
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 use rayon::prelude::*;
 

@@ -9,7 +9,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector1, Vector2};
-use lagrangian::runtime::{BangCoastBang, Solver};
+use lagrangian::runtime::{input::BangCoastBang, integrate::Solver};
 
 /// Cart mass mc at x, pole of length l with a point mass mp at its tip,
 /// angle θ from the downward vertical; the input pushes the cart.
@@ -54,7 +54,7 @@ pub const PUSH_TIME: f64 = 0.3;
 pub const T_END: f64 = 10.0;
 
 /// The push as a profile: +PUSH for PUSH_TIME, no coast, no braking burn.
-pub fn push() -> impl lagrangian::runtime::Input<2, 1> {
+pub fn push() -> impl lagrangian::runtime::input::Input<2, 1> {
     let profile = BangCoastBang::<1>::new(PUSH, PUSH_TIME, 0.0).expect("valid push");
     let end = profile.phase_times()[1];
     PushOnly { profile, end }
@@ -66,7 +66,7 @@ struct PushOnly {
     end: f64,
 }
 
-impl lagrangian::runtime::Input<2, 1> for PushOnly {
+impl lagrangian::runtime::input::Input<2, 1> for PushOnly {
     fn input(&self, t: f64, _: &Vector2<f64>, _: &Vector2<f64>) -> Vector1<f64> {
         if t < self.end {
             self.profile.value(t)
@@ -95,7 +95,7 @@ pub struct Summary {
 }
 
 /// Runs the push with DOPRI5 (rtol 1e-11) and summarizes it.
-pub fn run(s: &CartPole) -> Result<Summary, lagrangian::runtime::SimError> {
+pub fn run(s: &CartPole) -> Result<Summary, lagrangian::runtime::integrate::SimError> {
     let input = push();
     let solver = Solver::builder()
         .dopri5(1e-11, 1e-13)

@@ -9,7 +9,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector2};
-use lagrangian::runtime::Stats;
+use lagrangian::runtime::integrate::Stats;
 
 /// Point masses m1 at the end of rod l1 and m2 at the end of rod l2, angles
 /// from the downward vertical.
@@ -67,9 +67,9 @@ pub struct EnergyKept {
 /// Integrates the default double pendulum from [`INITIAL`] to `t_end` with
 /// `solver` (built here with that span and output every 0.01 s).
 pub fn energy_kept(
-    builder: lagrangian::runtime::SolverBuilder,
+    builder: lagrangian::runtime::integrate::SolverBuilder,
     t_end: f64,
-) -> Result<EnergyKept, lagrangian::runtime::SimError> {
+) -> Result<EnergyKept, lagrangian::runtime::integrate::SimError> {
     let s = DoublePendulum::default();
     let solver = builder.t_span(0.0, t_end).output_dt(0.01).build()?;
     let no_input = |_: f64, _: &Vector2<f64>, _: &Vector2<f64>| SVector::<f64, 0>::zeros();

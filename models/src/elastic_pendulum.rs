@@ -9,7 +9,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector2};
-use lagrangian::runtime::Solver;
+use lagrangian::runtime::integrate::Solver;
 
 /// Mass m at distance r from the pivot, angle θ from the downward vertical,
 /// on a spring of stiffness k and rest length r0.
@@ -69,7 +69,7 @@ pub fn exchange(
     stretch: f64,
     swing: f64,
     t_end: f64,
-) -> Result<Vec<(f64, f64, f64)>, lagrangian::runtime::SimError> {
+) -> Result<Vec<(f64, f64, f64)>, lagrangian::runtime::integrate::SimError> {
     let solver = Solver::builder()
         .dopri5(1e-11, 1e-13)
         .t_span(0.0, t_end)

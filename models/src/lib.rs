@@ -11,7 +11,7 @@
 //! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
 //!   the examples of the same names, with the runs they print.
 //!
-//! Each model implements [`System`](lagrangian::System), so the runtime
+//! Each model implements [`System`](lagrangian::runtime::System), so the runtime
 //! integrates it exactly like a generated one.
 #![warn(missing_docs)]
 

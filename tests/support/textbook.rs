@@ -21,8 +21,8 @@
 //! of that scale: 1e-12 leaves three orders of magnitude of margin, while a
 //! wrong term, coefficient or sign shows up as an O(1) relative error.
 
-use lagrangian::System;
 use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian::runtime::System;
 
 use super::SplitMix64;
 

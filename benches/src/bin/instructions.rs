@@ -26,8 +26,8 @@
 
 use std::hint::black_box;
 
-use lagrangian::System;
 use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian::runtime::System;
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 
 type V3 = SVector<f64, 3>;

@@ -5,7 +5,9 @@ use std::fmt;
 use std::path::PathBuf;
 
 use lagrangian::runtime::plot::PlotError;
-use lagrangian::runtime::{CsvError, ProfileError, SimError, Stats};
+use lagrangian::runtime::{
+    csv::CsvError, input::ProfileError, integrate::SimError, integrate::Stats,
+};
 
 use super::scenario::ScenarioError;
 

@@ -1,7 +1,7 @@
 //! The plots of one profile, and the comparison of the two default ones.
 
-use lagrangian::runtime::Row;
 use lagrangian::runtime::plot::{Figure, Panel, Series};
+use lagrangian::runtime::trajectory::Row;
 
 use super::{Job, Runs};
 

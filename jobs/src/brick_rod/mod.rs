@@ -56,7 +56,7 @@
 //! [`BrickRods`]: lagrangian_models::brick_rod::BrickRods
 //! [`HandWritten`]: lagrangian_models::brick_rod::HandWritten
 //! [`NewtonEuler`]: lagrangian_models::brick_rod::NewtonEuler
-//! [`CsvWriter`]: lagrangian::runtime::CsvWriter
+//! [`CsvWriter`]: lagrangian::runtime::csv::CsvWriter
 
 mod error;
 mod figures;

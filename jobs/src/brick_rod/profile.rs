@@ -1,6 +1,6 @@
 //! The thrust profile of a scenario, built before any file is written.
 
-use lagrangian::runtime::{BangCoastBang, ProfileError, SwingFree};
+use lagrangian::runtime::{input::BangCoastBang, input::ProfileError, input::SwingFree};
 use lagrangian_models::brick_rod::BrickRods;
 
 use super::AppError;

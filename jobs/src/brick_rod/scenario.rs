@@ -63,7 +63,7 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use lagrangian::runtime::SimError;
+use lagrangian::runtime::integrate::SimError;
 use lagrangian::runtime::integrate::{
     DEFAULT_MAX_STEPS, Method, MethodKind, Solver, SolverBuilder,
 };

@@ -5,9 +5,12 @@ use std::fmt;
 use std::path::Path;
 
 use lagrangian::nalgebra::Vector3;
-use lagrangian::runtime::error::{RunError, SinkError};
+use lagrangian::runtime::integrate::{RunError, SinkError};
 use lagrangian::runtime::trajectory::Trajectory;
-use lagrangian::runtime::{BangCoastBang, CsvWriter, Row, RowBuilder, Sample, SimError, Stats};
+use lagrangian::runtime::{
+    Sample, csv::CsvWriter, input::BangCoastBang, integrate::SimError, integrate::Stats,
+    trajectory::Row, trajectory::RowBuilder,
+};
 use lagrangian_models::brick_rod::{BrickRods, HandWritten, NewtonEuler};
 
 use super::AppError;

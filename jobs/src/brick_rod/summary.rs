@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use lagrangian::nalgebra::{Vector2, Vector3};
 use lagrangian::runtime::integrate::Method;
 use lagrangian::runtime::modal::{self, ModeKind};
-use lagrangian::runtime::{BangCoastBang, Row, Stats};
+use lagrangian::runtime::{input::BangCoastBang, integrate::Stats, trajectory::Row};
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 
 use super::scenario::Simulation;

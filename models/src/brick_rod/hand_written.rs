@@ -20,7 +20,7 @@
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::BrickRodParams;
-use lagrangian::System;
+use lagrangian::runtime::System;
 
 /// The hand-written brick-rod model (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -47,7 +47,7 @@
 use lagrangian::nalgebra::{Matrix2x3, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 use super::BrickRodParams;
-use lagrangian::{MassMatrixError, System};
+use lagrangian::{runtime::MassMatrixError, runtime::System};
 
 /// The Newton–Euler brick-rod model (see the [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
