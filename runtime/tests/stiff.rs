@@ -120,12 +120,21 @@ impl<const N: usize> Chain<N> {
         (q, v)
     }
 
-    /// The mode shapes sorted by frequency, and the frequencies.
+    /// The mode shapes sorted by frequency, each signed so that its
+    /// largest-magnitude entry is positive (as `benches/stiff_chain_scipy.py`
+    /// does), and the frequencies.
     fn modes(&self) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
         let eig = self.eigen();
         let mut order: Vec<usize> = (0..N).collect();
         order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-        let phi = SMatrix::<f64, N, N>::from_fn(|i, j| eig.eigenvectors[(i, order[j])]);
+        let mut phi = SMatrix::<f64, N, N>::from_fn(|i, j| eig.eigenvectors[(i, order[j])]);
+        for mut col in phi.column_iter_mut() {
+            let big = col
+                .iter()
+                .copied()
+                .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+            col *= big.signum();
+        }
         let w = SVector::<f64, N>::from_fn(|j, _| eig.eigenvalues[order[j]].sqrt());
         (phi, w)
     }
@@ -257,6 +266,7 @@ fn chain_modal_solution_is_consistent() {
     let ratio = (w[3] / w[0]).powi(2);
     println!("stiffness ratio ω_max²/ω_min² = {ratio:e}");
     let (q0, v0) = chain_start();
+    println!("q0 = {:?}, v0 = {:?}", q0.as_slice(), v0.as_slice());
     let (q, v) = CHAIN.exact(0.0, &q0, &v0);
     assert!((q - q0).amax() < 1e-14 && (v - v0).amax() < 1e-12);
     assert!(phi.column(3).dot(&q0).abs() < 1e-14);
@@ -284,14 +294,14 @@ fn stiff_chain_matches_its_modal_solution() {
 /// DOPRI5's tolerance for the same accuracy as Radau at 1e-8: DOPRI5's step
 /// is held at the stability limit h ω_max ≈ 3.3 whatever the tolerance, and
 /// its error is the fast modes it lets grow to the tolerance (measured on this
-/// chain: 1.8e-4 at rtol 1e-7, 1.7e-6 at 1e-9, 2.2e-7 at 1e-10, with about
+/// chain: 1.9e-4 at rtol 1e-7, 2.1e-6 at 1e-9, 2.0e-7 at 1e-10, with about
 /// 195,000 evaluations each).
 const DOPRI_RTOL: f64 = 1e-10;
 
 // The goal of issue 13: at least 10× fewer right-hand-side evaluations than
 // DOPRI5 at the same accuracy on a stiff case. Both runs reach a global error
-// below 3e-7 against the modal solution (Radau 1.3e-7, DOPRI5 2.2e-7 as
-// measured); the counts are deterministic.
+// below 3e-7 against the modal solution (as measured: Radau 1.2e-7 with 903
+// evaluations, DOPRI5 2.0e-7 with 190,982); the counts are deterministic.
 #[test]
 fn stiff_chain_needs_ten_times_fewer_evaluations_than_dopri5() {
     let (radau, radau_stats) = chain_radau(&CHAIN, 1e-8);

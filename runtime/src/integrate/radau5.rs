@@ -248,6 +248,40 @@ impl Radau5 {
         self.atol
     }
 
+    /// The settings of `Method::Radau5`, validated as [`Radau5::new`],
+    /// [`Radau5::initial_step`] and [`Radau5::max_step`] do.
+    pub(crate) fn from_method(
+        rtol: f64,
+        atol: f64,
+        initial_step: Option<f64>,
+        max_step: Option<f64>,
+    ) -> Result<Self, SimError> {
+        let mut radau = Radau5::new(rtol, atol)?;
+        if let Some(h0) = initial_step {
+            radau = radau.initial_step(h0)?;
+        }
+        if let Some(h_max) = max_step {
+            radau = radau.max_step(h_max)?;
+        }
+        Ok(radau)
+    }
+
+    /// Runs inside `Solver::solve_with_stats` for `Method::Radau5`; the
+    /// Jacobian and LU counts are not part of [`Stats`] and are dropped.
+    pub(crate) fn run<S, I, const N: usize, const M: usize>(
+        &self,
+        run: &mut Run<'_, S, I, N>,
+        y0: State<N>,
+        t0_is_switch: bool,
+    ) -> Result<(), SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+    {
+        let options = self.options(run.t0, run.t_end);
+        run_radau5(run, &options, y0, t0_is_switch, &mut Counts::default())
+    }
+
     /// The settings for a run over `[t0, t_end]`.
     pub(crate) fn options(&self, t0: f64, t_end: f64) -> Options {
         let rtol = 0.1 * self.rtol.powf(2.0 / 3.0);
