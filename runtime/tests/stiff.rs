@@ -496,3 +496,75 @@ fn schedule_method_is_not_used() {
         .unwrap();
     assert!(stats.jacobians > 0 && stats.stats.implicit_iterations > 0);
 }
+
+// A high-gain LQR (R = 1e-8) on the inverted pendulum makes the closed loop
+// stiff (poles near −1 and −1e4 s⁻¹): Radau takes the feedback's ∂u/∂(q, q̇)
+// into its Jacobian and follows DOPRI5 (rtol 1e-10) to 2e-7 rad (measured
+// 7.1e-8) with at least 10× fewer evaluations (measured 182×).
+#[test]
+fn high_gain_feedback_is_integrated_with_few_evaluations() {
+    use lagrangian_runtime::lqr::Lqr;
+    use nalgebra::DMatrix;
+    let pendulum = Pendulum {
+        mass: 1.0,
+        length: 1.0,
+        gravity: 9.81,
+    };
+    let up = s1(std::f64::consts::PI);
+    let lqr = Lqr::design(
+        &pendulum,
+        0.0,
+        up,
+        s1(0.0),
+        s1(0.0),
+        &DMatrix::identity(2, 2),
+        &DMatrix::from_element(1, 1, 1e-8),
+    )
+    .unwrap();
+    let poles: Vec<f64> = lqr
+        .care()
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|l| l.re)
+        .collect();
+    println!(
+        "K = {:?}, closed-loop poles {poles:?}",
+        lqr.gain().as_slice()
+    );
+    let q0 = up - s1(0.3);
+    let (reference, dopri) = Solver::builder()
+        .dopri5(1e-10, 1e-10)
+        .t_span(0.0, 5.0)
+        .output_dt(0.25)
+        .build()
+        .unwrap()
+        .solve_collect(&pendulum, &lqr, q0, s1(0.0))
+        .unwrap();
+    let (radau, stats) = Radau5::new(1e-8, 1e-8)
+        .unwrap()
+        .solve_collect(
+            &schedule(5.0, Output::Every(0.25)),
+            &pendulum,
+            &lqr,
+            q0,
+            s1(0.0),
+        )
+        .unwrap();
+    let worst = radau
+        .iter()
+        .zip(&reference)
+        .map(|(a, b)| (a.q[0] - b.q[0]).abs())
+        .fold(0.0, f64::max);
+    let ratio = dopri.rhs_evaluations as f64 / stats.stats.rhs_evaluations as f64;
+    println!(
+        "max |Δθ| {worst:e}; Radau5 {} RHS, {} steps, {} Jacobians, {} Newton iterations; \
+         DOPRI5 {} RHS; ratio {ratio:.1}",
+        stats.stats.rhs_evaluations,
+        stats.stats.steps,
+        stats.jacobians,
+        stats.stats.implicit_iterations,
+        dopri.rhs_evaluations
+    );
+    assert!(worst < 2e-7, "Δθ {worst:e}");
+    assert!(ratio >= 10.0, "ratio {ratio:.1}");
+}

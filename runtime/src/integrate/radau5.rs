@@ -55,10 +55,15 @@
 //! ```
 //!
 //! from [`System::jacobians`] (symbolic for `#[lagrangian]` systems declared
-//! with `jacobians`, central differences otherwise). The input is held fixed
-//! in the Jacobian (a feedback law's ∂u/∂(q, q̇) is left out), and so is the
-//! power row of W, which no other component depends on: both only slow the
-//! simplified Newton iteration, never change the solution it converges to.
+//! with `jacobians`, central differences otherwise), plus the feedback of the
+//! input u(t, q, q̇): ∂f/∂u ∂u/∂q and ∂f/∂u ∂u/∂q̇ are added to ∂f/∂q and
+//! ∂f/∂q̇, with ∂u/∂(q, q̇) by central differences of [`Input::input`] (step
+//! [`INPUT_RELATIVE_STEP`]`·max(1, |x_i|)`; zero for open-loop inputs, left
+//! out where the input is not finite at a perturbed state), so a
+//! high-gain controller such as [`crate::lqr::Lqr`] makes the closed loop
+//! stiff without slowing the iteration. The power row of W is left out (no
+//! other component depends on W): it only slows the simplified Newton
+//! iteration of W, never changes the solution it converges to.
 //! With this structure the 2N + 1 dimensional systems (s − J) x = r reduce to
 //! N × N ones, (s² − s Jv − Jq) x_q = r_v + (s − Jv) r_q, x_q̇ = s x_q − r_q,
 //! x_W = r_W / s (Hairer & Wanner, Sect. IV.8, "Problems of the form
@@ -166,6 +171,9 @@ const QUOT2: f64 = 1.2;
 pub const DEFAULT_INITIAL_STEP: f64 = 1e-6;
 /// A step that reaches within this factor of a stop is stretched onto it.
 const STRETCH: f64 = 1.01;
+/// Relative step of the central differences of the input in the Jacobian:
+/// ε^(1/3), the step that balances truncation and round-off.
+pub const INPUT_RELATIVE_STEP: f64 = 6.055_454_452_393_343e-6;
 /// Unit round-off (`UROUND`).
 const UROUND: f64 = f64::EPSILON;
 
@@ -837,15 +845,39 @@ where
         state: y.state_vec(),
         source,
     };
+    let t_input = span.input_at_start();
+    let input = |q: &SVector<f64, N>, v: &SVector<f64, N>| run.rhs.input.input(t_input, q, v);
     let mut stiffness = j.forcing_q;
-    for (k, dm) in j.mass_q.iter().enumerate() {
-        let col = stiffness.column(k) - dm * f0.v;
+    let mut damping = j.forcing_v;
+    for k in 0..N {
+        let col = stiffness.column(k) - j.mass_q[k] * f0.v;
         stiffness.set_column(k, &col);
+        if M == 0 {
+            continue;
+        }
+        let (mut qp, mut qm) = (y.q, y.q);
+        let dq = INPUT_RELATIVE_STEP * y.q[k].abs().max(1.0);
+        qp[k] += dq;
+        qm[k] -= dq;
+        let du = (input(&qp, &y.v) - input(&qm, &y.v)) / (qp[k] - qm[k]);
+        if du.iter().all(|x| x.is_finite()) {
+            let col = stiffness.column(k) + j.forcing_u * du;
+            stiffness.set_column(k, &col);
+        }
+        let (mut vp, mut vm) = (y.v, y.v);
+        let dv = INPUT_RELATIVE_STEP * y.v[k].abs().max(1.0);
+        vp[k] += dv;
+        vm[k] -= dv;
+        let du = (input(&y.q, &vp) - input(&y.q, &vm)) / (vp[k] - vm[k]);
+        if du.iter().all(|x| x.is_finite()) {
+            let col = damping.column(k) + j.forcing_u * du;
+            damping.set_column(k, &col);
+        }
     }
     let chol =
         nalgebra::Cholesky::new(mass).ok_or_else(|| fail(MassMatrixError::NotPositiveDefinite))?;
     let jq = chol.solve(&stiffness);
-    let jv = chol.solve(&j.forcing_v);
+    let jv = chol.solve(&damping);
     if jq.iter().chain(jv.iter()).all(|x| x.is_finite()) {
         Ok(Jacobian { jq, jv })
     } else {
