@@ -7,6 +7,7 @@ pub mod error;
 pub mod input;
 pub mod integrate;
 pub mod linearize;
+pub mod lqr;
 pub mod modal;
 pub mod plot;
 mod sample;

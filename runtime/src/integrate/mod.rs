@@ -52,6 +52,7 @@
 mod dopri5;
 mod fixed;
 mod gauss_legendre;
+pub mod radau5;
 mod rk4;
 mod state;
 
@@ -97,6 +98,19 @@ pub enum Method {
     GaussLegendre {
         /// Step size, > 0.
         dt: f64,
+    },
+    /// Radau IIA of order 5 (implicit, L-stable, adaptive) for stiff
+    /// systems, after Hairer's RADAU5: see [`radau5`], whose
+    /// [`radau5::Radau5`] also reports the Jacobian and LU counts.
+    Radau5 {
+        /// Relative tolerance, ≥ 10 ε.
+        rtol: f64,
+        /// Absolute tolerance, ≥ 0.
+        atol: f64,
+        /// Initial step; `None` is [`radau5::DEFAULT_INITIAL_STEP`].
+        initial_step: Option<f64>,
+        /// Largest step; `None` means `t_end − t0`.
+        max_step: Option<f64>,
     },
 }
 
@@ -296,6 +310,14 @@ impl SolverBuilder {
                 if let Some(h_max) = max_step {
                     positive("max_step", h_max)?;
                 }
+            }
+            Method::Radau5 {
+                rtol,
+                atol,
+                initial_step,
+                max_step,
+            } => {
+                radau5::Radau5::from_method(rtol, atol, initial_step, max_step)?;
             }
         }
         if self.max_steps == 0 {
@@ -538,6 +560,13 @@ impl Solver {
                 };
                 dopri5::run(&mut run, &options, y0, t0_is_switch)
             }
+            Method::Radau5 {
+                rtol,
+                atol,
+                initial_step,
+                max_step,
+            } => radau5::Radau5::from_method(rtol, atol, initial_step, max_step)
+                .and_then(|radau| radau.run(&mut run, y0, t0_is_switch)),
         };
         let stats = run.rhs.stats;
         result
