@@ -15,9 +15,9 @@
 //! cargo run --release --example check_derivation
 //! ```
 
-use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 use lagrangian::runtime::check::{Check, CheckError, Parameters, equations};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten};
 
 /// The student's mass matrix.
 fn mass_matrix(p: &BrickRodParams, q: &Vector3<f64>) -> Matrix3<f64> {

@@ -3,10 +3,10 @@
 //! makes is caught at its entry, and only there, with the diagnosis the
 //! numbers allow.
 
-use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 use lagrangian::nalgebra::{Matrix3, Vector2, Vector3};
 use lagrangian::runtime::System;
 use lagrangian::runtime::check::{Check, Diagnosis, EntryIndex, Parameters, Report, equations};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods, HandWritten, hand_written};
 
 fn params(p: &Parameters) -> BrickRodParams {
     BrickRodParams {

@@ -334,7 +334,7 @@ const BAD: &[(&str, &str, &str)] = &[
     (
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nintegrator = \"rk4\"\ndt = 0.01\nrtol = 1e-8\n",
         "simulation.rtol",
-        "only applies to dopri5",
+        "only applies to the adaptive integrators",
     ),
 ];
 

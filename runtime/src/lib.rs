@@ -8,6 +8,7 @@ pub mod csv;
 pub mod input;
 pub mod integrate;
 pub mod linearize;
+pub mod lqr;
 pub mod modal;
 pub mod plot;
 mod sample;

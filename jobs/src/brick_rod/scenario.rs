@@ -27,10 +27,10 @@
 //!
 //! [simulation]   # every field optional
 //! t_end = 20.0          # s, default 20
-//! integrator = "dopri5" # "dopri5" (default), "rk4" or "gauss-legendre"
-//! rtol = 1e-12          # dopri5 only, default 1e-12
-//! atol = 1e-14          # dopri5 only, default 1e-14
-//! # dt = 1e-3           # s, fixed step: required by rk4 and gauss-legendre, refused by dopri5
+//! integrator = "dopri5" # "dopri5" (default), "radau5" (stiff), "rk4" or "gauss-legendre"
+//! rtol = 1e-12          # dopri5 and radau5 only, default 1e-12
+//! atol = 1e-14          # dopri5 and radau5 only, default 1e-14
+//! # dt = 1e-3           # s, fixed step: required by rk4 and gauss-legendre, refused by dopri5 and radau5
 //! output_dt = 0.01      # s, sampling interval of the output, default 0.01
 //! max_steps = 10000000  # step budget of each model's run (accepted plus rejected
 //!                       # steps), default the runtime's DEFAULT_MAX_STEPS
@@ -50,7 +50,7 @@
 //!   chosen `kind` does not use (`burn` in swing-free, `periods` or `distance` in
 //!   bang-coast-bang);
 //! - `dt` only with a fixed-step integrator (and then required), `rtol` and
-//!   `atol` only with dopri5; `output_dt` and `dt` at most `t_end`;
+//!   `atol` only with dopri5 and radau5; `output_dt` and `dt` at most `t_end`;
 //! - the integration settings as the runtime's [`SolverBuilder::build`] checks
 //!   them (the one place these rules live): `t_end` positive, `output_dt` and
 //!   `dt` positive, `rtol` at least
@@ -597,16 +597,27 @@ impl RawSimulation {
                     ),
                 ));
             }
-            Method::dopri5(
+            let (rtol, atol) = (
                 self.rtol.unwrap_or(DEFAULT_RTOL),
                 self.atol.unwrap_or(DEFAULT_ATOL),
-            )
+            );
+            match kind {
+                MethodKind::Radau5 => Method::Radau5 {
+                    rtol,
+                    atol,
+                    initial_step: None,
+                    max_step: None,
+                },
+                _ => Method::dopri5(rtol, atol),
+            }
         } else {
             for (field, value) in [("rtol", self.rtol), ("atol", self.atol)] {
                 if value.is_some() {
                     return Err(invalid(
                         &format!("simulation.{field}"),
-                        format!("only applies to dopri5, not to the fixed-step \"{name}\""),
+                        format!(
+                            "only applies to the adaptive integrators, not to the fixed-step \"{name}\""
+                        ),
                     ));
                 }
             }
@@ -636,7 +647,7 @@ impl RawSimulation {
         })?;
         let dt = match method {
             Method::Rk4 { dt } | Method::GaussLegendre { dt } => Some(dt),
-            Method::Dopri5 { .. } => None,
+            Method::Dopri5 { .. } | Method::Radau5 { .. } => None,
         };
         for (field, value) in [("output_dt", Some(simulation.output_dt)), ("dt", dt)] {
             if let Some(value) = value.filter(|&v| v > t_end) {

@@ -205,6 +205,7 @@ impl ProfileSummary {
 fn describe_integrator(s: &Simulation) -> String {
     match s.method {
         Method::Dopri5 { rtol, atol, .. } => format!("DOPRI5 {rtol:e}/{atol:e}"),
+        Method::Radau5 { rtol, atol, .. } => format!("Radau IIA 5 {rtol:e}/{atol:e}"),
         Method::Rk4 { dt } => format!("RK4 dt {dt} s"),
         Method::GaussLegendre { dt } => format!("Gauss-Legendre dt {dt} s"),
     }

@@ -25,20 +25,23 @@ pub enum MethodKind {
     Dopri5,
     /// [`Method::GaussLegendre`].
     GaussLegendre,
+    /// [`Method::Radau5`].
+    Radau5,
 }
 
 impl MethodKind {
     /// Every kind, in the order of [`MethodKind::NAMES`].
-    pub const ALL: [MethodKind; 3] = [
+    pub const ALL: [MethodKind; 4] = [
         MethodKind::Rk4,
         MethodKind::Dopri5,
         MethodKind::GaussLegendre,
+        MethodKind::Radau5,
     ];
     /// The name of each kind, as [`FromStr`] reads it and [`fmt::Display`]
     /// writes it, in the order of [`MethodKind::ALL`].
-    pub const NAMES: [&'static str; 3] = ["rk4", "dopri5", "gauss-legendre"];
+    pub const NAMES: [&'static str; 4] = ["rk4", "dopri5", "gauss-legendre", "radau5"];
 
-    /// The kind's name: `rk4`, `dopri5` or `gauss-legendre`.
+    /// The kind's name: `rk4`, `dopri5`, `gauss-legendre` or `radau5`.
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
     }
@@ -47,7 +50,7 @@ impl MethodKind {
     /// absolute tolerance (`rtol`, `atol`) rather than taking a fixed `dt`.
     pub fn is_adaptive(self) -> bool {
         match self {
-            MethodKind::Dopri5 => true,
+            MethodKind::Dopri5 | MethodKind::Radau5 => true,
             MethodKind::Rk4 | MethodKind::GaussLegendre => false,
         }
     }
@@ -60,6 +63,7 @@ impl Method {
             Method::Rk4 { .. } => MethodKind::Rk4,
             Method::Dopri5 { .. } => MethodKind::Dopri5,
             Method::GaussLegendre { .. } => MethodKind::GaussLegendre,
+            Method::Radau5 { .. } => MethodKind::Radau5,
         }
     }
 }
@@ -108,16 +112,26 @@ mod tests {
             Method::Rk4 { dt: 0.1 },
             Method::dopri5(1e-8, 1e-10),
             Method::GaussLegendre { dt: 0.1 },
+            Method::Radau5 {
+                rtol: 1e-8,
+                atol: 1e-10,
+                initial_step: None,
+                max_step: None,
+            },
         ];
+        assert_eq!(methods.len(), MethodKind::ALL.len());
         for (kind, method) in MethodKind::ALL.into_iter().zip(methods) {
             assert_eq!(method.kind(), kind);
             assert_eq!(kind.to_string().parse::<MethodKind>(), Ok(kind));
-            assert_eq!(kind.is_adaptive(), matches!(method, Method::Dopri5 { .. }));
+            assert_eq!(
+                kind.is_adaptive(),
+                matches!(method, Method::Dopri5 { .. } | Method::Radau5 { .. })
+            );
         }
         let e = "Dopri5".parse::<MethodKind>().unwrap_err();
         assert_eq!(
             e.to_string(),
-            "unknown integrator `Dopri5`, expected one of `rk4`, `dopri5`, `gauss-legendre`"
+            "unknown integrator `Dopri5`, expected one of `rk4`, `dopri5`, `gauss-legendre`, `radau5`"
         );
     }
 }
