@@ -3,6 +3,12 @@
 //! Hairer & Wanner, *Solving Ordinary Differential Equations II: Stiff and
 //! Differential-Algebraic Problems*, 2nd ed., Springer 1996, Sect. IV.8.
 //!
+//! One file of about 1,200 lines because it is one algorithm, read against
+//! `radau5.f` routine by routine: the constants, the transformed simplified
+//! Newton iteration with its N × N real and complex LU, Gustafsson's step
+//! control, the error estimate and the collocation dense output share the
+//! same stage state and are only correct together.
+//!
 //! Why Radau IIA and not a Rosenbrock or SDIRK method: it is L-stable and of
 //! order 5 with 3 stages (stage order 3), so on the stiff, lightly damped
 //! mechanical systems of this crate it takes large steps at tight tolerances
