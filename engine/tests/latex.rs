@@ -3,12 +3,15 @@
 //! for every `#[lagrangian]` declaration in the workspace's sources, the
 //! engine's fixtures, and declarations written to reach every case of the
 //! printer (Latin, Greek, two-letter, underscored and indexed names, every
-//! function, powers of functions).
+//! function, powers of functions), with the lines of shared names
+//! (`c_{1} &= …`) of large systems and the definitions after an expression
+//! printed on its own.
 
 use std::path::{Path, PathBuf};
 
 use lagrangian_engine::Derived;
-use lagrangian_engine::print::{Style, latex_name};
+use lagrangian_engine::expr::{Func, Graph, Sym};
+use lagrangian_engine::print::{self, Names, Sheet, Style, latex_name};
 use lagrangian_engine_fixtures::{brick_rod, pendulum};
 use proc_macro2::TokenStream;
 use proptest::prelude::*;
@@ -128,13 +131,71 @@ fn every_declaration_of_the_workspace() {
 fn the_engine_fixtures() {
     let (attr, item) = brick_rod::brick_rod();
     assert_parses("brick-rod", &latex_of(attr, item).expect("derives"));
-    for n in [2, 3, 5] {
+    for n in [2, 3, 5, 10] {
         let (attr, item) = pendulum::indexed_pendulum(n);
-        assert_parses(
-            &format!("pendulum {n}"),
-            &latex_of(attr, item).expect("derives"),
-        );
+        let latex = latex_of(attr, item).expect("derives");
+        assert_parses(&format!("pendulum {n}"), &latex);
+        // From 3 links on, the shared-name lines are part of the block.
+        assert_eq!(n >= 3, latex.contains("\nc_{1} &= "), "pendulum {n}");
     }
+}
+
+/// Each entry of f of the 10-link pendulum printed on its own in LaTeX,
+/// followed by `\quad\text{where } c_{1} = …,\; c_{2} = …`, and T printed
+/// alone.
+#[test]
+fn expressions_with_their_definitions() {
+    let (attr, item) = pendulum::indexed_pendulum(10);
+    let d = Derived::new(attr, item).ok().expect("derives");
+    let params = d.model.params.iter().map(|e| e.name()).collect::<Vec<_>>();
+    let coords = d.model.coords.iter().map(|e| e.name()).collect::<Vec<_>>();
+    let inputs = d.model.inputs.iter().map(|e| e.name()).collect::<Vec<_>>();
+    let names = Names {
+        params: &params,
+        coords: &coords,
+        inputs: &inputs,
+    };
+    let shared = d.shared_names();
+    let sheet = Sheet::new(&d.graph, &names, &shared, Style::Latex);
+    let mut with_names = 0;
+    for (i, &id) in d.equations.forcing.iter().enumerate() {
+        let latex = sheet.entry(id);
+        with_names += usize::from(latex.contains("\\text{where }"));
+        assert_parses(&format!("f[{i}]"), &latex);
+    }
+    assert!(with_names >= 5, "{with_names}");
+    let t = print::print(&d.graph, &names, d.equations.kinetic, Style::Latex);
+    assert_parses("T", &t);
+}
+
+/// With every letter the names could take already some symbol's, the names
+/// are sans-serif: `\mathsf{c}_{1}`.
+#[test]
+fn names_when_every_letter_is_taken() {
+    let params: Vec<String> = ["c", "k1", "w", "z_a", "h", "a", "b", "d"]
+        .map(String::from)
+        .to_vec();
+    let coords = vec!["x".to_string()];
+    let names = Names {
+        params: &params,
+        coords: &coords,
+        inputs: &[],
+    };
+    let mut g = Graph::new();
+    let x = g.sym(Sym::Coord(0));
+    let mut e = x;
+    for i in 0..8 {
+        let p = g.sym(Sym::Param(i));
+        let s = g.add(e, p);
+        let c = g.func(Func::Cos, s);
+        let sc = g.mul(s, c);
+        e = g.add(sc, s);
+    }
+    let latex = print::print(&g, &names, e, Style::Latex);
+    assert!(latex.contains("\\mathsf{c}_{1} = "), "{latex}");
+    assert_parses("sans-serif names", &latex);
+    let text = print::print(&g, &names, e, Style::Text);
+    assert!(text.contains("c₁ = "), "{text}");
 }
 
 #[test]

@@ -1,89 +1,171 @@
 //! The equations as text: `EQUATIONS`, `EQUATIONS_LATEX` and the text of
 //! each entry of M and f (`MASS_MATRIX_TEXT`, `FORCING_TEXT`), all from
-//! [`crate::print`].
+//! [`crate::print`], with one choice of shared names ([`Shared`]) so that
+//! `c₃` means the same in all of them.
 
 use super::derive::Derived;
 use super::model::Model;
 use crate::expr::Id;
-use crate::print::{self, Names, Style};
+use crate::print::{Names, Shared, Sheet, Style};
+
+/// Which expression a line of `EQUATIONS` is: its left-hand side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Label {
+    Kinetic,
+    Potential,
+    Force(usize),
+    Mass(usize, usize),
+    Forcing(usize),
+}
+
+impl Label {
+    /// `T`, `Q[0]`, `M[0][1]`; in LaTeX `T`, `Q_{1}`, `M_{12}` (`M_{10,11}`
+    /// once an index has two digits).
+    fn write(self, style: Style, n: usize) -> String {
+        match (self, style) {
+            (Label::Kinetic, _) => "T".into(),
+            (Label::Potential, _) => "V".into(),
+            (Label::Force(i), Style::Text) => format!("Q[{i}]"),
+            (Label::Mass(i, j), Style::Text) => format!("M[{i}][{j}]"),
+            (Label::Forcing(i), Style::Text) => format!("f[{i}]"),
+            (Label::Force(i), Style::Latex) => format!("Q_{{{}}}", i + 1),
+            (Label::Mass(i, j), Style::Latex) if n < 10 => format!("M_{{{}{}}}", i + 1, j + 1),
+            (Label::Mass(i, j), Style::Latex) => format!("M_{{{},{}}}", i + 1, j + 1),
+            (Label::Forcing(i), Style::Latex) => format!("f_{{{}}}", i + 1),
+        }
+    }
+}
+
+/// The names of the symbols, owned.
+struct OwnedNames {
+    params: Vec<String>,
+    coords: Vec<String>,
+    inputs: Vec<String>,
+}
+
+impl OwnedNames {
+    fn names(&self) -> Names<'_> {
+        Names {
+            params: &self.params,
+            coords: &self.coords,
+            inputs: &self.inputs,
+        }
+    }
+}
 
 impl Derived {
-    fn names_owned(&self) -> (Vec<String>, Vec<String>, Vec<String>) {
-        (
-            Model::strings(&self.model.params),
-            Model::strings(&self.model.coords),
-            Model::strings(&self.model.inputs),
-        )
+    fn owned_names(&self) -> OwnedNames {
+        OwnedNames {
+            params: Model::strings(&self.model.params),
+            coords: Model::strings(&self.model.coords),
+            inputs: Model::strings(&self.model.inputs),
+        }
     }
 
-    /// The text of each entry of M (both triangles) and of f, as
-    /// [`Derived::equations_text`] prints them in `Style::Text`.
+    /// The lines of `EQUATIONS` in order: T, V, Q, the upper triangle of M,
+    /// and f.
+    fn labelled(&self) -> Vec<(Label, Id)> {
+        let eq = &self.equations;
+        let n = eq.forcing.len();
+        let mut lines = vec![
+            (Label::Kinetic, eq.kinetic),
+            (Label::Potential, eq.potential),
+        ];
+        lines.extend((0..n).map(|i| (Label::Force(i), eq.forces[i])));
+        for i in 0..n {
+            lines.extend((i..n).map(|j| (Label::Mass(i, j), eq.mass[i][j])));
+        }
+        lines.extend((0..n).map(|i| (Label::Forcing(i), eq.forcing[i])));
+        lines
+    }
+
+    /// The names of the shared subexpressions of the equations' lines.
+    pub fn shared_names(&self) -> Shared {
+        let owned = self.owned_names();
+        let roots: Vec<Id> = self.labelled().into_iter().map(|(_, id)| id).collect();
+        Shared::choose(&self.graph, &owned.names(), &roots)
+    }
+
+    /// The text of each entry of M (both triangles) and of f, each on its
+    /// own: as [`Derived::equations_text`] prints it in `Style::Text`, with
+    /// the definitions of the names it uses after it (`…, where c₁ = …;
+    /// c₂ = …`) if it uses any.
     pub fn entry_texts(&self) -> (Vec<Vec<String>>, Vec<String>) {
-        let (params, coords, inputs) = self.names_owned();
-        let names = Names {
-            params: &params,
-            coords: &coords,
-            inputs: &inputs,
-        };
-        let pr = |id: &Id| print::print(&self.graph, &names, *id, Style::Text);
+        let owned = self.owned_names();
+        let names = owned.names();
+        let shared = self.shared_names();
+        let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
         let eq = &self.equations;
         let mass = eq
             .mass
             .iter()
-            .map(|row| row.iter().map(pr).collect())
+            .map(|row| row.iter().map(|&id| sheet.entry(id)).collect())
             .collect();
-        (mass, eq.forcing.iter().map(pr).collect())
+        (mass, eq.forcing.iter().map(|&id| sheet.entry(id)).collect())
     }
 
-    /// The equations as text (`style = Text`) or LaTeX.
+    /// The equations as text (`style = Text`) or LaTeX (an `aligned`
+    /// environment): T, V, Q, the upper triangle of M and f, one per line,
+    /// each shared name's definition on a line before the first that uses
+    /// it.
     pub fn equations_text(&self, style: Style) -> String {
-        let (params, coords, inputs) = self.names_owned();
-        let names = Names {
-            params: &params,
-            coords: &coords,
-            inputs: &inputs,
+        let owned = self.owned_names();
+        let names = owned.names();
+        let shared = self.shared_names();
+        let sheet = Sheet::new(&self.graph, &names, &shared, style);
+        let n = self.equations.forcing.len();
+        let eq = match style {
+            Style::Text => " = ",
+            Style::Latex => " &= ",
         };
-        let g = &self.graph;
-        let eq = &self.equations;
-        let pr = |id: Id| print::print(g, &names, id, style);
-        let n = coords.len();
         let mut lines = Vec::new();
-        match style {
-            Style::Text => {
-                lines.push(format!("T = {}", pr(eq.kinetic)));
-                lines.push(format!("V = {}", pr(eq.potential)));
-                for i in 0..n {
-                    lines.push(format!("Q[{i}] = {}", pr(eq.forces[i])));
-                }
-                for i in 0..n {
-                    for j in i..n {
-                        lines.push(format!("M[{i}][{j}] = {}", pr(eq.mass[i][j])));
-                    }
-                }
-                for i in 0..n {
-                    lines.push(format!("f[{i}] = {}", pr(eq.forcing[i])));
-                }
-                lines.join("\n")
+        for (r, (label, id)) in self.labelled().into_iter().enumerate() {
+            for k in shared.introduced_by(r) {
+                lines.push(format!("{}{eq}{}", sheet.name(k), sheet.definition(k)));
             }
-            Style::Latex => {
-                lines.push(format!("T &= {}", pr(eq.kinetic)));
-                lines.push(format!("V &= {}", pr(eq.potential)));
-                for i in 0..n {
-                    lines.push(format!("Q_{{{}}} &= {}", i + 1, pr(eq.forces[i])));
-                }
-                for i in 0..n {
-                    for j in i..n {
-                        lines.push(format!("M_{{{}{}}} &= {}", i + 1, j + 1, pr(eq.mass[i][j])));
-                    }
-                }
-                for i in 0..n {
-                    lines.push(format!("f_{{{}}} &= {}", i + 1, pr(eq.forcing[i])));
-                }
-                format!(
-                    "\\begin{{aligned}}\n{}\n\\end{{aligned}}",
-                    lines.join(" \\\\\n")
-                )
-            }
+            lines.push(format!("{}{eq}{}", label.write(style, n), sheet.line(id)));
         }
+        match style {
+            Style::Text => lines.join("\n"),
+            Style::Latex => format!(
+                "\\begin{{aligned}}\n{}\n\\end{{aligned}}",
+                lines.join(" \\\\\n")
+            ),
+        }
+    }
+
+    /// The lines of `EQUATIONS` whose left-hand side starts with one of
+    /// `prefixes` (`"M["`, `"f["`), preceded by the definitions of every
+    /// shared name they use, in order: a self-contained excerpt for a
+    /// method's documentation.
+    pub fn equations_excerpt(&self, prefixes: &[&str]) -> String {
+        let owned = self.owned_names();
+        let names = owned.names();
+        let shared = self.shared_names();
+        let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
+        let n = self.equations.forcing.len();
+        let chosen: Vec<(String, Id)> = self
+            .labelled()
+            .into_iter()
+            .map(|(label, id)| (label.write(Style::Text, n), id))
+            .filter(|(lhs, _)| prefixes.iter().any(|p| lhs.starts_with(p)))
+            .collect();
+        let mut used: Vec<usize> = chosen
+            .iter()
+            .flat_map(|&(_, id)| {
+                let mut u = shared.used_by(&self.graph, id);
+                u.extend(shared.number(id));
+                u
+            })
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        let defs = used
+            .into_iter()
+            .map(|k| format!("{} = {}", sheet.name(k), sheet.definition(k)));
+        let lines = chosen
+            .iter()
+            .map(|(lhs, id)| format!("{lhs} = {}", sheet.line(*id)));
+        defs.chain(lines).collect::<Vec<_>>().join("\n")
     }
 }
