@@ -306,3 +306,28 @@ where
         self.writer.finish()
     }
 }
+
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for CsvSink<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = CsvError;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), CsvError> {
+        CsvSink::record(self, sample)
+    }
+}
+
+/// Through `&mut`, so the caller keeps the sink to [`CsvSink::finish`] it.
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for &mut CsvSink<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = CsvError;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), CsvError> {
+        CsvSink::record(self, sample)
+    }
+}

@@ -1,4 +1,26 @@
-//! Inputs u(t, q, q̇): the trait, closures, and the thrust profiles.
+//! Inputs u(t, q, q̇): the trait, closures, [`NoInput`], and the thrust
+//! profiles.
+//!
+//! Calling an input needs no turbofish: N and M follow from the state and
+//! from the input itself (a closure's return type, a profile's `M`), and the
+//! profiles' switch times are inherent methods too.
+//!
+//! ```
+//! use lagrangian_runtime::input::{BangCoastBang, Input, NoInput};
+//! use nalgebra::{SVector, Vector1, Vector3};
+//!
+//! let (q, v) = (Vector3::new(0.1, 0.2, 0.3), Vector3::zeros());
+//! // A closure: a proportional force on the first coordinate.
+//! let law = |_t: f64, q: &Vector3<f64>, _v: &Vector3<f64>| Vector1::new(-2.0 * q[0]);
+//! assert_eq!(law.input(0.0, &q, &v), Vector1::new(-0.2));
+//! // A profile on two inputs, 3 N for a second from t = 0.5, no coast.
+//! let thrust = BangCoastBang::<2>::new(3.0, 1.0, 0.0)?.starting_at(0.5)?;
+//! assert_eq!(thrust.input(1.0, &q, &v), SVector::from([3.0, 3.0]));
+//! assert_eq!(thrust.switch_times(), [0.5, 1.5, 2.5]);
+//! // No input, for a system without inputs (M = 0).
+//! assert_eq!(NoInput.input(0.0, &q, &v), SVector::<f64, 0>::zeros());
+//! # Ok::<(), lagrangian_runtime::input::ProfileError>(())
+//! ```
 
 use nalgebra::SVector;
 
@@ -22,6 +44,20 @@ where
 {
     fn input(&self, t: f64, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, M> {
         self(t, q, v)
+    }
+}
+
+/// No input: u is the empty vector of a system declared without inputs
+/// (M = 0), for any number of coordinates.
+///
+/// Integrating such a system, `&NoInput` is the input argument; called
+/// directly, `NoInput.input(t, &q, &v)` needs no type annotation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NoInput;
+
+impl<const N: usize> Input<N, 0> for NoInput {
+    fn input(&self, _t: f64, _q: &SVector<f64, N>, _v: &SVector<f64, N>) -> SVector<f64, 0> {
+        SVector::zeros()
     }
 }
 
@@ -141,10 +177,10 @@ fn check_finite(name: &'static str, value: f64) -> Result<f64, ProfileError> {
 ///
 /// let p = BangCoastBang::<2>::new(3.0, 1.0, 2.0).unwrap().starting_at(0.5).unwrap();
 /// let z = SVector::<f64, 3>::zeros();
-/// assert_eq!(Input::<3, 2>::input(&p, 1.0, &z, &z), SVector::from([3.0, 3.0]));
+/// assert_eq!(p.input(1.0, &z, &z), SVector::from([3.0, 3.0]));
 /// assert_eq!(p.level(2.0), 0.0);
 /// assert_eq!(p.level(3.6), -3.0);
-/// assert_eq!(Input::<3, 2>::switch_times(&p), vec![0.5, 1.5, 3.5, 4.5]);
+/// assert_eq!(p.switch_times(), vec![0.5, 1.5, 3.5, 4.5]);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BangCoastBang<const M: usize> {
@@ -236,6 +272,15 @@ impl<const M: usize> BangCoastBang<M> {
         let brake = coast + self.coast;
         [self.start, coast, brake, brake + self.burn]
     }
+
+    /// The times where the input jumps: the four [`phase_times`](Self::phase_times),
+    /// with coinciding ones merged (when `coast` or `burn` is zero). The same
+    /// as [`Input::switch_times`], without naming the number of coordinates.
+    pub fn switch_times(&self) -> Vec<f64> {
+        let mut times = self.phase_times().to_vec();
+        times.dedup();
+        times
+    }
 }
 
 impl<const N: usize, const M: usize> Input<N, M> for BangCoastBang<M> {
@@ -243,12 +288,9 @@ impl<const N: usize, const M: usize> Input<N, M> for BangCoastBang<M> {
         self.value(t)
     }
 
-    /// The four [`BangCoastBang::phase_times`], with coinciding ones merged
-    /// (when `coast` or `burn` is zero).
+    /// [`BangCoastBang::switch_times`].
     fn switch_times(&self) -> Vec<f64> {
-        let mut times = self.phase_times().to_vec();
-        times.dedup();
-        times
+        BangCoastBang::switch_times(self)
     }
 }
 
@@ -319,6 +361,11 @@ impl<const M: usize> SwingFree<M> {
     /// The underlying bang-coast-bang profile.
     pub fn profile(&self) -> &BangCoastBang<M> {
         &self.profile
+    }
+
+    /// The profile's [`BangCoastBang::switch_times`].
+    pub fn switch_times(&self) -> Vec<f64> {
+        self.profile.switch_times()
     }
 
     /// Duration of each burn, `periods · period()`.
@@ -541,6 +588,76 @@ impl<const N: usize, const M: usize> Input<N, M> for SwingFree<M> {
     }
 
     fn switch_times(&self) -> Vec<f64> {
-        Input::<N, M>::switch_times(&self.profile)
+        self.profile.switch_times()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::System;
+    use crate::integrate::Solver;
+    use nalgebra::SMatrix;
+
+    /// A unit mass on a spring of stiffness 1, without inputs: x = cos t.
+    struct Unforced;
+
+    impl System<1, 0> for Unforced {
+        const COORDINATES: [&'static str; 1] = ["x"];
+        const INPUTS: [&'static str; 0] = [];
+        fn mass_matrix(&self, _: f64, _: &SVector<f64, 1>) -> SMatrix<f64, 1, 1> {
+            SMatrix::identity()
+        }
+        fn forcing(
+            &self,
+            _: f64,
+            q: &SVector<f64, 1>,
+            _: &SVector<f64, 1>,
+            _: &SVector<f64, 0>,
+        ) -> SVector<f64, 1> {
+            -q
+        }
+        fn kinetic_energy(&self, _: f64, _: &SVector<f64, 1>, v: &SVector<f64, 1>) -> f64 {
+            0.5 * v[0] * v[0]
+        }
+        fn potential_energy(&self, _: f64, q: &SVector<f64, 1>) -> f64 {
+            0.5 * q[0] * q[0]
+        }
+        fn generalized_forces(
+            &self,
+            _: f64,
+            _: &SVector<f64, 1>,
+            _: &SVector<f64, 1>,
+            _: &SVector<f64, 0>,
+        ) -> SVector<f64, 1> {
+            SVector::zeros()
+        }
+        fn momenta(&self, _: f64, _: &SVector<f64, 1>, v: &SVector<f64, 1>) -> SVector<f64, 1> {
+            *v
+        }
+    }
+
+    #[test]
+    fn no_input_drives_a_system_without_inputs() {
+        let (samples, _) = Solver::builder()
+            .dopri5(1e-11, 1e-13)
+            .t_span(0.0, 2.0)
+            .output_dt(0.5)
+            .build()
+            .unwrap()
+            .solve_collect(&Unforced, &NoInput, SVector::from([1.0]), SVector::zeros())
+            .unwrap();
+        assert_eq!(samples.len(), 5);
+        for s in &samples {
+            assert!((s.q[0] - s.t.cos()).abs() < 1e-9, "x({}) = {}", s.t, s.q[0]);
+        }
+        assert_eq!(Input::<1, 0>::switch_times(&NoInput), Vec::<f64>::new());
+    }
+
+    #[test]
+    fn profiles_switch_times_need_no_coordinate_count() {
+        let p = BangCoastBang::<1>::new(1.0, 2.0, 0.5).unwrap();
+        assert_eq!(p.switch_times(), [0.0, 2.0, 2.5, 4.5]);
+        assert_eq!(Input::<4, 1>::switch_times(&p), p.switch_times());
     }
 }

@@ -12,6 +12,7 @@ pub mod lqr;
 pub mod modal;
 pub mod plot;
 mod sample;
+pub mod sink;
 mod system;
 #[doc(hidden)]
 pub mod test_systems;

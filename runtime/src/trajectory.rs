@@ -277,3 +277,28 @@ where
         self.trajectory
     }
 }
+
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for Recorder<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = Infallible;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), Infallible> {
+        Recorder::record(self, sample)
+    }
+}
+
+/// Through `&mut`, so the caller keeps the recorder to [`Recorder::finish`] it.
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for &mut Recorder<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = Infallible;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), Infallible> {
+        Recorder::record(self, sample)
+    }
+}
