@@ -9,7 +9,7 @@ use lagrangian_models::cart_pole;
 use lagrangian_models::elastic_pendulum;
 
 use lagrangian::nalgebra::{SVector, Vector2};
-use lagrangian::runtime::{integrate::Solver, linearize, modal};
+use lagrangian::runtime::{integrate::Solver, linearize};
 
 /// DOPRI5 at rtol 1e-10 over 100 s of chaotic motion: the local errors are
 /// not symplectic, so the energy error accumulates, but stays far below the
@@ -75,7 +75,14 @@ fn cart_pole_push_conserves_momentum_and_balances_energy() {
 fn cart_pole_hanging_frequency_matches_closed_form() {
     // Linearized about the hanging pole: ω² = g (mc + mp) / (mc l).
     let s = cart_pole::CartPole::default();
-    let lin = modal::linearize(&s, 0.0, &Vector2::zeros(), &SVector::zeros());
+    let lin = linearize::linearize(
+        &s,
+        0.0,
+        &Vector2::zeros(),
+        &Vector2::zeros(),
+        &SVector::zeros(),
+    )
+    .unwrap();
     let modes = lin.modes().unwrap();
     let omega = modes.oscillatory().next().unwrap().omega;
     let expected = (s.g * (s.mc + s.mp) / (s.mc * s.l)).sqrt();

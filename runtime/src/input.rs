@@ -308,7 +308,7 @@ pub enum CoastTarget {
 /// rest.
 ///
 /// Built for any [`System`](crate::System) from the modal analysis at rest
-/// ([`crate::modal::linearize`], on [`System::jacobians`](crate::System::jacobians):
+/// ([`crate::linearize::linearize`], on [`System::jacobians`](crate::System::jacobians):
 /// symbolic for `#[lagrangian]` systems, finite differences otherwise): with B = ∂f/∂u at rest and d the thrust direction, the
 /// excited mode is the oscillatory mode with the largest |φᵀ B d| (φ
 /// mass-normalized). With a distance target the coast follows from the rigid
@@ -488,7 +488,13 @@ impl<const N: usize, const M: usize> SwingFreeBuilder<N, M> {
             check_time("coast", coast)?;
         }
 
-        let lin = crate::modal::linearize(system, 0.0, &self.rest, &self.rest_input);
+        let lin = crate::linearize::linearize(
+            system,
+            0.0,
+            &self.rest,
+            &SVector::zeros(),
+            &self.rest_input,
+        )?;
         let modes = lin.modes()?;
         let force = lin.input * self.direction;
         // Σ_k (φ_kᵀ b)² = bᵀ M0⁻¹ b over all mass-normalized modes.

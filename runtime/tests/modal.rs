@@ -13,8 +13,20 @@ mod io_support;
 use lagrangian_runtime::test_systems::HarmonicOscillator;
 
 use io_support::BrickRod;
-use lagrangian_runtime::modal::{ModeKind, linearize};
+use lagrangian_runtime::System;
+use lagrangian_runtime::linearize::Linearization;
+use lagrangian_runtime::modal::ModeKind;
 use nalgebra::{SMatrix, SVector};
+
+/// The linearization at rest (q̇ = 0).
+fn linearize<S: System<N, M>, const N: usize, const M: usize>(
+    s: &S,
+    t: f64,
+    q0: &SVector<f64, N>,
+    u0: &SVector<f64, M>,
+) -> Linearization<N, M> {
+    lagrangian_runtime::linearize::linearize(s, t, q0, &SVector::zeros(), u0).unwrap()
+}
 use std::f64::consts::{PI, TAU};
 
 /// Relative tolerance on frequencies, justified in the module docs.
@@ -40,10 +52,7 @@ fn brick_rod_jacobians_match_the_hand_linearization() {
     // f is quadratic in q̇, so ∂f/∂q̇ vanishes at rest; the central difference is exact up to rounding.
     assert!(dc < 1e-9, "damping {}", lin.damping);
     assert_eq!(lin.residual, SVector::<f64, 3>::zeros());
-    assert_eq!(
-        lin.mass,
-        lagrangian_runtime::System::mass_matrix(&s, 0.0, &SVector::zeros())
-    );
+    assert_eq!(lin.mass, System::mass_matrix(&s, 0.0, &SVector::zeros()));
 }
 
 #[test]
@@ -114,7 +123,7 @@ fn brick_rod_modes_match_the_closed_forms() {
 fn state_space_has_the_modal_eigenvalues() {
     let s = BrickRod::default();
     let lin = linearize(&s, 0.0, &SVector::zeros(), &SVector::zeros());
-    let ss = lin.state_space().unwrap();
+    let ss = &lin;
     assert_eq!(ss.a.shape(), (6, 6));
     assert_eq!(ss.b.shape(), (6, 2));
     // A has eigenvalues ±iω: A² restricted to positions is −M0⁻¹K, whose

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use lagrangian::nalgebra::{Vector2, Vector3};
 use lagrangian::runtime::integrate::Method;
-use lagrangian::runtime::modal::{self, ModeKind};
 use lagrangian::runtime::{input::BangCoastBang, integrate::Stats, trajectory::Row};
+use lagrangian::runtime::{linearize::linearize, modal::ModeKind};
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 
 use super::scenario::Simulation;
@@ -224,12 +224,14 @@ pub struct Periods {
 /// the generated model linearized at rest; `None` if the analysis does not
 /// find two oscillatory modes (for instance with g = 0).
 pub fn periods(p: &BrickRodParams) -> Option<Periods> {
-    let lin = modal::linearize(
+    let lin = linearize(
         &BrickRods::from(*p),
         0.0,
         &Vector3::zeros(),
+        &Vector3::zeros(),
         &Vector2::zeros(),
-    );
+    )
+    .ok()?;
     let modes = lin.modes().ok()?;
     let mut symmetric = None;
     let mut antisymmetric = None;
