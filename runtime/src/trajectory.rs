@@ -21,7 +21,7 @@
 //!     .build()?;
 //! let mut recorder = Recorder::new(&system, &input);
 //! let (q0, v0) = (SVector::<f64, 1>::new(0.1), SVector::<f64, 1>::zeros());
-//! solver.solve(&system, &input, q0, v0, |s| recorder.record(s))?;
+//! solver.solve(&system, &input, q0, v0, |s: &lagrangian_runtime::Sample<1>| recorder.record(s))?;
 //! let trajectory = recorder.finish();
 //! assert_eq!(trajectory.len(), 501);
 //! // The push did work on the oscillator, and the balance E − E₀ − W stays at round-off.
