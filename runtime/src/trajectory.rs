@@ -21,7 +21,7 @@
 //!     .build()?;
 //! let mut recorder = Recorder::new(&system, &input);
 //! let (q0, v0) = (SVector::<f64, 1>::new(0.1), SVector::<f64, 1>::zeros());
-//! solver.solve(&system, &input, q0, v0, |s| recorder.record(s))?;
+//! solver.solve(&system, &input, q0, v0, |s: &lagrangian_runtime::Sample<1>| recorder.record(s))?;
 //! let trajectory = recorder.finish();
 //! assert_eq!(trajectory.len(), 501);
 //! // The push did work on the oscillator, and the balance E − E₀ − W stays at round-off.
@@ -275,5 +275,30 @@ where
     /// The recorded trajectory.
     pub fn finish(self) -> Trajectory<N, M> {
         self.trajectory
+    }
+}
+
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for Recorder<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = Infallible;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), Infallible> {
+        Recorder::record(self, sample)
+    }
+}
+
+/// Through `&mut`, so the caller keeps the recorder to [`Recorder::finish`] it.
+impl<S, I, const N: usize, const M: usize> crate::sink::Sink<N> for &mut Recorder<'_, S, I, N, M>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    type Error = Infallible;
+
+    fn record(&mut self, sample: &Sample<N>) -> Result<(), Infallible> {
+        Recorder::record(self, sample)
     }
 }
