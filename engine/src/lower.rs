@@ -14,6 +14,7 @@
 
 mod builtins;
 mod loops;
+mod matrix;
 mod names;
 
 use std::collections::HashMap;
@@ -27,6 +28,7 @@ use crate::parse::{MAX_DEPTH, too_deep};
 
 pub use builtins::{BUILTINS, Builtin, CONSTANTS, Constant, Kind, Lowering};
 use builtins::{constant, supported};
+pub use matrix::{Frame, Matrix};
 
 /// A lowered value: a scalar or a vector of scalars.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +40,9 @@ pub enum Value {
     /// An indexed list of vectors, such as the positions from `scan`;
     /// `p[i]` is one of them.
     Array(Vec<Value>),
+    /// A matrix of a fixed shape; a rotation also carries its angular
+    /// velocities.
+    Matrix(Matrix),
 }
 
 impl Value {
@@ -47,6 +52,8 @@ impl Value {
             Value::Scalar(_) => "scalar".into(),
             Value::Vector(v) => format!("{}-vector", v.len()),
             Value::Array(a) => format!("list of {} vectors", a.len()),
+            Value::Matrix(m) if m.frame.is_some() => format!("{} rotation matrix", m.shape()),
+            Value::Matrix(m) => format!("{} matrix", m.shape()),
         }
     }
 }
@@ -225,6 +232,13 @@ impl<'a> Lowerer<'a> {
                 e,
                 format!("expected a scalar, found a {} (index it: `p[i]`)", a.kind()),
             )),
+            m @ Value::Matrix(_) => Err(syn::Error::new_spanned(
+                e,
+                format!(
+                    "expected a scalar, found a {} (take an entry `m[i][j]` or `.trace()`)",
+                    m.kind()
+                ),
+            )),
         }
     }
 
@@ -238,6 +252,14 @@ impl<'a> Lowerer<'a> {
             a @ Value::Array(_) => Err(syn::Error::new_spanned(
                 e,
                 format!("expected a vector, found a {} (index it: `p[i]`)", a.kind()),
+            )),
+            m @ Value::Matrix(_) => Err(syn::Error::new_spanned(
+                e,
+                format!(
+                    "expected a vector, found a {} (multiply it by a vector, or take a row \
+                     `m[i]`)",
+                    m.kind()
+                ),
             )),
         }
     }
@@ -278,6 +300,14 @@ impl<'a> Lowerer<'a> {
             Expr::Lit(l) => Ok(Value::Scalar(self.literal(&l.lit)?)),
             Expr::Path(p) => self.path(p),
             Expr::Array(a) => {
+                if a.elems.first().is_some_and(is_array) {
+                    // `[[a, b], [c, d]]`: a matrix, row by row.
+                    let mut rows = Vec::with_capacity(a.elems.len());
+                    for x in &a.elems {
+                        rows.push((self.vector(x)?, x));
+                    }
+                    return self.matrix_literal(rows);
+                }
                 let mut v = Vec::with_capacity(a.elems.len());
                 for x in &a.elems {
                     v.push(self.scalar_value(x)?);
@@ -297,6 +327,7 @@ impl<'a> Lowerer<'a> {
                         &u.expr,
                         format!("cannot negate a {}; index it first: `p[i]`", a.kind()),
                     )),
+                    Value::Matrix(m) => Ok(self.matrix_neg(&m)),
                 },
                 _ => {
                     let op = &u.op;
@@ -520,6 +551,9 @@ impl<'a> Lowerer<'a> {
             }
         };
         let r = self.value(&b.right)?;
+        if matches!(l, Value::Matrix(_)) || matches!(r, Value::Matrix(_)) {
+            return self.matrix_binary(b, op_name, l, r);
+        }
         let g = &mut *self.g;
         let v = match (op_name, l, r) {
             ("+", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.add(a, c)),
@@ -598,6 +632,7 @@ impl<'a> Lowerer<'a> {
             }
             Value::Vector(v) => v.len(),
             Value::Array(a) => a.len(),
+            Value::Matrix(m) => m.rows,
         };
         let i = self.int_expr(&ix.index)?;
         let Some(k) = usize::try_from(i).ok().filter(|&k| k < len) else {
@@ -612,6 +647,7 @@ impl<'a> Lowerer<'a> {
         Ok(match base {
             Value::Vector(v) => Value::Scalar(v[k]),
             Value::Array(mut a) => a.swap_remove(k),
+            Value::Matrix(m) => Value::Vector(m.row(k)),
             Value::Scalar(_) => unreachable!("rejected above"),
         })
     }
@@ -630,6 +666,16 @@ pub fn over_budget_message(budget: usize) -> String {
          sums), split the system, or raise the limit with `node_budget = <integer>` in \
          `#[lagrangian(...)]`"
     )
+}
+
+/// True if `e` is an array literal `[..]` (through parentheses).
+fn is_array(e: &Expr) -> bool {
+    match e {
+        Expr::Array(_) => true,
+        Expr::Paren(p) => is_array(&p.expr),
+        Expr::Group(g) => is_array(&g.expr),
+        _ => false,
+    }
 }
 
 /// The span of an expression's first token, cheaply (no token copy).

@@ -137,7 +137,7 @@ impl Derived {
                     None
                 }
                 Ok(Value::Scalar(s)) if model.coords.len() == 1 => Some(vec![s]),
-                Ok(Value::Scalar(_) | Value::Array(_)) => {
+                Ok(Value::Scalar(_) | Value::Array(_) | Value::Matrix(_)) => {
                     errors.push(syn::Error::new_spanned(
                         &decl.expr,
                         "`forces` must be a vector `[Q1, Q2, ...]`, one per coordinate",

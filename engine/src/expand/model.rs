@@ -38,6 +38,9 @@ pub struct Elem {
     pub base: Ident,
     /// The element's index in its family, if indexed.
     pub index: Option<usize>,
+    /// The column of an entry of a matrix parameter `[[f64; 3]; 3]`, whose
+    /// row is `index`.
+    pub column: Option<usize>,
     /// The local the generated code binds it to: `theta`, or `theta_0`
     /// for `theta[0]`.
     pub local: Ident,
@@ -48,6 +51,7 @@ impl Elem {
         Elem {
             base: base.clone(),
             index: None,
+            column: None,
             local: base.clone(),
         }
     }
@@ -56,27 +60,42 @@ impl Elem {
         Elem {
             base: base.clone(),
             index: Some(k),
+            column: None,
             local: format_ident!("{}_{}", base, k),
+        }
+    }
+
+    fn entry(base: &Ident, i: usize, j: usize) -> Elem {
+        Elem {
+            base: base.clone(),
+            index: Some(i),
+            column: Some(j),
+            local: format_ident!("{}_{}_{}", base, i, j),
         }
     }
 
     /// The name users see, in `COORDINATES` and `EQUATIONS`: `theta` or
     /// `theta[0]`.
     pub fn name(&self) -> String {
-        match self.index {
-            None => self.base.to_string(),
-            Some(k) => format!("{}[{k}]", self.base),
+        match (self.index, self.column) {
+            (None, _) => self.base.to_string(),
+            (Some(k), None) => format!("{}[{k}]", self.base),
+            (Some(i), Some(j)) => format!("{}[{i}][{j}]", self.base),
         }
     }
 
     /// How generated code reads a parameter: `self.m` or `self.m[0]`.
     pub(super) fn field(&self) -> TokenStream {
         let base = &self.base;
-        match self.index {
-            None => quote!(self.#base),
-            Some(k) => {
+        match (self.index, self.column) {
+            (None, _) => quote!(self.#base),
+            (Some(k), None) => {
                 let k = lit(k);
                 quote!(self.#base[#k])
+            }
+            (Some(i), Some(j)) => {
+                let (i, j) = (lit(i), lit(j));
+                quote!(self.#base[#i][#j])
             }
         }
     }
@@ -159,6 +178,19 @@ impl Model {
                     fields.push(ident.clone());
                     if is_f64(&f.ty) {
                         params.push(Elem::plain(&ident));
+                    } else if let Some(ok) = f64_matrix(&f.ty) {
+                        if !ok {
+                            errors.push(syn::Error::new_spanned(
+                                &f.ty,
+                                format!(
+                                    "matrix parameter `{ident}` must be `[[f64; 3]; 3]` (an \
+                                     inertia tensor, products of inertia off the diagonal)"
+                                ),
+                            ));
+                        }
+                        for i in 0..3 {
+                            params.extend((0..3).map(|j| Elem::entry(&ident, i, j)));
+                        }
                     } else if let Some(len) = f64_array(&f.ty) {
                         let size = match len {
                             Ok(l) => Size::Literal(l),
@@ -285,6 +317,25 @@ impl Model {
         let mut out: Vec<(String, Value)> = Vec::new();
         for (i, e) in v.iter().enumerate() {
             let id = sym(i);
+            if e.column.is_some() {
+                match out.last_mut() {
+                    Some((name, Value::Matrix(m)))
+                        if e.base == name.as_str() && m.entries.len() < 9 =>
+                    {
+                        m.entries.push(id)
+                    }
+                    _ => out.push((
+                        e.base.to_string(),
+                        Value::Matrix(crate::lower::Matrix {
+                            rows: 3,
+                            cols: 3,
+                            entries: vec![id],
+                            frame: None,
+                        }),
+                    )),
+                }
+                continue;
+            }
             match (e.index, out.last_mut()) {
                 (Some(k), Some((name, Value::Vector(ids)))) if k > 0 && e.base == name.as_str() => {
                     ids.push(id)
@@ -294,6 +345,29 @@ impl Model {
             }
         }
         out
+    }
+}
+
+/// For a field typed as an array of arrays: whether it is `[[f64; 3]; 3]`.
+fn f64_matrix(ty: &syn::Type) -> Option<bool> {
+    match ty {
+        syn::Type::Array(outer) => match &*outer.elem {
+            syn::Type::Array(inner) => {
+                let three = |e: &syn::Expr| {
+                    matches!(e, syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. })
+                        if i.base10_digits() == "3" && matches!(i.suffix(), "" | "usize"))
+                };
+                Some(is_f64(&inner.elem) && three(&inner.len) && three(&outer.len))
+            }
+            syn::Type::Group(g) => f64_matrix(&syn::Type::Array(syn::TypeArray {
+                elem: g.elem.clone(),
+                ..outer.clone()
+            })),
+            _ => None,
+        },
+        syn::Type::Group(g) => f64_matrix(&g.elem),
+        syn::Type::Paren(p) => f64_matrix(&p.elem),
+        _ => None,
     }
 }
 

@@ -10,8 +10,8 @@
 use syn::Expr;
 
 use super::loops::integer_literal;
-use super::{Lowerer, Value, over_budget};
-use crate::expr::{Func, Id, Kinds};
+use super::{Lowerer, Value};
+use crate::expr::{Func, Id};
 
 /// A function a declaration may call, as `f(x, y)` or as the method
 /// `x.f(y)` (the receiver is the first argument).
@@ -19,7 +19,8 @@ use crate::expr::{Func, Id, Kinds};
 pub struct Builtin {
     /// The name, as written.
     pub name: &'static str,
-    /// Number of arguments, a method call's receiver counted.
+    /// Number of arguments, a method call's receiver counted; [`VARIADIC`]
+    /// for `diag(..)` and `identity(..)`, which check their own.
     pub arity: usize,
     /// Whether the derivation can use it, and how.
     pub kind: Kind,
@@ -75,7 +76,35 @@ pub enum Lowering {
     Sum,
     /// `scan(a..b, init, |prev, i| body)`: unrolled, see `loops.rs`.
     Scan,
+    /// `diag(a, b, ..)`: the square matrix with that diagonal.
+    Diag,
+    /// `identity()` (3×3) or `identity(n)`.
+    Identity,
+    /// `skew(v)`: the matrix [v]ₓ with [v]ₓ u = v × u.
+    Skew,
+    /// `outer(u, v)`: u vᵀ.
+    Outer,
+    /// `m.transpose()`.
+    Transpose,
+    /// `m.trace()` of a square matrix.
+    Trace,
+    /// `rot_x(a)`, `rot_y(a)`, `rot_z(a)`: the rotation by `a` about the
+    /// axis with that index, carrying its angular velocity ȧ eᵢ.
+    Rot(usize),
+    /// `rot_axis(k, a)`: Rodrigues' rotation by `a` about the unit vector k.
+    RotAxis,
+    /// `rot_quat(w, x, y, z)`: the rotation of a unit quaternion.
+    RotQuat,
+    /// `body_angular_velocity(r)`: ω with Rᵀ Ṙ = [ω]ₓ.
+    BodyAngularVelocity,
+    /// `space_angular_velocity(r)`: ω with Ṙ Rᵀ = [ω]ₓ.
+    SpaceAngularVelocity,
+    /// `rigid_body(m, inertia, rot, p)`: ½ m |ṗ|² + ½ ωᵀ I ω, ω in body axes.
+    RigidBody,
 }
+
+/// The arity of a builtin that checks its own number of arguments.
+pub const VARIADIC: usize = usize::MAX;
 
 /// Shorthand for a smooth row of [`BUILTINS`].
 const fn smooth(name: &'static str, arity: usize, lowering: Lowering) -> Builtin {
@@ -125,6 +154,20 @@ pub const BUILTINS: &[Builtin] = &[
     smooth("norm_squared", 1, Lowering::NormSquared),
     smooth("sum", 2, Lowering::Sum),
     smooth("scan", 3, Lowering::Scan),
+    smooth("diag", VARIADIC, Lowering::Diag),
+    smooth("identity", VARIADIC, Lowering::Identity),
+    smooth("skew", 1, Lowering::Skew),
+    smooth("outer", 2, Lowering::Outer),
+    smooth("transpose", 1, Lowering::Transpose),
+    smooth("trace", 1, Lowering::Trace),
+    smooth("rot_x", 1, Lowering::Rot(0)),
+    smooth("rot_y", 1, Lowering::Rot(1)),
+    smooth("rot_z", 1, Lowering::Rot(2)),
+    smooth("rot_axis", 2, Lowering::RotAxis),
+    smooth("rot_quat", 4, Lowering::RotQuat),
+    smooth("body_angular_velocity", 1, Lowering::BodyAngularVelocity),
+    smooth("space_angular_velocity", 1, Lowering::SpaceAngularVelocity),
+    smooth("rigid_body", 4, Lowering::RigidBody),
     not_differentiable("abs", 1),
     not_differentiable("signum", 1),
     not_differentiable("floor", 1),
@@ -230,7 +273,15 @@ impl Lowerer<'_> {
                 ),
             ));
         };
+        if b.arity == VARIADIC
+            && let Some(v) = self.matrix_call(lowering, args, whole)?
+        {
+            return Ok(v);
+        }
         Self::arity(name, args, b.arity, whole)?;
+        if let Some(v) = self.matrix_call_fixed(lowering, name, args, whole)? {
+            return Ok(v);
+        }
         let r = match lowering {
             Lowering::Func(f) => {
                 let a = self.scalar_value(args[0])?;
@@ -302,51 +353,38 @@ impl Lowerer<'_> {
             Lowering::Dt => return self.dt(name, args[0], whole),
             Lowering::Sum => return self.sum(args[0], args[1]),
             Lowering::Scan => return self.scan(args[0], args[1], args[2]),
+            Lowering::Diag
+            | Lowering::Identity
+            | Lowering::Skew
+            | Lowering::Outer
+            | Lowering::Transpose
+            | Lowering::Trace
+            | Lowering::Rot(_)
+            | Lowering::RotAxis
+            | Lowering::RotQuat
+            | Lowering::BodyAngularVelocity
+            | Lowering::SpaceAngularVelocity
+            | Lowering::RigidBody => unreachable!("lowered by `matrix.rs` above"),
         };
         Ok(Value::Scalar(self.finite(r, whole)?))
     }
 
-    /// `dt(x)`: the time derivative of a scalar or a vector.
+    /// `dt(x)`: the time derivative of a scalar, a vector or a matrix.
     fn dt(&mut self, name: &syn::Ident, arg: &Expr, whole: &Expr) -> syn::Result<Value> {
         let v = self.value(arg)?;
-        let ids = match &v {
-            Value::Scalar(x) => vec![*x],
-            Value::Vector(v) => v.clone(),
+        Ok(match v {
+            Value::Scalar(x) => Value::Scalar(self.dt_ids(name, &[x], whole)?[0]),
+            Value::Vector(v) => Value::Vector(self.dt_ids(name, &v, whole)?),
+            Value::Matrix(m) => Value::Matrix(self.dt_matrix(name, &m, whole)?),
             a @ Value::Array(_) => {
                 return Err(syn::Error::new_spanned(
                     arg,
-                    format!("`dt` takes a scalar or a vector, found a {}", a.kind()),
+                    format!(
+                        "`dt` takes a scalar, a vector or a matrix, found a {}",
+                        a.kind()
+                    ),
                 ));
             }
-        };
-        for &x in &ids {
-            let k = self.g.kinds(x);
-            if k.has(Kinds::VEL) {
-                return Err(syn::Error::new_spanned(
-                    whole,
-                    "cannot take `dt` of an expression that depends on a velocity: \
-                     that would need accelerations, and energies depend on q and q̇ only",
-                ));
-            }
-            if k.has(Kinds::INPUT) {
-                return Err(syn::Error::new_spanned(
-                    whole,
-                    "cannot take `dt` of an expression that depends on an input: \
-                     inputs have no time derivative",
-                ));
-            }
-        }
-        let t = self.time_derivative;
-        let mut out = Vec::with_capacity(ids.len());
-        for &x in &ids {
-            out.push(self.d.derive(self.g, x, t));
-            if self.g.over_budget() {
-                return Err(over_budget(name.span(), self.node_budget));
-            }
-        }
-        Ok(match v {
-            Value::Scalar(_) => Value::Scalar(out[0]),
-            _ => Value::Vector(out),
         })
     }
 

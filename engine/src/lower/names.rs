@@ -86,6 +86,10 @@ impl Lowerer<'_> {
                 (Value::Array(a), Some(ix)) => (format!("dt({base}[{ix}])"), a.first()?.clone()),
                 (Value::Vector(_), None) => (format!("dt({base})"), v.clone()),
                 (Value::Array(a), None) => (format!("dt({base}[i])"), a.first()?.clone()),
+                (Value::Matrix(m), Some(ix)) => {
+                    (format!("dt({base}[{ix}])"), Value::Vector(m.row(0)))
+                }
+                (Value::Matrix(_), None) => (format!("dt({base})"), v.clone()),
             });
         }
         // `theta_0_dot`, the local name of `theta[0]`.
@@ -98,7 +102,8 @@ impl Lowerer<'_> {
         let element = match v {
             Value::Vector(x) => Value::Scalar(*x.get(k)?),
             Value::Array(a) => a.get(k)?.clone(),
-            Value::Scalar(_) => return None,
+            Value::Matrix(m) if k < m.rows => Value::Vector(m.row(k)),
+            Value::Scalar(_) | Value::Matrix(_) => return None,
         };
         self.moves(&element)
             .then(|| (format!("dt({stem}[{k}])"), element))
@@ -110,6 +115,7 @@ impl Lowerer<'_> {
         let mut each = |v: &Value| match v {
             Value::Scalar(x) => kinds |= self.g.kinds(*x).0,
             Value::Vector(xs) => xs.iter().for_each(|x| kinds |= self.g.kinds(*x).0),
+            Value::Matrix(m) => m.entries.iter().for_each(|x| kinds |= self.g.kinds(*x).0),
             Value::Array(_) => {}
         };
         match v {
@@ -127,6 +133,11 @@ fn shaped_like(like: &Value, x: Id) -> Value {
         Value::Scalar(_) => Value::Scalar(x),
         Value::Vector(v) => Value::Vector(vec![x; v.len()]),
         Value::Array(a) => Value::Array(a.iter().map(|v| shaped_like(v, x)).collect()),
+        Value::Matrix(m) => Value::Matrix(super::Matrix {
+            entries: vec![x; m.entries.len()],
+            frame: None,
+            ..m.clone()
+        }),
     }
 }
 
