@@ -334,3 +334,292 @@ fn zxz_body_rate_is_the_textbook_form() {
     let cf = closed_form(&mut g, [2, 0, 2]);
     assert_eq!(w, cf.to_vec());
 }
+
+/// Lowers `e` with coordinates `a`, `b`, `c` and parameters `k`, `m`.
+fn lower(g: &mut Graph, e: TokenStream) -> syn::Result<lagrangian_engine::lower::Value> {
+    use lagrangian_engine::lower::{Lowerer, Value};
+    let mut d = lagrangian_engine::diff::Differentiator::new();
+    let mut globals = std::collections::HashMap::new();
+    for (i, n) in ["a", "b", "c"].iter().enumerate() {
+        globals.insert(n.to_string(), Value::Scalar(g.sym(Sym::Coord(i as u32))));
+    }
+    for (i, n) in ["k", "m"].iter().enumerate() {
+        globals.insert(n.to_string(), Value::Scalar(g.sym(Sym::Param(i as u32))));
+    }
+    let e: syn::Expr = syn::parse2(e).unwrap();
+    Lowerer::new(g, &mut d, globals, 3).lower(&e)
+}
+
+/// The values of a lowered scalar, vector or matrix at a fixed point.
+fn values(e: TokenStream) -> Vec<f64> {
+    use lagrangian_engine::lower::Value;
+    let mut g = Graph::new();
+    let ids = match lower(&mut g, e).unwrap_or_else(|e| panic!("{e}")) {
+        Value::Scalar(x) => vec![x],
+        Value::Vector(v) => v,
+        Value::Matrix(m) => m.entries,
+        Value::Array(_) => panic!("a list"),
+    };
+    let env = |s: Sym| match s {
+        Sym::Coord(i) => [0.3, -1.1, 0.7][i as usize],
+        Sym::Vel(i) => [0.5, 0.25, -2.0][i as usize],
+        Sym::Param(i) => [2.0, 3.0].get(i as usize).copied().unwrap_or(0.0),
+        _ => 0.0,
+    };
+    let all = g.eval_all(&ids, &env);
+    ids.iter().map(|x| all[x.0 as usize]).collect()
+}
+
+fn error(e: TokenStream) -> String {
+    let mut g = Graph::new();
+    match lower(&mut g, e) {
+        Ok(v) => panic!("expected an error, got {v:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn close(got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (x, y) in got.iter().zip(want) {
+        assert!(
+            (x - y).abs() <= 1e-14 * y.abs().max(1.0),
+            "{got:?} vs {want:?}"
+        );
+    }
+}
+
+#[test]
+fn matrix_arithmetic() {
+    close(
+        &values(quote!([[1.0, 2.0], [3.0, 4.0]] + [[k, 0.0], [0.0, m]])),
+        &[3.0, 2.0, 3.0, 7.0],
+    );
+    close(
+        &values(quote!([[1.0, 2.0], [3.0, 4.0]] - 2.0 * identity(2))),
+        &[-1.0, 2.0, 3.0, 2.0],
+    );
+    close(
+        &values(quote!([[1.0, 2.0], [3.0, 4.0]] * [[0.0, 1.0], [1.0, 0.0]])),
+        &[2.0, 1.0, 4.0, 3.0],
+    );
+    close(
+        &values(quote!([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]] * [1.0, k, m])),
+        &[14.0, 32.0],
+    );
+    close(
+        &values(quote!([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]].transpose())),
+        &[1.0, 4.0, 2.0, 5.0, 3.0, 6.0],
+    );
+    close(&values(quote!(diag(k, m, 1.0).trace())), &[6.0]);
+    close(&values(quote!(-diag(k, m) / 2.0)), &[-1.0, 0.0, 0.0, -1.5]);
+    close(&values(quote!([[1.0, 2.0], [3.0, 4.0]][1])), &[3.0, 4.0]);
+    close(&values(quote!([[1.0, 2.0], [3.0, 4.0]][1][0])), &[3.0]);
+    close(
+        &values(quote!(outer([1.0, 2.0], [k, m, 1.0]))),
+        &[2.0, 3.0, 1.0, 4.0, 6.0, 2.0],
+    );
+    close(
+        &values(quote!(identity())),
+        &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    );
+    // skew(u) v = u × v.
+    close(
+        &values(quote!(skew([1.0, k, m]) * [a, b, c])),
+        &values(quote!([1.0, k, m].cross([a, b, c]))),
+    );
+    // dt of a matrix, entry by entry: d/dt [[a², sin b]] = [[2 a ȧ, cos b ḃ]].
+    close(
+        &values(quote!(dt([[a * a, sin(b)]]))),
+        &[2.0 * 0.3 * 0.5, (-1.1_f64).cos() * 0.25],
+    );
+}
+
+#[test]
+fn shapes_are_checked_at_lowering() {
+    let e = error(quote!([[1.0, 2.0], [3.0, 4.0]] * [1.0, 2.0, 3.0]));
+    assert!(
+        e.contains("cannot multiply a 2×2 matrix and a 3-vector"),
+        "{e}"
+    );
+    let e = error(quote!([[1.0, 2.0]] + [[1.0], [2.0]]));
+    assert!(
+        e.contains("cannot add a 1×2 matrix and a 2×1 matrix"),
+        "{e}"
+    );
+    let e = error(quote!(rot_x(a) * [[1.0, 2.0], [3.0, 4.0]]));
+    assert!(
+        e.contains("cannot multiply a 3×3 rotation matrix and a 2×2 matrix"),
+        "{e}"
+    );
+    let e = error(quote!([[1.0, 2.0, 3.0]].trace()));
+    assert!(
+        e.contains("`trace` needs a square matrix, found a 1×3"),
+        "{e}"
+    );
+    let e = error(quote!([[1.0, 2.0], [3.0]]));
+    assert!(e.contains("the first row has 2 entries, this one 1"), "{e}");
+    let e = error(quote!([1.0, 2.0] * identity(2)));
+    assert!(
+        e.contains("a matrix multiplies a vector from the left"),
+        "{e}"
+    );
+    let e = error(quote!(identity(2) + 1.0));
+    assert!(
+        e.contains("cannot apply `+` to a 2×2 matrix and a scalar"),
+        "{e}"
+    );
+    let e = error(quote!(identity(3)[3]));
+    assert!(
+        e.contains("index 3 is out of bounds for a 3×3 matrix"),
+        "{e}"
+    );
+}
+
+#[test]
+fn rotations_are_orthogonal_and_compose() {
+    // rot_axis about e_z is rot_z; rot_quat of (cos a/2, 0, 0, sin a/2) too.
+    let rz = values(quote!(rot_z(a)));
+    close(&values(quote!(rot_axis([0.0, 0.0, 1.0], a))), &rz);
+    close(
+        &values(quote!(rot_quat(cos(a / 2.0), 0.0, 0.0, sin(a / 2.0)))),
+        &rz,
+    );
+    // A general axis: Rᵀ R = I, R k = k.
+    let n = quote!([0.6, 0.0, 0.8]);
+    close(
+        &values(quote!(rot_axis(#n, a).transpose() * rot_axis(#n, a))),
+        &values(quote!(identity())),
+    );
+    close(&values(quote!(rot_axis(#n, a) * #n)), &[0.6, 0.0, 0.8]);
+}
+
+/// ω_body and ω_space of `r` through its structure, and through Rᵀ Ṙ and
+/// Ṙ Rᵀ of the same entries as a plain (literal) matrix.
+fn both_ways(r: TokenStream) {
+    let plain = quote!({
+        let r = #r;
+        [[r[0][0], r[0][1], r[0][2]], [r[1][0], r[1][1], r[1][2]], [r[2][0], r[2][1], r[2][2]]]
+    });
+    for f in [
+        quote!(body_angular_velocity),
+        quote!(space_angular_velocity),
+    ] {
+        close(&values(quote!(#f(#r))), &values(quote!(#f(#plain))));
+    }
+    // ω_space = R ω_body.
+    close(
+        &values(quote!(space_angular_velocity(#r))),
+        &values(quote!(#r * body_angular_velocity(#r))),
+    );
+}
+
+#[test]
+fn structured_angular_velocities_match_the_symbolic_ones() {
+    both_ways(quote!(rot_z(a) * rot_x(b) * rot_z(c)));
+    both_ways(quote!(rot_y(a).transpose() * rot_x(b * b)));
+    both_ways(quote!(rot_axis([0.0, 0.6, 0.8], a + b) * rot_y(c)));
+    // A unit quaternion: (cos a, sin a · n) for a fixed unit n.
+    both_ways(quote!(rot_quat(
+        cos(a),
+        0.48 * sin(a),
+        0.6 * sin(a),
+        0.64 * sin(a)
+    )));
+    // An axis that moves: checked to be a rotation, ω from Rᵀ Ṙ.
+    both_ways(quote!(rot_axis([cos(b), sin(b), 0.0], a)));
+    // ω of rot_z(a) is ȧ e_z in both axes.
+    close(
+        &values(quote!(body_angular_velocity(rot_z(a)))),
+        &[0.0, 0.0, 0.5],
+    );
+}
+
+#[test]
+fn not_a_rotation() {
+    let e = error(quote!(body_angular_velocity([
+        [cos(a), 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0]
+    ])));
+    assert!(e.contains("not a rotation: (RᵀR)[0][0]"), "{e}");
+    let e = error(quote!(space_angular_velocity(identity(2))));
+    assert!(
+        e.contains("not a rotation: a rotation is a 3×3 matrix, found a 2×2"),
+        "{e}"
+    );
+    let e = error(quote!(rot_axis([1.0, a, 0.0], b)));
+    assert!(e.contains("not a rotation"), "{e}");
+}
+
+#[test]
+fn rigid_body_is_translation_plus_rotation() {
+    // ½ k |ṗ|² + ½ ωᵀ I ω, written out.
+    let body = values(quote!(rigid_body(
+        k,
+        diag(1.0, m, 2.0),
+        rot_x(a) * rot_y(b),
+        [a, b * c, 0.0]
+    )));
+    let by_hand = values(quote!({
+        let w = body_angular_velocity(rot_x(a) * rot_y(b));
+        let v = dt([a, b * c, 0.0]);
+        0.5 * k * v.norm_squared() + 0.5 * w.dot(diag(1.0, m, 2.0) * w)
+    }));
+    close(&body, &by_hand);
+    let e = error(quote!(rigid_body(k, identity(2), rot_x(a), [a, b, c])));
+    assert!(e.contains("an inertia tensor is 3×3, found a 2×2"), "{e}");
+}
+
+#[test]
+fn inertia_tensor_parameters() {
+    // Products of inertia enter T: the rigid body's M is its inertia for a
+    // free rotation about small angles at zero.
+    let d = derived(
+        quote!(
+            coordinates(a, b, c),
+            let rot = rot_x(a) * rot_y(b) * rot_z(c),
+            kinetic = rigid_body(m, inertia, rot, [0.0, 0.0, 0.0]),
+            potential = 0.0,
+        ),
+        quote!(
+            pub struct Body {
+                pub m: f64,
+                pub inertia: [[f64; 3]; 3],
+            }
+        ),
+    );
+    let names: Vec<String> = d.model.params.iter().map(|e| e.name()).collect();
+    assert_eq!(names[1], "inertia[0][0]");
+    assert_eq!(names[2], "inertia[0][1]");
+    assert_eq!(names[9], "inertia[2][2]");
+    let i = [[3.0, 0.1, -0.2], [0.1, 2.0, 0.3], [-0.2, 0.3, 1.5]];
+    let env = |s: Sym| match s {
+        Sym::Param(0) => 1.0,
+        Sym::Param(k) if (1..10).contains(&k) => i[(k as usize - 1) / 3][(k as usize - 1) % 3],
+        _ => 0.0,
+    };
+    let roots: Vec<Id> = d.equations.mass.iter().flatten().copied().collect();
+    let all = d.graph.eval_all(&roots, &env);
+    for r in 0..3 {
+        for c in 0..3 {
+            let got = all[d.equations.mass[r][c].0 as usize];
+            assert!((got - i[r][c]).abs() < 1e-15, "M[{r}][{c}] = {got}");
+        }
+    }
+    let f = Derived::new(
+        quote!(coordinates(a), kinetic = 0.5 * dt(a).powi(2)),
+        quote!(
+            pub struct Body {
+                pub inertia: [[f64; 3]; 2],
+            }
+        ),
+    );
+    let Err(f) = f else {
+        panic!("expected an error")
+    };
+    let msg = f.error.to_string();
+    assert!(
+        msg.contains("matrix parameter `inertia` must be `[[f64; 3]; 3]`"),
+        "{msg}"
+    );
+}
