@@ -156,6 +156,15 @@ impl Model {
             syn::Fields::Named(named) => {
                 for f in &named.named {
                     let ident = f.ident.clone().expect("named field");
+                    if ident == "t" {
+                        // Declarations read `t` as time, so this field
+                        // could never be used: refuse it rather than ignore it.
+                        errors.push(syn::Error::new(
+                            ident.span(),
+                            "a parameter field cannot be named `t`: `t` is time in                              `#[lagrangian(...)]`; rename the field `t`",
+                        ));
+                        continue;
+                    }
                     fields.push(ident.clone());
                     if is_f64(&f.ty) {
                         params.push(Elem::plain(&ident));
@@ -206,6 +215,27 @@ impl Model {
             }
         };
         let (inputs, _) = elements(&attr.inputs, &attr.consts, errors);
+        // A raw identifier's text (`r#type`) is not a valid stem of the
+        // generated names (`type_dot`, `type_0`) nor the name users see.
+        let coord_decls = attr.coordinates.iter().flat_map(|(_, c)| c);
+        for id in attr
+            .consts
+            .iter()
+            .map(|c| &c.name)
+            .chain(coord_decls.map(|d| &d.ident))
+            .chain(attr.inputs.iter().map(|d| &d.ident))
+        {
+            if let Some(plain) = id.to_string().strip_prefix("r#") {
+                errors.push(syn::Error::new(
+                    id.span(),
+                    format!(
+                        "raw identifier `{id}` cannot name a coordinate, input or `const` of \
+                         `#[lagrangian]`: its velocity and element names are built from it; \
+                         rename it (e.g. `{plain}_`)"
+                    ),
+                ));
+            }
+        }
         // Every name once: parameters, consts, coordinates, inputs, `t`.
         let mut seen: HashMap<String, &'static str> = HashMap::new();
         seen.insert("t".into(), "time");
@@ -259,6 +289,7 @@ impl Model {
                 }
             }
         }
+        velocity_clashes(&params, &coords, &inputs, &attr.consts, errors);
         if attr.kinetic.is_none() {
             errors.push(syn::Error::new(
                 Span::call_site(),
@@ -294,6 +325,48 @@ impl Model {
             }
         }
         out
+    }
+}
+
+/// Errors at every declared name that is also the name of a coordinate's
+/// velocity: `x_dot` (in `EQUATIONS`, and the CSV column of `x`'s
+/// velocity), `theta_dot[1]` or the generated local `theta_1_dot`.
+fn velocity_clashes(
+    params: &[Elem],
+    coords: &[Elem],
+    inputs: &[Elem],
+    consts: &[ConstDecl],
+    errors: &mut Errors,
+) {
+    let mut velocity: HashMap<String, String> = HashMap::new();
+    for c in coords {
+        let name = match c.index {
+            None => format!("{}_dot", c.base),
+            Some(k) => format!("{}_dot[{k}]", c.base),
+        };
+        velocity.insert(name, c.name());
+        velocity.insert(format!("{}_dot", c.local), c.name());
+    }
+    // One error per declared name (a family reports its first clash).
+    let mut said: Vec<&Ident> = Vec::new();
+    let elems = params.iter().chain(coords).chain(inputs);
+    let named = elems
+        .flat_map(|e| [(e.name(), &e.base), (e.local.to_string(), &e.base)])
+        .chain(consts.iter().map(|c| (c.name.to_string(), &c.name)));
+    for (name, id) in named {
+        if let Some(of) = velocity.get(&name)
+            && !said.contains(&id)
+        {
+            said.push(id);
+            errors.push(syn::Error::new(
+                id.span(),
+                format!(
+                    "`{name}` is the velocity of the coordinate `{of}` (in `EQUATIONS`, the \
+                     generated code and CSV columns), so it cannot name another quantity; \
+                     rename `{id}`"
+                ),
+            ));
+        }
     }
 }
 
