@@ -12,6 +12,7 @@
 //! dissipation = <expr>,          // Rayleigh function D(q, q̇)
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
 //! node_budget = 5000000,         // most expression nodes the derivation may create
+//! emit_budget = 8000000,         // most operations and entries the generated code may hold
 //! jacobians,                     // also derive ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q symbolically
 //! allow(unused_inputs),          // accept an input that appears in no force
 //! ```
@@ -95,6 +96,7 @@ mod kw {
     syn::custom_keyword!(forces);
     syn::custom_keyword!(dissipation);
     syn::custom_keyword!(node_budget);
+    syn::custom_keyword!(emit_budget);
     syn::custom_keyword!(jacobians);
     syn::custom_keyword!(usize);
     syn::custom_keyword!(allow);
@@ -199,6 +201,10 @@ pub struct Attr {
     /// `node_budget = <integer>`: the most expression nodes the derivation
     /// may create, instead of [`crate::expr::Graph::DEFAULT_NODE_BUDGET`].
     pub node_budget: Option<usize>,
+    /// `emit_budget = <integer>`: the most operations and entries the
+    /// generated code may hold, instead of
+    /// [`crate::expand::DEFAULT_EMIT_BUDGET`].
+    pub emit_budget: Option<usize>,
     /// `jacobians`: derive and emit the symbolic Jacobians too (they grow as
     /// N³; without them `System::jacobians` takes finite differences).
     pub jacobians: Option<Span>,
@@ -302,6 +308,14 @@ impl Parse for Attr {
                     syn::Error::new(n.span(), "`node_budget` must be a non-negative integer")
                 })?;
                 set_once(&mut attr.node_budget, budget, k.span, "node_budget")?;
+            } else if look.peek(kw::emit_budget) {
+                let k: kw::emit_budget = input.parse()?;
+                input.parse::<Token![=]>()?;
+                let n: syn::LitInt = input.parse()?;
+                let budget = n.base10_parse::<usize>().map_err(|_| {
+                    syn::Error::new(n.span(), "`emit_budget` must be a non-negative integer")
+                })?;
+                set_once(&mut attr.emit_budget, budget, k.span, "emit_budget")?;
             } else if look.peek(kw::jacobians) {
                 let k: kw::jacobians = input.parse()?;
                 set_once(&mut attr.jacobians, k.span, k.span, "jacobians")?;

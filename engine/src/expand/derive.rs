@@ -8,6 +8,7 @@ use std::collections::HashMap;
 use proc_macro2::{Span, TokenStream};
 
 use super::Failure;
+use super::budget::{DEFAULT_EMIT_BUDGET, entry_floor, over_emit_budget};
 use super::fallback::stub;
 use super::messages::{Which, derive_error_message, unused_inputs};
 use super::methods::{Body, Cut, METHODS};
@@ -70,6 +71,24 @@ impl Derived {
             (None, e) => return Err(e.expect("an error explains the missing model").into()),
         };
         let stub_of = |m: &Model| Some(stub(m));
+        // The generated code's size is bounded before anything is lowered
+        // (the entries its shape alone implies) and again once derived.
+        let emit_budget = attr.emit_budget.unwrap_or(DEFAULT_EMIT_BUDGET);
+        let coordinates_span = attr.coordinates.as_ref().map_or(Span::call_site(), |c| c.0);
+        let over_emit = |size: usize, m: &Model| Failure {
+            error: over_emit_budget(
+                coordinates_span,
+                size,
+                emit_budget,
+                m.coords.len(),
+                attr.jacobians.is_some(),
+            ),
+            stub: stub_of(m),
+        };
+        let floor = entry_floor(model.coords.len(), model.inputs.len(), attr.jacobians.is_some());
+        if floor > emit_budget {
+            return Err(over_emit(floor, &model));
+        }
 
         let mut graph = Graph::new();
         let node_budget = attr.node_budget.unwrap_or(Graph::DEFAULT_NODE_BUDGET);
@@ -211,12 +230,17 @@ impl Derived {
                 stub: stub_of(&model),
             });
         }
-        Ok(Derived {
+        let derived = Derived {
             model,
             graph,
             equations,
             jacobians,
-        })
+        };
+        let size = derived.emitted_estimate();
+        if size > emit_budget {
+            return Err(over_emit(size, &derived.model));
+        }
+        Ok(derived)
     }
 
     /// Ids of the mass matrix in column-major order (symmetric).

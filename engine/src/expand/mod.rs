@@ -15,6 +15,7 @@
 //! known, stub impls are emitted too, so the user sees the error that
 //! matters and not a pile of "no method" errors after it.
 
+mod budget;
 mod codegen;
 mod derive;
 mod fallback;
@@ -27,6 +28,7 @@ mod text;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+pub use budget::DEFAULT_EMIT_BUDGET;
 pub use derive::{Derived, MAX_PLANNED_COORDINATES, MAX_WRITTEN_SOLVE_OPS};
 pub use model::{Elem, MAX_INDEXED, Model};
 

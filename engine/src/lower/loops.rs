@@ -139,13 +139,19 @@ impl Lowerer<'_> {
     fn step(&mut self, range: &Expr) -> syn::Result<()> {
         self.iterations += 1;
         if self.iterations > MAX_ITERATIONS {
-            return Err(syn::Error::new_spanned(
-                range,
-                format!(
-                    "the `sum`s and `scan`s of this declaration take more than {MAX_ITERATIONS} \
-                     iterations; use a smaller range"
-                ),
-            ));
+            return Err(too_many_iterations(range));
+        }
+        Ok(())
+    }
+
+    /// Refuses, before its first iteration, a loop over `[a, b)` that would
+    /// take the declaration past [`MAX_ITERATIONS`] (the iterations of the
+    /// loops nested in it are counted as they run, by [`Self::step`]).
+    fn check_length(&self, range: &Expr, a: i64, b: i64) -> syn::Result<()> {
+        let len = u64::try_from(i128::from(b) - i128::from(a)).unwrap_or(0);
+        let left = (MAX_ITERATIONS - self.iterations.min(MAX_ITERATIONS)) as u64;
+        if len > left {
+            return Err(too_many_iterations(range));
         }
         Ok(())
     }
@@ -157,6 +163,7 @@ impl Lowerer<'_> {
         let (vars, body) = closure(f, 1)?;
         self.check_fresh(vars[0])?;
         let name = vars[0].to_string();
+        self.check_length(range, a, b)?;
         let recovered = self.recovered.len();
         let mut terms: Vec<Vec<Id>> = Vec::new();
         let mut first: Option<Value> = None;
@@ -228,6 +235,7 @@ impl Lowerer<'_> {
                 "`scan` over an empty range has no elements",
             ));
         }
+        self.check_length(range, a, b)?;
         let mut acc = self.value(init)?;
         if let Value::Array(_) = acc {
             return Err(syn::Error::new_spanned(
@@ -283,6 +291,17 @@ impl Lowerer<'_> {
             _ => Value::Array(out),
         })
     }
+}
+
+/// The error for a declaration whose loops take more than [`MAX_ITERATIONS`].
+fn too_many_iterations(range: &Expr) -> syn::Error {
+    syn::Error::new_spanned(
+        range,
+        format!(
+            "the `sum`s and `scan`s of this declaration take more than {MAX_ITERATIONS} \
+             iterations; use a smaller range"
+        ),
+    )
 }
 
 /// A closure `|a, b| body` with `n` plain names, for `sum` and `scan`.
