@@ -7,11 +7,11 @@
 //! ```
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use lagrangian_jobs::thrust_sweep::*;
-use lagrangian_models::brick_rod::BrickRodParams;
 
 /// Command line.
 #[derive(Debug, Parser)]
@@ -20,9 +20,9 @@ struct Args {
     /// Output directory, created if missing.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Thrusts per distance, log-spaced.
+    /// Thrusts per distance, log-spaced (1 to 10000).
     #[arg(long, default_value_t = 40)]
-    points: usize,
+    points: u64,
     /// Smallest thrust (N).
     #[arg(long, default_value_t = 0.05)]
     min_thrust: f64,
@@ -34,21 +34,35 @@ struct Args {
     distances: Vec<f64>,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> ExitCode {
     let args = Args::parse();
-    if args.points == 0 || !(args.min_thrust > 0.0 && args.max_thrust >= args.min_thrust) {
-        return Err("need --points ≥ 1 and 0 < --min-thrust ≤ --max-thrust".into());
+    let options = SweepOptions {
+        out: args.out,
+        points: args.points,
+        min_thrust: args.min_thrust,
+        max_thrust: args.max_thrust,
+        distances: args.distances,
+    };
+    if let Err(e) = options.validate() {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
     }
-    let p = BrickRodParams::default();
-    let thrusts = log_space(args.min_thrust, args.max_thrust, args.points);
-    let total = 2 * thrusts.len() * args.distances.len();
-    let bar = ProgressBar::new(total as u64).with_style(
+    let total = 2 * options.points * options.distances.len() as u64;
+    let bar = ProgressBar::new(total).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} (eta {eta})")
             .expect("a valid template"),
     );
     let started = std::time::Instant::now();
-    let results = sweep(&p, &args.distances, &thrusts, || bar.inc(1))?;
+    let report = match run(&options, || bar.inc(1)) {
+        Ok(report) => report,
+        Err(e) => {
+            bar.finish_and_clear();
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     bar.finish_and_clear();
+    let results = &report.results;
     let skipped = results.iter().filter(|r| r.2.is_none()).count();
     println!(
         "{total} runs on {} threads in {:.1} s ({skipped} (distance, thrust) pairs infeasible: \
@@ -56,28 +70,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rayon::current_num_threads(),
         started.elapsed().as_secs_f64()
     );
-
-    std::fs::create_dir_all(&args.out)?;
-    let csv = args.out.join("thrust-sweep.csv");
-    write_csv(&csv, &results)?;
-    let (png, svg) = (
-        args.out.join("thrust-sweep.png"),
-        args.out.join("thrust-sweep.svg"),
-    );
-    figure(&results, &args.distances).save(&png, &svg)?;
-    println!(
-        "wrote {}, {}, {}",
-        csv.display(),
-        png.display(),
-        svg.display()
-    );
+    let files: Vec<String> = report
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
+    println!("wrote {}", files.join(", "));
 
     println!(
         "\nthrust limit: swing-free residual swing > {SWING_LIMIT:e} rad (and, indicative, \
          where swing-free is less than {RATIO_LIMIT}x better than bang-coast-bang, burn {BANG_BURN} s)"
     );
     let show = |x: Option<f64>| x.map_or("not reached".to_owned(), |t| format!("{t:.3} N"));
-    for limit in limits(&results, &args.distances) {
+    for limit in limits(results, &options.distances) {
         println!(
             "  distance {:>5} m: {} (ratio < {RATIO_LIMIT}: {})",
             limit.distance,
@@ -85,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             show(limit.by_ratio)
         );
     }
-    for &d in &args.distances {
+    for &d in &options.distances {
         let small: Vec<(f64, f64)> = results
             .iter()
             .filter(|r| r.0 == d)
@@ -101,5 +106,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    Ok(())
+    ExitCode::SUCCESS
 }

@@ -58,7 +58,12 @@ fn default_run_writes_both_profiles_and_summarizes_them() {
     let text = summary.to_string();
     eprintln!("{text}");
 
-    let mut expected: Vec<String> = vec!["comparison.png".into(), "comparison.svg".into()];
+    let mut expected: Vec<String> = vec![
+        "comparison.png".into(),
+        "comparison.svg".into(),
+        "manifest.toml".into(),
+        "summary.txt".into(),
+    ];
     for profile in ["bang-coast-bang", "swing-free"] {
         expected.push(format!("{profile}.csv"));
         for figure in ["states", "model-error", "energy"] {
@@ -76,7 +81,7 @@ fn default_run_writes_both_profiles_and_summarizes_them() {
     assert_eq!(summary.files.len(), expected.len());
     for file in &summary.files {
         assert!(
-            std::fs::metadata(file).unwrap().len() > 1000,
+            std::fs::metadata(file).unwrap().len() > 500,
             "{}",
             file.display()
         );

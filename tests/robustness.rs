@@ -427,10 +427,10 @@ fn out_under_a_regular_file_is_refused_by_the_job() {
     .unwrap_err();
     let message = e.to_string();
     eprintln!("out under a file: {message}");
-    assert!(matches!(e, AppError::Io { .. }), "{message}");
+    assert!(matches!(e, AppError::Output(_)), "{message}");
     assert!(
         message.starts_with(&format!(
-            "cannot create the output directory {}",
+            "output files: {}: cannot create the output directory",
             out.display()
         )),
         "{message}"
@@ -449,15 +449,18 @@ fn out_in_procfs_is_refused_by_the_job() {
     .unwrap_err();
     let message = e.to_string();
     eprintln!("out in /proc: {message}");
-    assert!(matches!(e, AppError::Io { .. }), "{message}");
+    assert!(matches!(e, AppError::Output(_)), "{message}");
     assert!(
-        message.starts_with("cannot create the staging directory /proc/self/.brick_rod-staging-"),
+        message.starts_with(
+            "output files: /proc/self/.lagrangian-jobs.lock: cannot open the output \
+             directory's lock"
+        ),
         "{message}"
     );
     assert!(
         !listing(&out)
             .iter()
-            .any(|n| n.contains("brick_rod") || n.ends_with(".csv")),
+            .any(|n| n.contains("lagrangian") || n.ends_with(".csv")),
         "nothing created in {}",
         out.display()
     );
@@ -539,4 +542,96 @@ fn long_run_keeps_a_bounded_number_of_rows() {
             d.max()
         );
     }
+}
+
+// ---------------------------------------------------------------------------
+// Numbers at the edges.
+
+/// The longest run of digits in `text`.
+fn longest_number(text: &str) -> usize {
+    text.split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0)
+}
+
+/// An `output_dt` so small that t_end / output_dt is infinite is refused
+/// (before, it bypassed the cap on the outputs: ∞ − ∞ = NaN, and the run
+/// wrote two rows and exited 0).
+#[test]
+fn tiny_output_dt_is_refused_by_the_runtime() {
+    for dt in [1e-308, 5e-324, 1e-300] {
+        let e = Solver::builder()
+            .dopri5(1e-10, 1e-12)
+            .t_span(0.0, 20.0)
+            .output_dt(dt)
+            .build()
+            .unwrap_err();
+        let message = e.to_string();
+        eprintln!("output_dt = {dt:e}: {message}");
+        assert!(
+            message.starts_with("invalid option `output_dt`"),
+            "{message}"
+        );
+        assert!(message.contains("more than the 1e12"), "{message}");
+        assert!(longest_number(&message) <= 20, "{message}");
+    }
+    // A span whose length overflows.
+    let e = Solver::builder()
+        .dopri5(1e-10, 1e-12)
+        .t_span(-1e308, 1e308)
+        .output_dt(1e300)
+        .build()
+        .unwrap_err();
+    assert!(e.to_string().contains("output_dt"), "{e}");
+}
+
+#[test]
+fn tiny_output_dt_is_refused_by_the_job() {
+    let e = failing_run("tiny-output-dt", "t_end = 20.0\noutput_dt = 1e-308\n");
+    assert_refused_field(&e, "simulation.output_dt", "more than the 1e12");
+}
+
+/// A run whose CSV would pass `simulation.max_output_rows` is refused before
+/// anything is written, with the estimated size (before, 10⁹ rows were
+/// accepted: about 180 GB).
+#[test]
+fn output_larger_than_the_limit_is_refused_with_its_size() {
+    let e = failing_run("huge-output", "t_end = 1000.0\noutput_dt = 1e-6\n");
+    assert_refused_field(&e, "simulation.output_dt", "1000000001 output rows");
+    let message = e.to_string();
+    assert!(message.contains("about 250.0 GB of CSV"), "{message}");
+    assert!(message.contains("max_output_rows = 10000000"), "{message}");
+    let e = failing_run(
+        "raised-but-not-enough",
+        "t_end = 100.0\noutput_dt = 1e-5\nmax_output_rows = 1000\n",
+    );
+    assert_refused_field(&e, "simulation.output_dt", "max_output_rows = 1000:");
+}
+
+/// `t_end = 1e308` fails on the relative step floor: the message says so,
+/// and prints its times in a few digits (before: "step size too small" with
+/// a 309-digit time).
+#[test]
+fn huge_t_end_names_the_step_floor_and_prints_times_readably() {
+    let e = failing_run("huge-t-end", "t_end = 1e308\noutput_dt = 1e308\n");
+    let message = e.to_string();
+    eprintln!("t_end = 1e308: {message}");
+    assert!(message.contains("e294 s"), "{message}");
+    assert!(message.contains("shorten the time span"), "{message}");
+    assert!(longest_number(&message) <= 20, "{message}");
+}
+
+/// A real blow-up still reads as one, not as a floor problem.
+#[test]
+fn blow_up_is_not_blamed_on_the_floor() {
+    let e = SimError::StepSizeTooSmall {
+        t: 1.5,
+        h: 2e-14,
+        min_step: 2e-14 * 1.0001,
+        state: vec![],
+    };
+    let message = e.to_string();
+    assert!(message.contains("blow-up"), "{message}");
+    assert!(message.contains("t = 1.5 s"), "{message}");
 }

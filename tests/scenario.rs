@@ -390,3 +390,61 @@ fn a_missing_file_names_the_file() {
     );
     assert_eq!(e.field(), None);
 }
+
+/// The reader stops at [`scenario::MAX_SCENARIO_BYTES`]: `/dev/zero` and an
+/// oversized file are refused at once (before, `/dev/zero` was read until
+/// memory ran out).
+#[test]
+fn the_reader_has_a_size_limit() {
+    #[cfg(unix)]
+    {
+        let e = Scenario::from_file("/dev/zero").unwrap_err();
+        assert!(
+            matches!(e.kind(), ScenarioErrorKind::TooLarge { limit } if *limit == scenario::MAX_SCENARIO_BYTES),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .starts_with("/dev/zero: is not a scenario: longer than")
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("scenario-size-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.toml");
+    let mut text = MINIMAL.to_owned();
+    text += &"# padding\n".repeat(scenario::MAX_SCENARIO_BYTES as usize / 10 + 1);
+    std::fs::write(&big, &text).unwrap();
+    let e = Scenario::from_file(&big).unwrap_err();
+    assert!(
+        matches!(e.kind(), ScenarioErrorKind::TooLarge { .. }),
+        "{e}"
+    );
+    // Just under the limit, the same text reads.
+    text.truncate(scenario::MAX_SCENARIO_BYTES as usize);
+    std::fs::write(&big, &text).unwrap();
+    Scenario::from_file(&big).unwrap_or_else(|e| panic!("{e}"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Messages print large and tiny numbers in a few digits (before, `1e300`
+/// printed as 301 digits).
+#[test]
+fn numbers_in_messages_are_short() {
+    let text = format!("{MINIMAL}[simulation]\nt_end = 1e300\noutput_dt = 1e301\n");
+    let e = Scenario::from_toml_str(&text, "big.toml").unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.contains("must not exceed simulation.t_end = 1e300, got 1e301"),
+        "{message}"
+    );
+    assert_eq!(scenario::Num(0.01).to_string(), "0.01");
+    assert_eq!(scenario::Num(20.0).to_string(), "20");
+    assert_eq!(scenario::Num(1e-308).to_string(), "1e-308");
+    assert_eq!(scenario::Num(-3e20).to_string(), "-3e20");
+    let e = Scenario::from_toml_str(
+        &format!("{MINIMAL}[simulation]\nmax_output_rows = 0\n"),
+        "zero.toml",
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), Some("simulation.max_output_rows"), "{e}");
+}

@@ -103,3 +103,128 @@ fn swing_free_burn_from_symbolic_jacobians_matches_closed_form() {
     );
     assert!(err < 1e-14, "{err:e}");
 }
+
+/// Arguments that cannot give a sweep, or one too large to hold, are refused
+/// before any work, naming the argument (before: `--points` of u64::MAX
+/// panicked, 10⁸ aborted on a 4.8 GB allocation, and NaN, infinite, zero and
+/// negative distances or an infinite `--max-thrust` ran, every point
+/// infeasible).
+#[test]
+fn bad_arguments_are_refused_before_the_sweep() {
+    use thrust_sweep::{SweepOptions, run};
+    let good = SweepOptions {
+        out: std::env::temp_dir().join(format!("thrust-sweep-args-{}", std::process::id())),
+        points: 2,
+        min_thrust: 0.05,
+        max_thrust: 5.0,
+        distances: vec![2.0, 5.0],
+    };
+    good.validate().unwrap();
+    let cases: Vec<(SweepOptions, &str, &str)> = vec![
+        (
+            SweepOptions {
+                points: u64::MAX,
+                ..good.clone()
+            },
+            "`--points`",
+            "from 1 to 10000",
+        ),
+        (
+            SweepOptions {
+                points: 100_000_000,
+                ..good.clone()
+            },
+            "`--points`",
+            "from 1 to 10000",
+        ),
+        (
+            SweepOptions {
+                points: 0,
+                ..good.clone()
+            },
+            "`--points`",
+            "got 0",
+        ),
+        (
+            SweepOptions {
+                points: 10_000,
+                distances: vec![1.0; 11],
+                ..good.clone()
+            },
+            "`--points`",
+            "110000 pairs",
+        ),
+        (
+            SweepOptions {
+                distances: vec![f64::NAN],
+                ..good.clone()
+            },
+            "`--distances`",
+            "got NaN",
+        ),
+        (
+            SweepOptions {
+                distances: vec![2.0, f64::INFINITY],
+                ..good.clone()
+            },
+            "`--distances`",
+            "got inf",
+        ),
+        (
+            SweepOptions {
+                distances: vec![0.0],
+                ..good.clone()
+            },
+            "`--distances`",
+            "got 0",
+        ),
+        (
+            SweepOptions {
+                distances: vec![-2.0],
+                ..good.clone()
+            },
+            "`--distances`",
+            "got -2",
+        ),
+        (
+            SweepOptions {
+                distances: vec![],
+                ..good.clone()
+            },
+            "`--distances`",
+            "got 0",
+        ),
+        (
+            SweepOptions {
+                max_thrust: f64::INFINITY,
+                ..good.clone()
+            },
+            "`--max-thrust`",
+            "got inf",
+        ),
+        (
+            SweepOptions {
+                min_thrust: 0.0,
+                ..good.clone()
+            },
+            "`--min-thrust`",
+            "got 0",
+        ),
+        (
+            SweepOptions {
+                max_thrust: 0.01,
+                ..good.clone()
+            },
+            "`--max-thrust`",
+            "below --min-thrust",
+        ),
+    ];
+    for (options, argument, contains) in cases {
+        let e = run(&options, || panic!("no run may start")).unwrap_err();
+        let message = e.to_string();
+        eprintln!("{message}");
+        assert!(message.starts_with(argument), "{message}");
+        assert!(message.contains(contains), "{message}");
+        assert!(!good.out.exists(), "nothing created");
+    }
+}

@@ -27,22 +27,31 @@
 //! depends on the phase at which its second pulse meets the first one's swing
 //! (so on the coast) and nearly vanishes at some thrusts.
 //!
-//! `examples/thrust_sweep.rs` runs it:
+//! `examples/thrust_sweep.rs` runs it ([`run`]):
 //! `cargo run --release --example thrust_sweep -- --out DIR --points N
 //! --min-thrust F --max-thrust F --distances 2,5,10`.
-//! It writes `thrust-sweep.csv` (written to a temporary name and renamed)
-//! and `thrust-sweep.png`/`.svg` into DIR (default `out/`).
+//! It writes `thrust-sweep.csv`, `thrust-sweep.png`/`.svg` and
+//! `thrust-sweep-manifest.toml` into DIR (default `out/`), as one set with
+//! the promises of the main job's files ([`crate::brick_rod::staging`]).
+//! The arguments are checked and the output directory locked before the
+//! sweep starts ([`SweepOptions::validate`]): at most [`MAX_POINTS`] thrusts
+//! per distance, [`MAX_DISTANCES`] distances and [`MAX_PAIRS`] (distance,
+//! thrust) pairs, which bounds the sweep's memory to about 50 MB.
 
-use std::path::Path;
+use std::fmt;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use lagrangian::nalgebra::Vector3;
-use lagrangian::runtime::plot::{Figure, Panel, Series};
+use lagrangian::runtime::plot::{Figure, Panel, PlotError, Series};
 use lagrangian::runtime::{
     Sample, input::BangCoastBang, input::SwingFree, integrate::SimError, integrate::Solver,
 };
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 use rayon::prelude::*;
+
+use crate::brick_rod::scenario::Num;
+use crate::brick_rod::staging::{self, OutputError, Staging};
 
 /// Burn of the bang-coast-bang profile (s): 0.70 symmetric periods.
 pub const BANG_BURN: f64 = 1.0;
@@ -59,6 +68,15 @@ pub const OUTPUT_DT: f64 = 0.01;
 pub const RTOL: f64 = 1e-10;
 /// Absolute DOPRI5 tolerance.
 pub const ATOL: f64 = 1e-12;
+/// The most thrusts per distance (`--points`).
+pub const MAX_POINTS: u64 = 10_000;
+/// The most distances (`--distances`).
+pub const MAX_DISTANCES: usize = 100;
+/// The most (distance, thrust) pairs of one sweep, two runs each: the sweep
+/// keeps about 500 bytes per pair (the jobs, both points and their results),
+/// so at most about 50 MB, and at ~10 ms a run it takes about half an hour
+/// on 2 cores.
+pub const MAX_PAIRS: u64 = 100_000;
 /// Residual swing above which swing-free is not swing-free (rad).
 pub const SWING_LIMIT: f64 = 1e-3;
 /// Swing-free must leave at least this many times less swing than
@@ -153,6 +171,232 @@ pub fn profile(
     }
 }
 
+/// What to sweep and where to write: the example's command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOptions {
+    /// Output directory, created if missing.
+    pub out: PathBuf,
+    /// Thrusts per distance, log-spaced, 1 to [`MAX_POINTS`].
+    pub points: u64,
+    /// Smallest thrust (N), finite and positive.
+    pub min_thrust: f64,
+    /// Largest thrust (N), finite and at least `min_thrust`.
+    pub max_thrust: f64,
+    /// Target distances (m), each finite and positive, 1 to [`MAX_DISTANCES`].
+    pub distances: Vec<f64>,
+}
+
+impl SweepOptions {
+    /// Refuses arguments that cannot give a sweep, or one too large, naming
+    /// the argument.
+    pub fn validate(&self) -> Result<(), SweepError> {
+        let bad = |argument, message: String| Err(SweepError::Argument { argument, message });
+        if !(1..=MAX_POINTS).contains(&self.points) {
+            return bad(
+                "--points",
+                format!("must be from 1 to {MAX_POINTS}, got {}", self.points),
+            );
+        }
+        for (argument, value) in [
+            ("--min-thrust", self.min_thrust),
+            ("--max-thrust", self.max_thrust),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(
+                    argument,
+                    format!("must be positive and finite, got {}", Num(value)),
+                );
+            }
+        }
+        if self.max_thrust < self.min_thrust {
+            return bad(
+                "--max-thrust",
+                format!(
+                    "= {} must not be below --min-thrust = {}",
+                    Num(self.max_thrust),
+                    Num(self.min_thrust)
+                ),
+            );
+        }
+        if self.distances.is_empty() || self.distances.len() > MAX_DISTANCES {
+            return bad(
+                "--distances",
+                format!(
+                    "must list 1 to {MAX_DISTANCES} distances, got {}",
+                    self.distances.len()
+                ),
+            );
+        }
+        if let Some(&d) = self
+            .distances
+            .iter()
+            .find(|d| !(d.is_finite() && **d > 0.0))
+        {
+            return bad(
+                "--distances",
+                format!(
+                    "each distance must be positive and finite (m), got {}",
+                    Num(d)
+                ),
+            );
+        }
+        let pairs = self.points * self.distances.len() as u64;
+        if pairs > MAX_PAIRS {
+            return bad(
+                "--points",
+                format!(
+                    "{} thrusts × {} distances = {pairs} pairs, more than the {MAX_PAIRS} a \
+                     sweep may have",
+                    self.points,
+                    self.distances.len()
+                ),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Why the sweep failed.
+#[derive(Debug)]
+pub enum SweepError {
+    /// A command-line argument is out of range.
+    Argument {
+        /// The argument (`--points`).
+        argument: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The output files could not be prepared or put in place.
+    Output(OutputError),
+    /// A point's integration failed.
+    Point {
+        /// Its distance (m).
+        distance: f64,
+        /// Its thrust (N).
+        thrust: f64,
+        /// Its profile.
+        kind: Kind,
+        /// The solver's error, with the time.
+        source: SimError,
+    },
+    /// The CSV could not be written.
+    Csv {
+        /// The output file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The figure could not be drawn or written.
+    Plot(PlotError),
+}
+
+impl fmt::Display for SweepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SweepError::Argument { argument, message } => write!(f, "`{argument}` {message}"),
+            SweepError::Output(e) => write!(f, "output files: {e}"),
+            SweepError::Point {
+                distance,
+                thrust,
+                kind,
+                source,
+            } => write!(
+                f,
+                "the {} run at distance {} m and thrust {} N failed: {source}",
+                kind.name(),
+                Num(*distance),
+                Num(*thrust)
+            ),
+            SweepError::Csv { path, source } => {
+                write!(f, "cannot write {}: {source}", path.display())
+            }
+            SweepError::Plot(e) => write!(f, "plot failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SweepError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SweepError::Argument { .. } => None,
+            SweepError::Output(e) => Some(e),
+            SweepError::Point { source, .. } => Some(source),
+            SweepError::Csv { source, .. } => Some(source),
+            SweepError::Plot(e) => Some(e),
+        }
+    }
+}
+
+impl From<OutputError> for SweepError {
+    fn from(e: OutputError) -> Self {
+        SweepError::Output(e)
+    }
+}
+
+/// What [`run`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepReport {
+    /// The thrusts of the grid.
+    pub thrusts: Vec<f64>,
+    /// Every (distance, thrust) with its pair, as [`sweep`] returns them.
+    pub results: Vec<(f64, f64, Option<Pair>)>,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The output file names of a sweep, in the order written.
+pub const FILES: [&str; 4] = [
+    "thrust-sweep.csv",
+    "thrust-sweep.png",
+    "thrust-sweep.svg",
+    "thrust-sweep-manifest.toml",
+];
+
+/// The whole sweep: checks the options, locks and prepares the output
+/// directory, sweeps (calling `tick` after each run), and puts the CSV, the
+/// figure and the manifest in place as one set.
+pub fn run(options: &SweepOptions, tick: impl Fn() + Sync) -> Result<SweepReport, SweepError> {
+    options.validate()?;
+    let staging = Staging::new(&options.out, FILES.map(String::from).to_vec())?;
+    let p = BrickRodParams::default();
+    let thrusts = log_space(
+        options.min_thrust,
+        options.max_thrust,
+        options.points as usize,
+    );
+    let results = sweep(&p, &options.distances, &thrusts, tick)?;
+    let [csv, png, svg, manifest] = FILES;
+    write_csv(&staging.file(csv), &results).map_err(|source| SweepError::Csv {
+        path: options.out.join(csv),
+        source,
+    })?;
+    figure(&results, &options.distances)
+        .save(staging.file(png), staging.file(svg))
+        .map_err(SweepError::Plot)?;
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| Num(*x).to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let files = staging.commit(&staging::Manifest {
+        name: manifest.to_owned(),
+        job: "thrust_sweep",
+        entries: vec![
+            ("points", options.points.to_string()),
+            ("min_thrust", Num(options.min_thrust).to_string()),
+            ("max_thrust", Num(options.max_thrust).to_string()),
+            ("distances", list(&options.distances)),
+            ("version", env!("CARGO_PKG_VERSION").to_owned()),
+        ],
+    })?;
+    Ok(SweepReport {
+        thrusts,
+        results,
+        files,
+    })
+}
+
 /// Flies one profile from rest and measures it.
 pub fn run_point(
     p: &BrickRodParams,
@@ -232,13 +476,13 @@ pub fn log_space(min: f64, max: f64, n: usize) -> Vec<f64> {
 
 /// Runs every (distance, thrust) in parallel, calling `tick` after each run.
 /// Pairs come back in input order (distance-major); infeasible ones are `None`.
-/// A simulation failure is returned as an error.
+/// A simulation failure is returned as an error naming the point.
 pub fn sweep(
     p: &BrickRodParams,
     distances: &[f64],
     thrusts: &[f64],
     tick: impl Fn() + Sync,
-) -> Result<Vec<(f64, f64, Option<Pair>)>, PointError> {
+) -> Result<Vec<(f64, f64, Option<Pair>)>, SweepError> {
     let jobs: Vec<(f64, f64, Kind)> = distances
         .iter()
         .flat_map(|&d| {
@@ -248,7 +492,7 @@ pub fn sweep(
         })
         .collect();
     let failed = AtomicBool::new(false);
-    let results: Vec<Result<Option<Point>, PointError>> = jobs
+    let results: Vec<Result<Option<Point>, SweepError>> = jobs
         .par_iter()
         .map(|&(d, t, kind)| {
             if failed.load(Ordering::Relaxed) {
@@ -257,9 +501,14 @@ pub fn sweep(
             let r = match run_point(p, kind, t, d) {
                 Ok(point) => Ok(Some(point)),
                 Err(PointError::Infeasible(_)) => Ok(None),
-                Err(e) => {
+                Err(PointError::Simulation(source)) => {
                     failed.store(true, Ordering::Relaxed);
-                    Err(e)
+                    Err(SweepError::Point {
+                        distance: d,
+                        thrust: t,
+                        kind,
+                        source,
+                    })
                 }
             };
             tick();
@@ -349,7 +598,8 @@ pub fn limits(results: &[(f64, f64, Option<Pair>)], distances: &[f64]) -> Vec<Li
         .collect()
 }
 
-/// Writes the sweep as CSV to `path`, through `path.tmp` renamed into place.
+/// Writes the sweep as CSV to `path`, through `path.tmp` renamed into place
+/// (the CSV lines are accumulated by a buffered writer, never all in memory).
 pub fn write_csv(path: &Path, results: &[(f64, f64, Option<Pair>)]) -> std::io::Result<()> {
     use std::io::Write;
     let tmp = path.with_extension("csv.tmp");

@@ -10,6 +10,7 @@ use lagrangian::runtime::{
 };
 
 use super::scenario::ScenarioError;
+use super::staging::OutputError;
 
 /// Why the job failed.
 #[derive(Debug)]
@@ -42,7 +43,10 @@ pub enum AppError {
     Csv(CsvError),
     /// A plot could not be drawn or written.
     Plot(PlotError),
-    /// A directory operation failed.
+    /// The output files could not be prepared or put in place (see
+    /// [`staging`](super::staging)).
+    Output(OutputError),
+    /// A file operation failed.
     Io {
         /// What was being done.
         action: &'static str,
@@ -105,6 +109,7 @@ impl fmt::Display for AppError {
             }
             AppError::Csv(e) => write!(f, "CSV output failed: {e}"),
             AppError::Plot(e) => write!(f, "plot failed: {e}"),
+            AppError::Output(e) => write!(f, "output files: {e}"),
             AppError::Io {
                 action,
                 path,
@@ -122,6 +127,7 @@ impl std::error::Error for AppError {
             AppError::Simulation { source, .. } => Some(source),
             AppError::Csv(e) => Some(e),
             AppError::Plot(e) => Some(e),
+            AppError::Output(e) => Some(e),
             AppError::Io { source, .. } => Some(source),
         }
     }
@@ -142,5 +148,11 @@ impl From<CsvError> for AppError {
 impl From<PlotError> for AppError {
     fn from(e: PlotError) -> Self {
         AppError::Plot(e)
+    }
+}
+
+impl From<OutputError> for AppError {
+    fn from(e: OutputError) -> Self {
+        AppError::Output(e)
     }
 }

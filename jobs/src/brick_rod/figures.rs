@@ -5,6 +5,10 @@ use lagrangian::runtime::trajectory::Row;
 
 use super::{Job, Runs};
 
+/// The figures of each profile, as file-name suffixes: `{name}-{figure}.png`
+/// and `.svg`.
+pub(super) const FIGURES: [&str; 3] = ["states", "model-error", "energy"];
+
 /// `columns` scaled by one power of ten that keeps tick labels short, and
 /// the factor to put in the axis label (`"×1e-13 "`, or `""` if unscaled).
 fn scaled<const K: usize>(columns: [&[f64]; K]) -> ([Vec<f64>; K], String) {
@@ -131,10 +135,11 @@ pub(super) fn profile(job: &Job, runs: &Runs) -> Vec<(String, Figure)> {
             .series(series("E - E(0) - W", balance)),
     );
 
+    let [s, m, e] = FIGURES;
     vec![
-        (format!("{name}-states"), states),
-        (format!("{name}-model-error"), errors),
-        (format!("{name}-energy"), energy),
+        (format!("{name}-{s}"), states),
+        (format!("{name}-{m}"), errors),
+        (format!("{name}-{e}"), energy),
     ]
 }
 

@@ -28,11 +28,13 @@
 //! 4. Draws `{name}-states`, `{name}-model-error` and `{name}-energy` (PNG and
 //!    SVG), and with both default profiles a `comparison` figure.
 //!
+//! 5. Writes the summary table (`summary.txt`, or `{stem}-summary.txt` for a
+//!    scenario file) and a manifest (`manifest.toml` or `{stem}-manifest.toml`:
+//!    the scenario, its hash, the time, the files).
+//!
 //! Every file is first written into a staging directory inside the output
-//! directory and moved into place only once all profiles have succeeded; on
-//! any error the staging directory is removed (and so is the output directory
-//! when this run created it), so no half-written or partial set of files is
-//! left.
+//! directory and moved into place only once all profiles have succeeded, as
+//! one set: [`staging`] states what a run promises about its files.
 //!
 //! # Definitions used in the summary
 //!
@@ -64,7 +66,7 @@ mod options;
 mod profile;
 pub mod scenario;
 mod simulate;
-mod staging;
+pub mod staging;
 mod summary;
 
 use scenario::Scenario;
@@ -111,23 +113,95 @@ pub const CSV_COLUMNS: [&str; 15] = [
     "momentum_x",
 ];
 
+/// Upper bound of the CSV's bytes per row, for the output-size estimate:
+/// 15 columns of shortest-round-trip `f64`s (measured: 244 bytes per row on
+/// the default swing-free run, 234 on the bang-coast-bang).
+pub const CSV_BYTES_PER_ROW: u64 = 250;
+
+/// The output files of `jobs`, in the order written: per job its CSV and
+/// figures, the comparison with both default profiles, then the summary
+/// table and the manifest (`prefix` empty for the default run, `{stem}-` for
+/// a scenario file).
+fn output_names(jobs: &[Job], defaults: bool, prefix: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    for job in jobs {
+        names.push(format!("{}.csv", job.name));
+        for figure in figures::FIGURES {
+            for ext in ["png", "svg"] {
+                names.push(format!("{}-{figure}.{ext}", job.name));
+            }
+        }
+    }
+    if defaults && jobs.len() == 2 {
+        names.extend(["comparison.png".into(), "comparison.svg".into()]);
+    }
+    names.push(format!("{prefix}summary.txt"));
+    names.push(format!("{prefix}manifest.toml"));
+    names
+}
+
+/// Refuses a run whose CSV would have more rows than the scenario's
+/// `simulation.max_output_rows` allows, with the estimated size.
+fn check_output_size(job: &Job) -> Result<(), AppError> {
+    let s = &job.scenario.simulation;
+    let rows = s.output_rows();
+    if rows > s.max_output_rows {
+        return Err(AppError::Scenario(scenario::ScenarioError::invalid(
+            job.label.clone(),
+            "simulation.output_dt",
+            format!(
+                "= {} s over t_end = {} s gives {rows} output rows, about {} of CSV; the \
+                 limit is simulation.max_output_rows = {}: increase output_dt, or raise \
+                 max_output_rows if the disk has room",
+                scenario::Num(s.output_dt),
+                scenario::Num(s.t_end),
+                bytes(rows.saturating_mul(CSV_BYTES_PER_ROW)),
+                s.max_output_rows,
+            ),
+        )));
+    }
+    Ok(())
+}
+
+/// A byte count in the largest unit that keeps it at least 1.
+fn bytes(n: u64) -> String {
+    let units = ["bytes", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut value = n as f64;
+    let mut unit = 0;
+    while value >= 1000.0 && unit + 1 < units.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{n} bytes")
+    } else {
+        format!("{value:.1} {}", units[unit])
+    }
+}
+
 /// Runs the job: the scenario of `options.scenario`, or both default profiles.
+///
+/// Everything that can be refused is refused before the simulation: the
+/// scenario, the profiles, the solver settings, the output size, the output
+/// file names and the output directory (see [`staging`] for what the run
+/// promises about its files).
 pub fn run(options: &Options) -> Result<Summary, AppError> {
-    let jobs = match &options.scenario {
+    let (jobs, scenario_text) = match &options.scenario {
         Some(path) => {
-            let scenario = Scenario::from_file(path)?;
+            let text = Scenario::read_file(path)?;
+            let scenario = Scenario::from_toml_str(&text, path)?;
             let name = path
                 .file_stem()
                 .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
-            vec![Job {
+            let job = Job {
                 name,
                 label: path.display().to_string(),
                 scenario,
-            }]
+            };
+            (vec![job], Some(text))
         }
-        None => default_jobs(),
+        None => (default_jobs(), None),
     };
-    // Everything that can be refused is refused before any file exists.
     let profiles = jobs
         .iter()
         .map(|job| build_profile(&job.label, &job.scenario))
@@ -142,31 +216,61 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
                 source,
                 stats: None,
             })?;
+        check_output_size(job)?;
     }
+    let defaults = options.scenario.is_none();
+    let prefix = if defaults {
+        String::new()
+    } else {
+        format!("{}-", jobs[0].name)
+    };
+    let staging = Staging::new(&options.out, output_names(&jobs, defaults, &prefix))?;
 
-    let mut staging = Staging::new(&options.out)?;
     let mut summaries = Vec::new();
     let mut all_runs = Vec::new();
     for (job, profile) in jobs.iter().zip(&profiles) {
-        let csv = staging.file(format!("{}.csv", job.name));
+        let csv = staging.file(&format!("{}.csv", job.name));
         let runs = simulate(&job.label, &job.scenario, &profile.input, Some(&csv))?;
         for (stem, figure) in figures::profile(job, &runs) {
-            let png = staging.file(format!("{stem}.png"));
-            let svg = staging.file(format!("{stem}.svg"));
+            let png = staging.file(&format!("{stem}.png"));
+            let svg = staging.file(&format!("{stem}.svg"));
             figure.save(png, svg)?;
         }
         summaries.push(ProfileSummary::new(job, profile, &runs));
         all_runs.push(runs);
     }
-    if options.scenario.is_none() && all_runs.len() == 2 {
-        let png = staging.file("comparison.png".into());
-        let svg = staging.file("comparison.svg".into());
+    if defaults && all_runs.len() == 2 {
+        let png = staging.file("comparison.png");
+        let svg = staging.file("comparison.svg");
         figures::comparison(&jobs, &all_runs).save(png, svg)?;
     }
-    let files = staging.commit()?;
-    Ok(Summary {
+    let summary = Summary {
         periods: periods(&jobs[0].scenario.parameters),
         profiles: summaries,
-        files,
-    })
+        files: staging.targets(),
+    };
+    let summary_name = format!("{prefix}summary.txt");
+    let summary_path = staging.file(&summary_name);
+    std::fs::write(&summary_path, summary.to_string()).map_err(|source| AppError::Io {
+        action: "write",
+        path: options.out.join(&summary_name),
+        source,
+    })?;
+    let mut entries = match (&options.scenario, &scenario_text) {
+        (Some(path), Some(text)) => vec![
+            ("scenario", path.display().to_string()),
+            ("scenario_fnv1a64", staging::fnv1a64(text.as_bytes())),
+        ],
+        _ => vec![(
+            "scenario",
+            "the two default profiles (bang-coast-bang and swing-free)".to_owned(),
+        )],
+    };
+    entries.push(("version", env!("CARGO_PKG_VERSION").to_owned()));
+    staging.commit(&staging::Manifest {
+        name: format!("{prefix}manifest.toml"),
+        job: "brick_rod",
+        entries,
+    })?;
+    Ok(summary)
 }

@@ -35,7 +35,11 @@
 //! max_steps = 10000000  # step budget of each model's run (accepted plus rejected
 //!                       # steps), default the runtime's DEFAULT_MAX_STEPS
 //!                       # (10000000); exhausting it is an error
+//! max_output_rows = 10000000  # the most CSV rows (t_end / output_dt + 1) a run
+//!                       # may write, default 10000000 (about 2.5 GB of CSV)
 //! ```
+//!
+//! A scenario file may be at most [`MAX_SCENARIO_BYTES`] long.
 //!
 //! Reading is strict: an unknown key, a value of the wrong type or a missing
 //! required field is an error (serde's `deny_unknown_fields`), reported with the
@@ -55,7 +59,9 @@
 //!   them (the one place these rules live): `t_end` positive, `output_dt` and
 //!   `dt` positive, `rtol` at least
 //!   [`MIN_RTOL`](lagrangian::runtime::integrate::MIN_RTOL), `atol` not negative,
-//!   `max_steps` at least 1.
+//!   `max_steps` at least 1, at most 10¹² output intervals;
+//! - `max_output_rows` at least 1; whether the run's rows fit in it is checked
+//!   by the job before it starts (`brick_rod::run`).
 //!
 //! Whether a swing-free `distance` can be reached with the given thrust (it needs
 //! a non-negative coast) is checked when the profile is built, not here.
@@ -85,6 +91,30 @@ pub const DEFAULT_RTOL: f64 = 1e-12;
 pub const DEFAULT_ATOL: f64 = 1e-14;
 /// Default sampling interval of the output (s).
 pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
+/// Default of `simulation.max_output_rows`: ten million rows, about 2.5 GB of
+/// CSV at [`CSV_BYTES_PER_ROW`](super::CSV_BYTES_PER_ROW); the default
+/// profiles write 2,001.
+pub const DEFAULT_MAX_OUTPUT_ROWS: u64 = 10_000_000;
+/// The largest scenario file read (bytes): far above any real scenario
+/// (the shipped ones are under 2 kB), and a bound on what `--scenario
+/// /dev/zero` or a wrong file can make the job read.
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// A number as messages print it: plainly when that is short, otherwise in
+/// scientific notation (`1e308`, not 309 digits; `1e-320`, not 320 zeros).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-3..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
 
 /// A checked scenario: parameters, initial state, thrust profile, integration.
 #[derive(Debug, Clone, PartialEq)]
@@ -197,6 +227,8 @@ pub struct Simulation {
     pub output_dt: f64,
     /// Step budget of each model's run, accepted plus rejected steps (≥ 1).
     pub max_steps: u64,
+    /// The most rows the run's CSV may have (≥ 1).
+    pub max_output_rows: u64,
 }
 
 impl Default for Simulation {
@@ -210,6 +242,7 @@ impl Default for Simulation {
             method: Method::dopri5(DEFAULT_RTOL, DEFAULT_ATOL),
             output_dt: DEFAULT_OUTPUT_DT,
             max_steps: DEFAULT_MAX_STEPS,
+            max_output_rows: DEFAULT_MAX_OUTPUT_ROWS,
         }
     }
 }
@@ -219,6 +252,15 @@ impl Simulation {
     /// [`SolverBuilder::build`] checks them.
     pub fn solver(&self) -> Result<Solver, SimError> {
         self.builder().build()
+    }
+
+    /// The number of output samples (the CSV's rows): the times 0, output_dt,
+    /// 2 output_dt, … below t_end, and t_end (an estimate within one row of
+    /// the runtime's, which merges a last sliver interval into t_end).
+    pub fn output_rows(&self) -> u64 {
+        let intervals = (self.t_end / self.output_dt).ceil();
+        // Saturates at u64::MAX for an infinite ratio.
+        (intervals.max(1.0) as u64).saturating_add(1)
     }
 
     /// The runtime's builder with these settings.
@@ -243,6 +285,11 @@ pub struct ScenarioError {
 pub enum ScenarioErrorKind {
     /// The file could not be read.
     Read(std::io::Error),
+    /// The file is longer than [`MAX_SCENARIO_BYTES`].
+    TooLarge {
+        /// The limit, in bytes.
+        limit: u64,
+    },
     /// The file is not valid TOML or does not have the scenario's shape
     /// (unknown key, wrong type, missing field).
     Parse {
@@ -270,7 +317,7 @@ impl ScenarioError {
     /// The dotted path of the offending field, if the error is about one.
     pub fn field(&self) -> Option<&str> {
         match &self.kind {
-            ScenarioErrorKind::Read(_) => None,
+            ScenarioErrorKind::Read(_) | ScenarioErrorKind::TooLarge { .. } => None,
             ScenarioErrorKind::Parse { field, .. } | ScenarioErrorKind::Invalid { field, .. } => {
                 (!field.is_empty()).then_some(field.as_str())
             }
@@ -281,6 +328,21 @@ impl ScenarioError {
     pub fn kind(&self) -> &ScenarioErrorKind {
         &self.kind
     }
+
+    /// An invalid value of `field` in the scenario named `file`.
+    pub(crate) fn invalid(
+        file: impl Into<PathBuf>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> Self {
+        ScenarioError {
+            file: file.into(),
+            kind: ScenarioErrorKind::Invalid {
+                field: field.to_owned(),
+                message: message.into(),
+            },
+        }
+    }
 }
 
 impl fmt::Display for ScenarioError {
@@ -288,6 +350,10 @@ impl fmt::Display for ScenarioError {
         let file = self.file.display();
         match &self.kind {
             ScenarioErrorKind::Read(e) => write!(f, "{file}: cannot read the scenario: {e}"),
+            ScenarioErrorKind::TooLarge { limit } => write!(
+                f,
+                "{file}: is not a scenario: longer than the {limit} bytes a scenario file may have"
+            ),
             ScenarioErrorKind::Parse { field, error } if field.is_empty() => {
                 write!(f, "{file}: {error}")
             }
@@ -304,7 +370,7 @@ impl std::error::Error for ScenarioError {
         match &self.kind {
             ScenarioErrorKind::Read(e) => Some(e),
             ScenarioErrorKind::Parse { error, .. } => Some(error.as_ref()),
-            ScenarioErrorKind::Invalid { .. } => None,
+            ScenarioErrorKind::Invalid { .. } | ScenarioErrorKind::TooLarge { .. } => None,
         }
     }
 }
@@ -313,11 +379,32 @@ impl Scenario {
     /// Reads and checks a scenario file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        Self::from_toml_str(&Self::read_file(path)?, path)
+    }
+
+    /// A scenario file's text: at most [`MAX_SCENARIO_BYTES`], UTF-8.
+    pub fn read_file(path: impl AsRef<Path>) -> Result<String, ScenarioError> {
+        use std::io::Read;
+        let path = path.as_ref();
+        let error = |kind| ScenarioError {
             file: path.to_path_buf(),
-            kind: ScenarioErrorKind::Read(e),
-        })?;
-        Self::from_toml_str(&source, path)
+            kind,
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENARIO_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(|e| error(ScenarioErrorKind::Read(e)))?;
+        if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(error(ScenarioErrorKind::TooLarge {
+                limit: MAX_SCENARIO_BYTES,
+            }));
+        }
+        String::from_utf8(bytes).map_err(|e| {
+            error(ScenarioErrorKind::Read(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("not UTF-8 text ({e})"),
+            )))
+        })
     }
 
     /// Parses and checks a scenario from TOML text; `file` names it in errors.
@@ -410,6 +497,7 @@ struct RawSimulation {
     dt: Option<f64>,
     output_dt: Option<f64>,
     max_steps: Option<u64>,
+    max_output_rows: Option<u64>,
 }
 
 /// The runtime's integrator names, as an unknown variant of an enum would be
@@ -457,7 +545,10 @@ fn finite(field: &str, value: f64) -> Result<f64, Invalid> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must be finite, got {value}")))
+        Err(invalid(
+            field,
+            format!("must be finite, got {}", Num(value)),
+        ))
     }
 }
 
@@ -465,7 +556,10 @@ fn non_negative(field: &str, value: f64) -> Result<f64, Invalid> {
     if finite(field, value)? >= 0.0 {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must not be negative, got {value}")))
+        Err(invalid(
+            field,
+            format!("must not be negative, got {}", Num(value)),
+        ))
     }
 }
 
@@ -476,7 +570,7 @@ impl RawScenario {
         parameters.validate().map_err(|e| {
             invalid(
                 &format!("parameters.{}", e.field),
-                format!("{}, got {}", e.reason, e.value),
+                format!("{}, got {}", e.reason, Num(e.value)),
             )
         })?;
         let i = &self.initial;
@@ -637,7 +731,14 @@ impl RawSimulation {
             method,
             output_dt: self.output_dt.unwrap_or(defaults.output_dt),
             max_steps: self.max_steps.unwrap_or(defaults.max_steps),
+            max_output_rows: self.max_output_rows.unwrap_or(defaults.max_output_rows),
         };
+        if simulation.max_output_rows == 0 {
+            return Err(invalid(
+                "simulation.max_output_rows",
+                "must be at least 1, got 0",
+            ));
+        }
         simulation.solver().map_err(|e| match e {
             SimError::InvalidOption { option, reason } => {
                 let field = if option == "t_span" { "t_end" } else { option };
@@ -653,7 +754,11 @@ impl RawSimulation {
             if let Some(value) = value.filter(|&v| v > t_end) {
                 return Err(invalid(
                     &format!("simulation.{field}"),
-                    format!("must not exceed simulation.t_end = {t_end}, got {value}"),
+                    format!(
+                        "must not exceed simulation.t_end = {}, got {}",
+                        Num(t_end),
+                        Num(value)
+                    ),
                 ));
             }
         }

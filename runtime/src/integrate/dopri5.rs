@@ -141,6 +141,7 @@ where
             return Err(SimError::StepSizeTooSmall {
                 t,
                 h,
+                min_step: MIN_STEP_FACTOR * t.abs().max(t_end.abs()),
                 state: y.state_vec(),
             });
         }

@@ -2,7 +2,11 @@
 //!
 //! Every variant that happens during integration carries the time `t` and the
 //! state (q then q̇, flattened into a `Vec<f64>` so that the error type has no
-//! generic parameters) at which it happened.
+//! generic parameters) at which it happened. Times and step sizes print
+//! plainly when that is short and in scientific notation otherwise (`1e308`,
+//! not 309 digits).
+
+use std::fmt;
 
 use super::stats::Stats;
 use crate::MassMatrixError;
@@ -16,7 +20,7 @@ pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
 pub enum SimError {
     /// The accelerations could not be computed: the mass matrix is singular,
     /// indefinite, or M or f is not finite.
-    #[error("{source} at t = {t} s (state {state:?})")]
+    #[error("{source} at t = {} s (state {state:?})", num(.t))]
     MassMatrix {
         /// Time of the failed evaluation (a stage time inside the step).
         t: f64,
@@ -25,19 +29,30 @@ pub enum SimError {
         /// What the factorization reported.
         source: MassMatrixError,
     },
-    /// The adaptive step size fell below `1e-14 · max(|t|, |t_end|)`: the
-    /// solution is probably singular (a blow-up) or the problem is too stiff.
-    #[error("step size {h:e} s too small at t = {t} s (state {state:?})")]
+    /// The adaptive step size fell below its floor
+    /// [`MIN_STEP_FACTOR`](super::MIN_STEP_FACTOR)` · max(|t|, |t_end|)`.
+    /// When the step shrank down to it, the solution is probably singular (a
+    /// blow-up) or the problem too stiff; when the step is far below it from
+    /// the start, the floor itself is the cause: the times are so large that
+    /// f64 cannot resolve the steps the system needs (`t_end = 1e308`), and
+    /// the message says so.
+    #[error(
+        "step size {} s at t = {} s is below the smallest step allowed, {} s \
+         (1e-14 × max(|t|, |t_end|)): {} (state {state:?})",
+        num(.h), num(.t), num(.min_step), step_floor_cause(*.h, *.min_step)
+    )]
     StepSizeTooSmall {
         /// Time of the step start.
         t: f64,
         /// The rejected step size.
         h: f64,
+        /// The floor it fell below, `1e-14 · max(|t|, |t_end|)`.
+        min_step: f64,
         /// The state at `t`, q then q̇.
         state: Vec<f64>,
     },
     /// The state (or the integrated work) became NaN or infinite.
-    #[error("state is not finite at t = {t} s (state {state:?}, work {work})")]
+    #[error("state is not finite at t = {} s (state {state:?}, work {})", num(.t), num(.work))]
     NonFiniteState {
         /// Time of the non-finite state.
         t: f64,
@@ -47,7 +62,7 @@ pub enum SimError {
         work: f64,
     },
     /// The input law returned NaN or an infinity.
-    #[error("input is not finite at t = {t} s (input {input:?}, state {state:?})")]
+    #[error("input is not finite at t = {} s (input {input:?}, state {state:?})", num(.t))]
     NonFiniteInput {
         /// Time at which the input was evaluated.
         t: f64,
@@ -57,7 +72,7 @@ pub enum SimError {
         input: Vec<f64>,
     },
     /// The run needed more steps (accepted plus rejected) than `max_steps`.
-    #[error("step budget of {max_steps} steps exhausted at t = {t} s (state {state:?})")]
+    #[error("step budget of {max_steps} steps exhausted at t = {} s (state {state:?})", num(.t))]
     MaxStepsExceeded {
         /// Time reached.
         t: f64,
@@ -70,7 +85,9 @@ pub enum SimError {
     #[error(
         "implicit stage equations did not converge in {iterations} iterations \
          (last increment {increment:e}, tolerance {tolerance:e}) in the step \
-         of size {h} s from t = {t} s (state {state:?})"
+         of size {} s from t = {} s (state {state:?})",
+        num(.h),
+        num(.t)
     )]
     ImplicitNotConverged {
         /// Time of the step start.
@@ -95,7 +112,7 @@ pub enum SimError {
         reason: String,
     },
     /// The output sink returned an error.
-    #[error("output sink failed at t = {t} s: {source}")]
+    #[error("output sink failed at t = {} s: {source}", num(.t))]
     Sink {
         /// Time of the sample the sink was given.
         t: f64,
@@ -125,6 +142,40 @@ impl SimError {
             option,
             reason: reason.into(),
         }
+    }
+}
+
+/// A time, step or value as messages print it: plainly when that is short,
+/// otherwise in scientific notation, so that no number prints with hundreds
+/// of digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-3..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+fn num(x: &f64) -> Num {
+    Num(*x)
+}
+
+/// Why a step fell below its floor: shrunk down to it (a step is cut by at
+/// most a factor 10 at a time), or far below it from the start.
+fn step_floor_cause(h: f64, min_step: f64) -> &'static str {
+    if h < 1e-3 * min_step {
+        "the step the run needs is far below that floor, which is set by the magnitude of \
+         the times (f64 resolves about 1e-16 of them): shorten the time span or move it \
+         nearer to 0"
+    } else {
+        "the solution is probably singular (a blow-up) or the problem too stiff for this \
+         method"
     }
 }
 

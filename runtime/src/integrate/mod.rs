@@ -62,6 +62,7 @@ mod stats;
 use nalgebra::SVector;
 
 use crate::{Sample, System, input::Input};
+use error::Num;
 pub use error::{RunError, SimError, SinkError};
 use state::{State, next_down, next_up};
 pub use stats::Stats;
@@ -80,6 +81,9 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 50;
 pub const MIN_RTOL: f64 = f64::EPSILON;
 /// The adaptive step size may not fall below this times max(|t|, |t_end|).
 pub const MIN_STEP_FACTOR: f64 = 1e-14;
+/// The most output intervals [`Output::Every`] may ask for (a run of that
+/// many samples would take days and, written out, terabytes).
+pub const MAX_OUTPUT_INTERVALS: f64 = 1e12;
 
 /// Which integrator to use, with its own settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,7 +145,8 @@ pub enum Output {
     /// At `t0` and after every accepted step.
     Steps,
     /// Every `dt` from `t0`: t0 + k·dt, computed by multiplication (no
-    /// accumulated round-off), and last exactly `t_end`.
+    /// accumulated round-off), and last exactly `t_end`; at most
+    /// [`MAX_OUTPUT_INTERVALS`] intervals.
     Every(f64),
     /// At the given times: finite, strictly ascending, within [t0, t_end].
     Times(Vec<f64>),
@@ -259,13 +264,17 @@ impl SolverBuilder {
         if !t0.is_finite() || !t_end.is_finite() {
             return Err(SimError::invalid(
                 "t_span",
-                format!("t0 = {t0} and t_end = {t_end} must be finite"),
+                format!("t0 = {} and t_end = {} must be finite", Num(t0), Num(t_end)),
             ));
         }
         if t_end <= t0 {
             return Err(SimError::invalid(
                 "t_span",
-                format!("t_end = {t_end} must be greater than t0 = {t0}"),
+                format!(
+                    "t_end = {} must be greater than t0 = {}",
+                    Num(t_end),
+                    Num(t0)
+                ),
             ));
         }
         let positive = |option, value: f64| {
@@ -274,7 +283,7 @@ impl SolverBuilder {
             } else {
                 Err(SimError::invalid(
                     option,
-                    format!("must be positive and finite, got {value}"),
+                    format!("must be positive and finite, got {}", Num(value)),
                 ))
             }
         };
@@ -335,16 +344,26 @@ impl SolverBuilder {
             Output::Every(dt) => {
                 positive("output_dt", dt)?;
                 let ratio = (t_end - t0) / dt;
+                // Checked before any arithmetic on it: an output_dt below
+                // about 1e-307 makes the ratio infinite (and the slack below
+                // NaN), a span like [-1e308, 1e308] overflows.
+                if !(ratio <= MAX_OUTPUT_INTERVALS) {
+                    return Err(SimError::invalid(
+                        "output_dt",
+                        format!(
+                            "{} s gives {} output intervals over [{}, {}] s, more than the \
+                             {MAX_OUTPUT_INTERVALS:e} allowed",
+                            Num(dt),
+                            Num(ratio),
+                            Num(t0),
+                            Num(t_end)
+                        ),
+                    ));
+                }
                 // Intervals: a last one shorter than dt by less than this
                 // fraction is merged into t_end rather than left as a sliver.
                 let slack = 1e-9 + 64.0 * f64::EPSILON * ratio;
                 let intervals = (ratio - slack).ceil().max(1.0);
-                if intervals > 1e12 {
-                    return Err(SimError::invalid(
-                        "output_dt",
-                        format!("{dt} gives more than 1e12 outputs over [{t0}, {t_end}]"),
-                    ));
-                }
                 OutputPlan::Every {
                     dt,
                     intervals: intervals as u64,
@@ -356,7 +375,10 @@ impl SolverBuilder {
                         return Err(SimError::invalid(
                             "output_times",
                             format!(
-                                "time {ti} (index {i}) is not finite or outside [{t0}, {t_end}]"
+                                "time {} (index {i}) is not finite or outside [{}, {}]",
+                                Num(ti),
+                                Num(t0),
+                                Num(t_end)
                             ),
                         ));
                     }
@@ -364,8 +386,9 @@ impl SolverBuilder {
                         return Err(SimError::invalid(
                             "output_times",
                             format!(
-                                "times must be strictly ascending, but {ti} (index {i}) follows {}",
-                                times[i - 1]
+                                "times must be strictly ascending, but {} (index {i}) follows {}",
+                                Num(ti),
+                                Num(times[i - 1])
                             ),
                         ));
                     }

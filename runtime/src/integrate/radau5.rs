@@ -692,6 +692,7 @@ where
                 None => SimError::StepSizeTooSmall {
                     t,
                     h,
+                    min_step: MIN_STEP_FACTOR * t.abs().max(t_end.abs()),
                     state: y.state_vec(),
                 },
             });
