@@ -10,12 +10,17 @@
 //!   M solved in closed form, equations of `brick-rod.md`);
 //! - `ode_solvers`: `ode_solvers` 0.6's `Dopri5` with the same right-hand side.
 //!
+//! and, in group `brick_rod_rhs_x64`, the right-hand sides alone over the 64
+//! states of `brick_rod_states` (both thrusts set to the state's first
+//! input): the generated `BrickRods::accelerations` (M, f and the
+//! written-out LDLᵀ solve) against the hand-written closed-form `Rod::rhs`.
+//!
 //! The hand-written loops integrate phase by phase, so every method lands on
 //! the four switch times. Before measuring, the three final states are
 //! compared (they must agree to 1e-8) and the right-hand-side evaluation
 //! counts printed.
 //!
-//! `cargo bench -p lagrangian-bench --bench integrator -- --warm-up-time 1 --measurement-time 5`
+//! `cargo bench -p lagrangian-bench --bench integrator -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
 
@@ -24,6 +29,7 @@ use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::{
     input::BangCoastBang, input::Input, integrate::Output, integrate::Solver,
 };
+use lagrangian_bench::brick_rod_states;
 use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
 
 const T_END: f64 = 20.0;
@@ -353,6 +359,47 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("ode_solvers", |b| {
         b.iter(|| black_box(ode_solvers_run(black_box(&rod), &phases)))
+    });
+    group.finish();
+
+    // The right-hand sides alone, checked against each other first.
+    let states: Vec<_> = brick_rod_states(64)
+        .into_iter()
+        .map(|(q, v, u)| (q, v, SVector::<f64, 2>::new(u[0], u[0])))
+        .collect();
+    for (q, v, u) in &states {
+        let a = generated
+            .accelerations(0.0, q, v, u)
+            .expect("positive definite");
+        let y = [q[0], q[1], q[2], v[0], v[1], v[2]];
+        let d = rod.rhs(u[0], &y);
+        for i in 0..3 {
+            assert!(
+                (a[i] - d[3 + i]).abs() <= 1e-12 * (1.0 + d[3 + i].abs()),
+                "q̈[{i}]: generated {} against hand-written {}",
+                a[i],
+                d[3 + i]
+            );
+        }
+    }
+    let mut group = c.benchmark_group("brick_rod_rhs_x64");
+    group.bench_function("generated_accelerations", |b| {
+        b.iter(|| {
+            for (q, v, u) in &states {
+                let a = black_box(&generated)
+                    .accelerations(0.0, black_box(q), black_box(v), black_box(u))
+                    .expect("positive definite");
+                black_box(a);
+            }
+        })
+    });
+    group.bench_function("hand_closed_form", |b| {
+        b.iter(|| {
+            for (q, v, u) in &states {
+                let y = [q[0], q[1], q[2], v[0], v[1], v[2]];
+                black_box(black_box(&rod).rhs(black_box(u[0]), black_box(&y)));
+            }
+        })
     });
     group.finish();
 }

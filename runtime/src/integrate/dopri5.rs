@@ -81,11 +81,16 @@ pub(crate) struct Options {
 }
 
 impl Options {
-    /// RMS norm of `e` scaled by atol + rtol·max(|y|, |y_new|).
-    fn error_norm<const N: usize>(&self, e: &State<N>, y: &State<N>, y_new: &State<N>) -> f64 {
-        let mut sum = 0.0;
-        for ((ei, yi), zi) in e.components().zip(y.components()).zip(y_new.components()) {
-            let scale = self.atol + self.rtol * yi.abs().max(zi.abs());
+    /// RMS norm of the error estimate e = h·Σ eᵢkᵢ scaled by
+    /// atol + rtol·max(|y|, |y_new|), e formed component by component (no
+    /// temporaries). NaN when any stage is, which rejects the step.
+    #[inline]
+    fn error_norm<const N: usize>(&self, h: f64, s: &Stages<N>, y: &State<N>) -> f64 {
+        #[inline(always)]
+        fn term(options: &Options, k: [f64; 6], h: f64, yi: f64, zi: f64) -> f64 {
+            let [k1, k3, k4, k5, k6, k7] = k;
+            let ei = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
+            let scale = options.atol + options.rtol * yi.abs().max(zi.abs());
             let r = if scale > 0.0 {
                 ei / scale
             } else if ei == 0.0 {
@@ -93,15 +98,35 @@ impl Options {
             } else {
                 f64::INFINITY
             };
-            sum += r * r;
+            r * r
         }
+        let k = &s.k;
+        let z = &s.y_new;
+        let mut sum = 0.0;
+        for i in 0..N {
+            let c = [
+                k[0].q[i], k[2].q[i], k[3].q[i], k[4].q[i], k[5].q[i], k[6].q[i],
+            ];
+            sum += term(self, c, h, y.q[i], z.q[i]);
+        }
+        for i in 0..N {
+            let c = [
+                k[0].v[i], k[2].v[i], k[3].v[i], k[4].v[i], k[5].v[i], k[6].v[i],
+            ];
+            sum += term(self, c, h, y.v[i], z.v[i]);
+        }
+        let c = [k[0].w, k[2].w, k[3].w, k[4].w, k[5].w, k[6].w];
+        sum += term(self, c, h, y.w, z.w);
         (sum / (2 * N + 1) as f64).sqrt()
     }
 }
 
-/// The stages of one attempted step.
-struct Attempt<const N: usize> {
+/// The stages of the attempted step, kept in place from step to step (the
+/// first is the last of the previous step when FSAL).
+struct Stages<const N: usize> {
+    /// The 5th-order solution at the step end.
     y_new: State<N>,
+    /// k₁ … k₇.
     k: [State<N>; 7],
 }
 
@@ -127,10 +152,14 @@ where
         start_is_switch,
         end_is_switch: false,
     };
-    let mut k1 = run.rhs.eval(t, first.input_at_start(), &y)?;
+    let k1 = run.rhs.eval(t, first.input_at_start(), &y)?;
     let mut h = match options.initial_step {
         Some(h0) => h0,
         None => initial_step(run, options, &y, &k1, start_is_switch)?,
+    };
+    let mut st = Stages {
+        y_new: y,
+        k: [k1; 7],
     };
     let mut err_old = ERR_OLD_MIN;
     let mut last_rejected = false;
@@ -154,102 +183,101 @@ where
             end_is_switch: lands && run.next_switch() == Some(stop),
         };
         let h_step = span.h();
-        let attempt = match stages(run, &span, &y, &k1) {
-            Ok(a) => Some(a),
+        let err = match stages(run, &span, &y, &mut st) {
+            Ok(()) => options.error_norm(h_step, &st, &y),
             // Non-finite stages: reject and shrink, like a huge error.
-            Err(SimError::NonFiniteState { .. }) => None,
+            Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
             Err(e) => return Err(e),
-        };
-        let err = match &attempt {
-            Some(a) => {
-                let [k1, _, k3, k4, k5, k6, k7] = a.k;
-                let e = h_step * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
-                options.error_norm(&e, &y, &a.y_new)
-            }
-            None => f64::INFINITY,
         };
         let err = if err.is_nan() { f64::INFINITY } else { err };
         let fac11 = err.powf(EXPO1);
-        match attempt {
-            Some(a) if err <= 1.0 && a.y_new.is_finite() => {
-                // PI step-size control (Gustafsson), as in dopri5.f.
-                let fac = (fac11 / err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                let mut h_new = h_step / fac;
-                err_old = err.max(ERR_OLD_MIN);
-                if last_rejected {
-                    h_new = h_new.min(h_step);
-                }
-                if lands && h_step < h && h_new >= h_step {
-                    // The step was cut short to reach a stop and its error
-                    // allows growth: the uncut proposal h still holds, and
-                    // keeping it avoids creeping up from a sliver step.
-                    h_new = h_new.max(h);
-                }
-                last_rejected = false;
-                run.rhs.stats.steps += 1;
-                emit_step(run, &span, &y, &a)?;
-                t = t_new;
-                y = a.y_new;
-                if span.end_is_switch {
-                    run.pass_switch();
-                    start_is_switch = true;
-                    let restart = Span {
-                        t,
-                        t_new: t,
-                        start_is_switch,
-                        end_is_switch: false,
-                    };
-                    k1 = run.rhs.eval(t, restart.input_at_start(), &y)?;
-                } else {
-                    start_is_switch = false;
-                    k1 = a.k[6];
-                }
-                h = h_new;
+        if err <= 1.0 && st.y_new.is_finite() {
+            // PI step-size control (Gustafsson), as in dopri5.f.
+            let fac = (fac11 / err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let mut h_new = h_step / fac;
+            err_old = err.max(ERR_OLD_MIN);
+            if last_rejected {
+                h_new = h_new.min(h_step);
             }
-            _ => {
-                run.rhs.stats.rejected_steps += 1;
-                h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
-                last_rejected = true;
+            if lands && h_step < h && h_new >= h_step {
+                // The step was cut short to reach a stop and its error
+                // allows growth: the uncut proposal h still holds, and
+                // keeping it avoids creeping up from a sliver step.
+                h_new = h_new.max(h);
             }
+            last_rejected = false;
+            run.rhs.stats.steps += 1;
+            emit_step(run, &span, &y, &st)?;
+            t = t_new;
+            y = st.y_new;
+            if span.end_is_switch {
+                run.pass_switch();
+                start_is_switch = true;
+                let restart = Span {
+                    t,
+                    t_new: t,
+                    start_is_switch,
+                    end_is_switch: false,
+                };
+                st.k[0] = run.rhs.eval(t, restart.input_at_start(), &y)?;
+            } else {
+                start_is_switch = false;
+                st.k[0] = st.k[6];
+            }
+            h = h_new;
+        } else {
+            run.rhs.stats.rejected_steps += 1;
+            h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
+            last_rejected = true;
         }
     }
     Ok(())
 }
 
-/// Stages 2 to 7 and the 5th-order solution.
+/// Stages 2 to 7 and the 5th-order solution, into `st` (whose `k[0]` is k₁).
+#[inline]
 fn stages<S, I, const N: usize, const M: usize>(
     run: &mut Run<'_, S, I, N>,
     span: &Span,
     y: &State<N>,
-    k1: &State<N>,
-) -> Result<Attempt<N>, SimError>
+    st: &mut Stages<N>,
+) -> Result<(), SimError>
 where
     S: System<N, M> + ?Sized,
     I: Input<N, M> + ?Sized,
 {
     let (t, h) = (span.t, span.h());
-    let k1 = *k1;
     let rhs = &mut run.rhs;
-    let k2 = rhs.eval(t + C2 * h, t + C2 * h, &(*y + (h * A21) * k1))?;
-    let k3 = rhs.eval(t + C3 * h, t + C3 * h, &(*y + h * (A31 * k1 + A32 * k2)))?;
-    let k4 = rhs.eval(
+    let k = &mut st.k;
+    k[1] = rhs.eval(t + C2 * h, t + C2 * h, &y.combine(h * A21, &[1.0], [&k[0]]))?;
+    k[2] = rhs.eval(
+        t + C3 * h,
+        t + C3 * h,
+        &y.combine(h, &[A31, A32], [&k[0], &k[1]]),
+    )?;
+    k[3] = rhs.eval(
         t + C4 * h,
         t + C4 * h,
-        &(*y + h * (A41 * k1 + A42 * k2 + A43 * k3)),
+        &y.combine(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]),
     )?;
-    let k5 = rhs.eval(
+    k[4] = rhs.eval(
         t + C5 * h,
         t + C5 * h,
-        &(*y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4)),
+        &y.combine(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]),
     )?;
-    let y6 = *y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
-    let k6 = rhs.eval(span.t_new, span.input_at_end(), &y6)?;
-    let y_new = *y + h * (A71 * k1 + A73 * k3 + A74 * k4 + A75 * k5 + A76 * k6);
-    let k7 = rhs.eval(span.t_new, span.input_at_end(), &y_new)?;
-    Ok(Attempt {
-        y_new,
-        k: [k1, k2, k3, k4, k5, k6, k7],
-    })
+    let y6 = y.combine(
+        h,
+        &[A61, A62, A63, A64, A65],
+        [&k[0], &k[1], &k[2], &k[3], &k[4]],
+    );
+    k[5] = rhs.eval(span.t_new, span.input_at_end(), &y6)?;
+    st.y_new = y.combine(
+        h,
+        &[A71, A73, A74, A75, A76],
+        [&k[0], &k[2], &k[3], &k[4], &k[5]],
+    );
+    k[6] = rhs.eval(span.t_new, span.input_at_end(), &st.y_new)?;
+    Ok(())
 }
 
 /// Emits the outputs that fall in (t, t_new] of an accepted step: the step
@@ -258,7 +286,7 @@ fn emit_step<S: ?Sized, I: ?Sized, const N: usize>(
     run: &mut Run<'_, S, I, N>,
     span: &Span,
     y: &State<N>,
-    a: &Attempt<N>,
+    a: &Stages<N>,
 ) -> Result<(), SimError> {
     if run.outputs.every_step() {
         return run.emit(span.t_new, &a.y_new);
@@ -283,7 +311,7 @@ fn emit_step<S: ?Sized, I: ?Sized, const N: usize>(
 }
 
 /// `RCONT` of `dopri5.f`: the coefficients of the order-4 dense output.
-fn dense_coefficients<const N: usize>(h: f64, y: &State<N>, a: &Attempt<N>) -> [State<N>; 5] {
+fn dense_coefficients<const N: usize>(h: f64, y: &State<N>, a: &Stages<N>) -> [State<N>; 5] {
     let [k1, _, k3, k4, k5, k6, k7] = a.k;
     let ydiff = a.y_new - *y;
     let bspl = h * k1 - ydiff;

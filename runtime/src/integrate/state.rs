@@ -20,9 +20,36 @@ pub(crate) struct State<const N: usize> {
 }
 
 impl<const N: usize> State<N> {
-    /// Whether every component is finite.
+    /// Whether every component is finite. Branch-free (one test per
+    /// component, combined with `&`), so it costs a few instructions where it
+    /// runs at every right-hand-side evaluation.
+    #[inline]
     pub fn is_finite(&self) -> bool {
-        self.w.is_finite() && self.q.iter().chain(self.v.iter()).all(|x| x.is_finite())
+        let mut finite = self.w.is_finite();
+        for i in 0..N {
+            finite &= self.q[i].is_finite() & self.v[i].is_finite();
+        }
+        finite
+    }
+
+    /// y + h·(a₀k₀ + a₁k₁ + …), component by component with the sum taken
+    /// left to right: the same bits as the operator expression
+    /// `y + h * (a0 * k0 + a1 * k1 + …)`, without its temporaries.
+    #[inline(always)]
+    pub fn combine<const K: usize>(&self, h: f64, a: &[f64; K], k: [&State<N>; K]) -> State<N> {
+        #[inline(always)]
+        fn mix<const K: usize>(y: f64, h: f64, a: &[f64; K], k: impl Fn(usize) -> f64) -> f64 {
+            let mut s = a[0] * k(0);
+            for (j, &aj) in a.iter().enumerate().skip(1) {
+                s += aj * k(j);
+            }
+            y + h * s
+        }
+        State {
+            q: SVector::from_fn(|i, _| mix(self.q[i], h, a, |j| k[j].q[i])),
+            v: SVector::from_fn(|i, _| mix(self.v[i], h, a, |j| k[j].v[i])),
+            w: mix(self.w, h, a, |j| k[j].w),
+        }
     }
 
     /// q then q̇, as carried by errors.
