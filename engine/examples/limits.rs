@@ -37,7 +37,12 @@ fn case(kind: &str, n: usize) -> (TokenStream, TokenStream) {
                 kinetic = 0.5 * m * dt(x).powi(2),
                 potential = sum(0..#nl, |i| k * (x - i).powi(2)),
             ),
-            quote!(pub struct S { pub m: f64, pub k: f64 }),
+            quote!(
+                pub struct S {
+                    pub m: f64,
+                    pub k: f64,
+                }
+            ),
         ),
         "sum-like" => (
             quote!(
@@ -45,7 +50,12 @@ fn case(kind: &str, n: usize) -> (TokenStream, TokenStream) {
                 kinetic = 0.5 * m * dt(x).powi(2),
                 potential = sum(0..#nl, |i| k * x.powi(2)),
             ),
-            quote!(pub struct S { pub m: f64, pub k: f64 }),
+            quote!(
+                pub struct S {
+                    pub m: f64,
+                    pub k: f64,
+                }
+            ),
         ),
         "budget" => (
             quote!(
@@ -76,13 +86,14 @@ fn main() {
         Ok(d) => {
             let derived = t.elapsed().as_secs_f64();
             let nodes = d.graph.len();
+            let emitted = d.emitted_estimate();
             let t = Instant::now();
             let tokens = d.generate();
             let generated = t.elapsed().as_secs_f64();
             let bytes = tokens.to_string().len();
             println!(
-                "{kind} {n}: Derived::new {derived:.3} s ({nodes} nodes), generate {generated:.3} s, \
-                 {bytes} bytes of tokens"
+                "{kind} {n}: Derived::new {derived:.3} s ({nodes} nodes, {emitted} of the emit \
+                 budget), generate {generated:.3} s, {bytes} bytes of tokens"
             );
         }
         Err(f) => println!(

@@ -55,6 +55,12 @@ impl Differentiator {
         // Iterative post-order so a deep expression cannot overflow the stack.
         let mut stack = vec![(e, false)];
         while let Some((id, expanded)) = stack.pop() {
+            if g.over_budget() {
+                // The derivation has failed (every caller reports the
+                // budget): stop here rather than finish a runaway
+                // derivative. Nothing is memoized from this point on.
+                return g.constant(0.0);
+            }
             if self.memo.contains_key(&(id, t)) {
                 continue;
             }

@@ -240,9 +240,20 @@ pub fn jacobians(
     inputs: usize,
 ) -> Jacobians {
     let n = eq.forcing.len();
+    // Past the node budget the derivation has failed (the caller reports
+    // it): the remaining entries are left zero rather than derived, so the
+    // error comes in the time the budget stands for, not N³ derivatives on.
+    let zero = g.constant(0.0);
+    let mut partial = |g: &mut Graph, e: Id, s: Sym| {
+        if g.over_budget() {
+            zero
+        } else {
+            d.partial(g, e, s)
+        }
+    };
     let mut partials = |of: &[Id], s: &dyn Fn(usize) -> Sym, count: usize| -> Vec<Vec<Id>> {
         of.iter()
-            .map(|&e| (0..count).map(|k| d.partial(g, e, s(k))).collect())
+            .map(|&e| (0..count).map(|k| partial(g, e, s(k))).collect())
             .collect()
     };
     let forcing_q = partials(&eq.forcing, &|k| Sym::Coord(k as u32), n);
@@ -254,7 +265,7 @@ pub fn jacobians(
             for i in 0..n {
                 upper.push(
                     (i..n)
-                        .map(|j| d.partial(g, eq.mass[i][j], Sym::Coord(k as u32)))
+                        .map(|j| partial(g, eq.mass[i][j], Sym::Coord(k as u32)))
                         .collect(),
                 );
             }

@@ -33,7 +33,11 @@ fn messages(attr: TokenStream, item: TokenStream) -> Vec<String> {
 fn assert_one(attr: TokenStream, item: TokenStream, expected: &str) {
     let got = messages(attr, item);
     assert_eq!(got.len(), 1, "messages: {got:#?}");
-    assert!(got[0].contains(expected), "expected `{expected}` in `{}`", got[0]);
+    assert!(
+        got[0].contains(expected),
+        "expected `{expected}` in `{}`",
+        got[0]
+    );
 }
 
 fn plain() -> TokenStream {
@@ -52,7 +56,12 @@ fn raw_identifier_coordinate_is_an_error_not_a_panic() {
         "raw identifier `r#type`",
     );
     assert_one(
-        quote!(coordinates(x), inputs(r#fn[2]), kinetic = 0.5 * m * dt(x).powi(2), power = (r#fn[0] + r#fn[1]) * dt(x)),
+        quote!(
+            coordinates(x),
+            inputs(r#fn[2]),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = (r#fn[0] + r#fn[1]) * dt(x)
+        ),
         plain(),
         "raw identifier `r#fn`",
     );
@@ -61,7 +70,11 @@ fn raw_identifier_coordinate_is_an_error_not_a_panic() {
 #[test]
 fn struct_field_named_t_is_an_error_at_the_field() {
     assert_one(
-        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = t * x),
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = t * x
+        ),
         quote!(
             pub struct S {
                 pub m: f64,
@@ -75,7 +88,10 @@ fn struct_field_named_t_is_an_error_at_the_field() {
 #[test]
 fn coordinate_named_like_a_velocity_is_an_error() {
     assert_one(
-        quote!(coordinates(x, x_dot), kinetic = 0.5 * m * (dt(x).powi(2) + dt(x_dot).powi(2))),
+        quote!(
+            coordinates(x, x_dot),
+            kinetic = 0.5 * m * (dt(x).powi(2) + dt(x_dot).powi(2))
+        ),
         plain(),
         "`x_dot` is the velocity of the coordinate `x`",
     );
@@ -83,14 +99,20 @@ fn coordinate_named_like_a_velocity_is_an_error() {
     assert_one(
         quote!(
             coordinates(theta[2], theta_1_dot),
-            kinetic = 0.5 * m * (dt(theta[0]).powi(2) + dt(theta[1]).powi(2) + dt(theta_1_dot).powi(2))
+            kinetic =
+                0.5 * m * (dt(theta[0]).powi(2) + dt(theta[1]).powi(2) + dt(theta_1_dot).powi(2))
         ),
         plain(),
         "`theta_1_dot` is the velocity of the coordinate `theta[1]`",
     );
     // An input, and a family `x_dot[2]` whose names are `x_dot[0]`, ...
     assert_one(
-        quote!(coordinates(x), inputs(x_dot), kinetic = 0.5 * m * dt(x).powi(2), power = x_dot * dt(x)),
+        quote!(
+            coordinates(x),
+            inputs(x_dot),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            power = x_dot * dt(x)
+        ),
         plain(),
         "`x_dot` is the velocity of the coordinate `x`",
     );
@@ -143,7 +165,7 @@ fn emitted_code_is_bounded_before_it_is_built() {
     let took = t.elapsed();
     assert_eq!(got.len(), 1, "{got:#?}");
     assert!(
-        got[0].contains("more than the emit budget of 4000000")
+        got[0].contains("more than the emit budget of 1000000")
             && got[0].contains("N = 10000 coordinates")
             && got[0].contains("emit_budget = <integer>"),
         "{}",
@@ -185,15 +207,25 @@ fn iteration_limit_is_checked_before_iterating() {
     let attr = quote!(
         coordinates(x),
         kinetic = 0.5 * m * dt(x).powi(2),
-        potential = sum(0..1000000000000, |i| (x - i).sin() * (x + i).cos() * (m * i).exp())
+        potential = sum(0..1000000000000, |i| (x - i).sin()
+            * (x + i).cos()
+            * (m * i).exp())
     );
     let t = Instant::now();
     let got = messages(attr, plain());
     assert_eq!(got.len(), 1, "{got:#?}");
-    assert!(got[0].contains("take more than 1000000 iterations"), "{}", got[0]);
+    assert!(
+        got[0].contains("take more than 1000000 iterations"),
+        "{}",
+        got[0]
+    );
     // Lowering 10^6 terms takes seconds in a debug build; a check before
     // the loop takes microseconds.
-    assert!(t.elapsed() < Duration::from_millis(500), "took {:?}", t.elapsed());
+    assert!(
+        t.elapsed() < Duration::from_millis(500),
+        "took {:?}",
+        t.elapsed()
+    );
     // The same for `scan` (iterating, each element would be a sum one
     // term longer than the last: quadratic).
     let attr = quote!(
@@ -204,6 +236,14 @@ fn iteration_limit_is_checked_before_iterating() {
     );
     let t = Instant::now();
     let got = messages(attr, plain());
-    assert!(got[0].contains("take more than 1000000 iterations"), "{}", got[0]);
-    assert!(t.elapsed() < Duration::from_millis(500), "took {:?}", t.elapsed());
+    assert!(
+        got[0].contains("take more than 1000000 iterations"),
+        "{}",
+        got[0]
+    );
+    assert!(
+        t.elapsed() < Duration::from_millis(500),
+        "took {:?}",
+        t.elapsed()
+    );
 }

@@ -6,19 +6,20 @@
 //! and `MASS_MATRIX_TEXT`, its upper triangle in `EQUATIONS`,
 //! `EQUATIONS_LATEX` and the rustdoc of `mass_matrix`; with `jacobians`,
 //! 2N² + NK + N³ more) and at most one operation per DAG node a method
-//! reads. [`entry_floor`] counts the first from the shape alone, so a
+//! reads. `entry_floor` counts the first from the shape alone, so a
 //! declaration with too many coordinates is refused before it is lowered;
-//! [`emitted_estimate`] adds the second once the equations are derived.
+//! `Derived::emitted_estimate` adds the second once the equations are derived.
 
 use proc_macro2::Span;
 
 use super::derive::Derived;
 
 /// The default emit budget: operations plus entries of the generated code.
-/// The largest declarations of the workspace stay far below it (the
-/// N = 40 pendulum about 50,000); a diagonal system of 700 coordinates,
-/// about 3.7 million, is within it, one of 800 is not.
-pub const DEFAULT_EMIT_BUDGET: usize = 4_000_000;
+/// Measured (`engine/examples/limits.rs`): the N = 40 pendulum with
+/// `jacobians` counts 112,410, N = 70 483,405; a diagonal system of 440
+/// coordinates 984,734 (1.8 s and 0.28 GB to expand in release, 22 MB of
+/// tokens) is within it, one of 450 is refused before it is lowered.
+pub const DEFAULT_EMIT_BUDGET: usize = 1_000_000;
 
 /// Entries of the generated code that depend on the shape alone: N
 /// coordinates, K inputs, with or without the symbolic Jacobians.
@@ -41,9 +42,10 @@ pub(super) fn entry_floor(n: usize, k: usize, jacobians: bool) -> usize {
 }
 
 impl Derived {
-    /// [`entry_floor`] plus, for each method, the DAG nodes it reads (an
+    /// The size of the generated code the emit budget bounds: `entry_floor`
+    /// plus, for each method, the DAG nodes it reads (an
     /// upper bound on its operations before sharing).
-    pub(super) fn emitted_estimate(&self) -> usize {
+    pub fn emitted_estimate(&self) -> usize {
         let eq = &self.equations;
         let reach = |roots: &[crate::expr::Id]| self.graph.reachable(roots).len();
         let mut mf: Vec<_> = eq.mass.iter().flatten().copied().collect();
@@ -64,7 +66,11 @@ impl Derived {
             e = e.saturating_add(reach(&mq));
         }
         let n = self.model.coords.len();
-        e.saturating_add(entry_floor(n, self.model.inputs.len(), self.jacobians.is_some()))
+        e.saturating_add(entry_floor(
+            n,
+            self.model.inputs.len(),
+            self.jacobians.is_some(),
+        ))
     }
 }
 

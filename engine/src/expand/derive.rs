@@ -85,7 +85,11 @@ impl Derived {
             ),
             stub: stub_of(m),
         };
-        let floor = entry_floor(model.coords.len(), model.inputs.len(), attr.jacobians.is_some());
+        let floor = entry_floor(
+            model.coords.len(),
+            model.inputs.len(),
+            attr.jacobians.is_some(),
+        );
         if floor > emit_budget {
             return Err(over_emit(floor, &model));
         }
@@ -218,9 +222,18 @@ impl Derived {
         }
         let jacobians = attr.jacobians.map(|_| {
             let j = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
-            factored_jacobians(&mut graph, j)
+            if graph.over_budget() {
+                j
+            } else {
+                factored_jacobians(&mut graph, j)
+            }
         });
-        let equations = factored(&mut graph, equations);
+        // Past the budget there is nothing to factor: the error follows.
+        let equations = if graph.over_budget() {
+            equations
+        } else {
+            factored(&mut graph, equations)
+        };
         if graph.over_budget() {
             return Err(Failure {
                 error: syn::Error::new(
