@@ -145,6 +145,55 @@ mod tests {
     }
 
     #[test]
+    fn a_run_is_recorded_and_written_at_once() {
+        use crate::csv::CsvSink;
+        use crate::input::BangCoastBang;
+        use crate::integrate::Solver;
+        use crate::test_systems::HarmonicOscillator;
+        use crate::trajectory::Recorder;
+
+        let system = HarmonicOscillator {
+            mass: 2.0,
+            stiffness: 8.0,
+        };
+        let input = BangCoastBang::<1>::new(1.0, 0.5, 0.5).unwrap();
+        let path = std::env::temp_dir().join(format!(
+            "sink-test-{}-{:?}.csv",
+            std::process::id(),
+            std::thread::current().id()
+        ));
+        let mut recorder = Recorder::new(&system, &input);
+        let mut csv = CsvSink::create(&path, &system, &input, &["x"]).unwrap();
+        let mut both = (&mut recorder, &mut csv);
+        Solver::builder()
+            .dopri5(1e-10, 1e-12)
+            .t_span(0.0, 2.0)
+            .output_dt(0.1)
+            .build()
+            .unwrap()
+            .solve(
+                &system,
+                &input,
+                SVector::from([0.1]),
+                SVector::zeros(),
+                |s: &Sample<1>| both.record(s),
+            )
+            .unwrap();
+        let trajectory = recorder.finish();
+        let written = csv.finish().unwrap();
+        let text = std::fs::read_to_string(&written).unwrap();
+        std::fs::remove_file(&written).unwrap();
+        assert_eq!(trajectory.len(), 21);
+        let lines: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(lines.len(), trajectory.len());
+        for (line, row) in lines.iter().zip(&trajectory.rows) {
+            let mut fields = line.split(',').map(|x| x.parse::<f64>().unwrap());
+            assert_eq!(fields.next(), Some(row.t));
+            assert_eq!(fields.next(), Some(row.q[0]));
+        }
+    }
+
+    #[test]
     fn the_first_error_of_a_tuple_stops_it_before_the_next_member() {
         let mut later = Vec::new();
         let e = feed(
