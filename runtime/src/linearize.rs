@@ -95,7 +95,7 @@ pub struct Linearization<const N: usize, const M: usize> {
     pub acceleration: SVector<f64, N>,
     /// A = [[0, I], [−M0⁻¹ K, −M0⁻¹ C]], 2N × 2N.
     pub a: DMatrix<f64>,
-    /// B_x = [[0], [M0⁻¹ B]], 2N × M.
+    /// `B_x = [[0], [M0⁻¹ B]]`, 2N × M.
     pub b: DMatrix<f64>,
 }
 
