@@ -289,3 +289,18 @@ fn deep_nesting_is_cut_by_names() {
     // 500 nested sines, every one written once.
     assert_eq!(text.matches("sin(").count(), 500);
 }
+
+#[test]
+fn excerpts_for_the_method_docs_define_their_names() {
+    let (attr, item) = pendulum::indexed_pendulum(10);
+    let d = derived(attr, item);
+    let forcing = d.equations_excerpt(&["f[", "Q["]);
+    let defs = check_definitions(&forcing);
+    assert!(defs >= 10, "{forcing}");
+    assert_eq!(forcing.lines().filter(|l| l.starts_with("f[")).count(), 10);
+    assert_eq!(forcing.lines().filter(|l| l.starts_with("Q[")).count(), 10);
+    // M prints inline: its excerpt is the M lines of EQUATIONS.
+    let text = d.equations_text(Style::Text);
+    let mass: Vec<&str> = text.lines().filter(|l| l.starts_with("M[")).collect();
+    assert_eq!(d.equations_excerpt(&["M["]), mass.join("\n"));
+}
