@@ -62,6 +62,9 @@ const LEGACY_PREFIX: &str = ".brick_rod-staging-";
 /// The longest file name accepted, in bytes: `NAME_MAX` of Linux and macOS,
 /// and the limit of Windows' file systems.
 pub const MAX_NAME_BYTES: usize = 255;
+/// The hard link of the immutability check (point 1), removed at once, or
+/// by the next run if the process dies in between.
+const LINK_PROBE_PREFIX: &str = ".lagrangian-link-probe-";
 const JOURNAL: &str = "journal";
 const COMMITTED: &str = "committed";
 const PREVIOUS: &str = "previous";
@@ -452,7 +455,7 @@ fn refuses_link(out: &Path, target: &Path, meta: &fs::Metadata) -> bool {
     if lock.uid() != meta.uid() {
         return false;
     }
-    let probe = out.join(format!(".lagrangian-link-probe-{}", std::process::id()));
+    let probe = out.join(format!("{LINK_PROBE_PREFIX}{}", std::process::id()));
     match fs::hard_link(target, &probe) {
         Ok(()) => {
             let _ = fs::remove_file(&probe);
@@ -568,6 +571,10 @@ fn clean_stale(out: &Path) -> Result<(), OutputError> {
     for entry in entries.flatten() {
         let name = entry.file_name();
         let name = name.to_string_lossy();
+        if name.starts_with(LINK_PROBE_PREFIX) {
+            let _ = fs::remove_file(entry.path());
+            continue;
+        }
         if !(name.starts_with(STAGING_PREFIX) || name.starts_with(LEGACY_PREFIX)) {
             continue;
         }
