@@ -347,7 +347,7 @@ impl SolverBuilder {
                 // Checked before any arithmetic on it: an output_dt below
                 // about 1e-307 makes the ratio infinite (and the slack below
                 // NaN), a span like [-1e308, 1e308] overflows.
-                if !(ratio <= MAX_OUTPUT_INTERVALS) {
+                if ratio.is_nan() || ratio > MAX_OUTPUT_INTERVALS {
                     return Err(SimError::invalid(
                         "output_dt",
                         format!(
