@@ -58,6 +58,19 @@ impl Derived {
         }
     }
 
+    /// A method's doc with the lines of `EQUATIONS` it computes (and the
+    /// shared names those lines use, defined first), or the doc alone.
+    fn with_equations(&self, method: &Method) -> String {
+        if method.equations.is_empty() {
+            return method.doc.to_string();
+        }
+        format!(
+            "{}\n\n```text\n{}\n```",
+            method.doc,
+            self.equations_excerpt(method.equations)
+        )
+    }
+
     /// The inherent impl, every method of the table, and the `System` impl.
     fn items(&self) -> TokenStream {
         let m = &self.model;
@@ -65,7 +78,6 @@ impl Derived {
         let sigs = Signatures::new(&m.krate, m.coords.len(), m.inputs.len());
         let coords = Model::strings(&m.coords);
         let inputs = Model::strings(&m.inputs);
-        let text = self.equations_text(Style::Text);
         let programs = self.mass_and_forcing_programs();
         let plan = self.solve_plan();
         let derived = self.jacobians.is_some();
@@ -74,7 +86,7 @@ impl Derived {
             .filter(|method| derived || !method.only_with_jacobians)
             .map(|method| match method.body {
                 Body::Program(cut) => {
-                    let doc = with_equations(method, &text);
+                    let doc = self.with_equations(method);
                     self.function(method, &doc, &programs.cut(self, cut), None, &sigs)
                 }
                 Body::Accelerations => match &plan {
@@ -375,23 +387,6 @@ fn composed(method: &Method, doc: &str, sigs: &Signatures, body: TokenStream) ->
             #body
         }
     }
-}
-
-/// A method's doc with the `EQUATIONS` lines it names in a text block.
-fn with_equations(method: &Method, text: &str) -> String {
-    let mut doc = method.doc.to_string();
-    if method.equations.is_empty() {
-        return doc;
-    }
-    doc.push_str("\n\n```text\n");
-    for line in text.lines() {
-        if method.equations.iter().any(|p| line.starts_with(p)) {
-            doc.push_str(line);
-            doc.push('\n');
-        }
-    }
-    doc.push_str("```");
-    doc
 }
 
 /// Locals for the velocities: `{coordinate}_dot`, made unique.
