@@ -161,7 +161,8 @@ impl Model {
                         // could never be used: refuse it rather than ignore it.
                         errors.push(syn::Error::new(
                             ident.span(),
-                            "a parameter field cannot be named `t`: `t` is time in                              `#[lagrangian(...)]`; rename the field `t`",
+                            "a parameter field cannot be named `t`: `t` is time in \
+                             `#[lagrangian(...)]`; rename the field `t`",
                         ));
                         continue;
                     }
