@@ -1,8 +1,9 @@
 //! The generated code names everything by absolute path and keeps its own
 //! locals apart from the user's names (after serde's `test_gen.rs`): prelude
 //! names are shadowed around the macro uses, and the declarations use names
-//! the generated code also uses internally (`q`, `u`, `v`, `tmp0`, `x_dot`,
-//! `m`, `f`). It must compile, warning-free, and give the right equations.
+//! the generated code also uses internally (`q`, `u`, `v`, `tmp0`, `m`,
+//! `f`; a parameter named like a velocity, `x_dot`, is refused since it would
+//! mean two things). It must compile, warning-free, and give the right equations.
 #![deny(warnings)]
 #![allow(dead_code)]
 
@@ -29,23 +30,23 @@ use lagrangian::lagrangian;
 
 /// Two masses on springs, with every name the generated code uses inside:
 /// coordinates `x` and `u`, input `v`, parameters `q` (mass of `x`), `m`
-/// (mass of `u`), `tmp0` (spring to the wall), `x_dot` (spring between the
-/// masses), `u_dot` (damper on `x`) and `f` (a constant force on `u`).
+/// (mass of `u`), `tmp0` (spring to the wall), `tmp2` (spring between the
+/// masses), `tmp3` (damper on `x`) and `f` (a constant force on `u`).
 #[lagrangian(
     coordinates(x, u),
     inputs(v),
     let tmp1 = u - x,
     kinetic = 0.5 * q * dt(x).powi(2) + 0.5 * m * dt(u).powi(2),
-    potential = 0.5 * tmp0 * x * x + 0.5 * x_dot * tmp1 * tmp1 - f * u,
+    potential = 0.5 * tmp0 * x * x + 0.5 * tmp2 * tmp1 * tmp1 - f * u,
     power = v * dt(u),
-    dissipation = 0.5 * u_dot * dt(x).powi(2),
+    dissipation = 0.5 * tmp3 * dt(x).powi(2),
 )]
 pub struct Names {
     pub q: f64,
     pub m: f64,
     pub tmp0: f64,
-    pub x_dot: f64,
-    pub u_dot: f64,
+    pub tmp2: f64,
+    pub tmp3: f64,
     pub f: f64,
 }
 
@@ -69,8 +70,8 @@ const P: Names = Names {
     q: 2.0,
     m: 3.0,
     tmp0: 5.0,
-    x_dot: 7.0,
-    u_dot: 0.5,
+    tmp2: 7.0,
+    tmp3: 0.5,
     f: 1.5,
 };
 
@@ -91,8 +92,8 @@ fn equations_are_the_hand_written_ones() {
     assert_eq!(m, Matrix2::new(P.q, 0.0, 0.0, P.m));
 
     let want = Vector2::new(
-        -P.tmp0 * x + P.x_dot * (u - x) - P.u_dot * xd,
-        -P.x_dot * (u - x) + P.f + v,
+        -P.tmp0 * x + P.tmp2 * (u - x) - P.tmp3 * xd,
+        -P.tmp2 * (u - x) + P.f + v,
     );
     let f = P.forcing(0.0, &q, &dq, &input);
     for i in 0..2 {
@@ -111,10 +112,10 @@ fn equations_are_the_hand_written_ones() {
 
     let t = 0.5 * P.q * xd * xd + 0.5 * P.m * ud * ud;
     assert!(close(P.kinetic_energy(0.0, &q, &dq), t));
-    let pot = 0.5 * P.tmp0 * x * x + 0.5 * P.x_dot * (u - x) * (u - x) - P.f * u;
+    let pot = 0.5 * P.tmp0 * x * x + 0.5 * P.tmp2 * (u - x) * (u - x) - P.f * u;
     assert!(close(P.potential_energy(0.0, &q), pot));
     let forces = P.generalized_forces(0.0, &q, &dq, &input);
-    assert!(close(forces[0], -P.u_dot * xd) && close(forces[1], v));
+    assert!(close(forces[0], -P.tmp3 * xd) && close(forces[1], v));
     let p = P.momenta(0.0, &q, &dq);
     assert!(close(p[0], P.q * xd) && close(p[1], P.m * ud));
 

@@ -1,15 +1,12 @@
 //! The figures of the LQR examples, computed by the examples' own code
-//! (compiled in here): the cart-pole balanced upright from a 0.3 rad tilt,
+//! (`lagrangian_jobs::lqr_cart_pole`, `lagrangian_jobs::lqr_brick_rod`): the cart-pole balanced upright from a 0.3 rad tilt,
 //! and the brick-rod's residual swing damped by LQR feedback on the
 //! bang-coast-bang feed-forward.
 
 mod support;
 
-#[path = "../examples/lqr_cart_pole.rs"]
-mod cart_pole_example;
-
-#[path = "../examples/lqr_brick_rod.rs"]
-mod brick_rod_example;
+use lagrangian_jobs::lqr_brick_rod as brick_rod_example;
+use lagrangian_jobs::lqr_cart_pole as cart_pole_example;
 
 use lagrangian::nalgebra::DMatrix;
 use lagrangian::runtime::lqr::{LqrError, RESIDUAL_TOLERANCE};

@@ -5,8 +5,12 @@
 //!   both thrust profiles or one scenario file, three models compared, CSVs,
 //!   plots and a summary table;
 //! - [`thrust_sweep`]: the thrust limits of the swing-free profile
-//!   (`cargo run --release --example thrust_sweep`).
+//!   (`cargo run --release --example thrust_sweep`);
+//! - [`lqr_cart_pole`] and [`lqr_brick_rod`]: the LQR examples, a cart-pole
+//!   balanced upright and the brick-rod's residual swing damped by feedback.
 #![warn(missing_docs)]
 
 pub mod brick_rod;
+pub mod lqr_brick_rod;
+pub mod lqr_cart_pole;
 pub mod thrust_sweep;
