@@ -145,7 +145,7 @@ pub enum ProfileError {
     NoRigidMode,
     /// The modal analysis itself failed.
     #[error("modal analysis at rest failed: {0}")]
-    Modal(#[from] crate::modal::ModalError),
+    Modal(#[from] crate::linearize::ModalError),
 }
 
 fn check_time(name: &'static str, value: f64) -> Result<f64, ProfileError> {

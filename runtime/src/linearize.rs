@@ -57,13 +57,29 @@
 //! // and the state-space form of the same linearization.
 //! assert_eq!(lin.a.as_slice(), [0.0, -4.0, 1.0, 0.0]); // column-major
 //! assert_eq!(lin.b.as_slice(), [0.0, 1.0]);
-//! # Ok::<(), lagrangian_runtime::modal::ModalError>(())
+//! # Ok::<(), lagrangian_runtime::linearize::ModalError>(())
 //! ```
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
-use crate::modal::ModalError;
 use crate::{Jacobians, System};
+
+/// Why a linearization (and the modal analysis on it) failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModalError {
+    /// M(q0) is not symmetric positive definite.
+    #[error("mass matrix at the linearization point is not positive definite: {mass}")]
+    MassNotPositiveDefinite {
+        /// The offending mass matrix, row-major.
+        mass: String,
+    },
+    /// M0, K, C or B contains NaN or an infinity.
+    #[error("linearization is not finite ({what} contains NaN or infinity)")]
+    NonFinite {
+        /// Which matrix.
+        what: &'static str,
+    },
+}
 // Defined beside `System::jacobians`, whose default it is.
 pub use crate::system::finite_difference_jacobians;
 
@@ -209,7 +225,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::DEFAULT_RELATIVE_STEP;
+    use crate::system::DEFAULT_RELATIVE_STEP;
     use crate::test_systems::FnSystem;
 
     /// m(q) = 1 + q², F = −q (+ u): q̈ = (u − q)/(1 + q²), so

@@ -47,7 +47,7 @@ use nalgebra::{Complex, DMatrix, SMatrix, SVector};
 
 use crate::System;
 use crate::input::Input;
-use crate::modal::ModalError;
+use crate::linearize::ModalError;
 
 /// Largest number of sign-function iterations.
 pub const MAX_SIGN_ITERATIONS: usize = 100;

@@ -12,7 +12,7 @@
 
 use nalgebra::{DMatrix, SVector};
 
-use crate::linearize::Linearization;
+use crate::linearize::{Linearization, ModalError};
 
 // Defined beside `System::jacobians`, whose finite-difference default uses it.
 pub use crate::system::DEFAULT_RELATIVE_STEP;
@@ -24,23 +24,6 @@ pub use crate::system::DEFAULT_RELATIVE_STEP;
 /// margin above that noise while still resolving modes 10⁴ times slower in
 /// ω than the fastest one.
 pub const DEFAULT_RIGID_TOLERANCE: f64 = 1e-8;
-
-/// Why a modal analysis failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ModalError {
-    /// M(q0) is not symmetric positive definite.
-    #[error("mass matrix at the linearization point is not positive definite: {mass}")]
-    MassNotPositiveDefinite {
-        /// The offending mass matrix, row-major.
-        mass: String,
-    },
-    /// M0, K, C or B contains NaN or an infinity.
-    #[error("linearization is not finite ({what} contains NaN or infinity)")]
-    NonFinite {
-        /// Which matrix.
-        what: &'static str,
-    },
-}
 
 /// Whether a mode moves freely, oscillates, or diverges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
