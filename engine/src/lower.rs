@@ -26,7 +26,7 @@ use crate::diff::{Differentiator, Tangent};
 use crate::expr::{Graph, Id, Sym};
 use crate::parse::{MAX_DEPTH, too_deep};
 
-pub use builtins::{BUILTINS, Builtin, CONSTANTS, Constant, Kind, Lowering};
+pub use builtins::{BUILTINS, Builtin, CONSTANTS, Constant, Kind, Lowering, VARIADIC};
 use builtins::{constant, supported};
 pub use matrix::{Frame, Matrix};
 

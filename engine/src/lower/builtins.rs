@@ -80,7 +80,7 @@ pub enum Lowering {
     Diag,
     /// `identity()` (3×3) or `identity(n)`.
     Identity,
-    /// `skew(v)`: the matrix [v]ₓ with [v]ₓ u = v × u.
+    /// `skew(v)`: the matrix `[v]ₓ` with `[v]ₓ u = v × u`.
     Skew,
     /// `outer(u, v)`: u vᵀ.
     Outer,
@@ -95,9 +95,9 @@ pub enum Lowering {
     RotAxis,
     /// `rot_quat(w, x, y, z)`: the rotation of a unit quaternion.
     RotQuat,
-    /// `body_angular_velocity(r)`: ω with Rᵀ Ṙ = [ω]ₓ.
+    /// `body_angular_velocity(r)`: ω with `Rᵀ Ṙ = [ω]ₓ`.
     BodyAngularVelocity,
-    /// `space_angular_velocity(r)`: ω with Ṙ Rᵀ = [ω]ₓ.
+    /// `space_angular_velocity(r)`: ω with `Ṙ Rᵀ = [ω]ₓ`.
     SpaceAngularVelocity,
     /// `rigid_body(m, inertia, rot, p)`: ½ m |ṗ|² + ½ ωᵀ I ω, ω in body axes.
     RigidBody,

@@ -35,9 +35,9 @@ pub struct Matrix {
 /// ω_body = R₂ᵀ ω_body(R₁) + ω_body(R₂); for Rᵀ, the two swap and change sign.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
-    /// ω in space axes: Ṙ Rᵀ = [ω_space]ₓ.
+    /// ω in space axes: `Ṙ Rᵀ = [ω_space]ₓ`.
     pub space: [Id; 3],
-    /// ω in body axes: Rᵀ Ṙ = [ω_body]ₓ.
+    /// ω in body axes: `Rᵀ Ṙ = [ω_body]ₓ`.
     pub body: [Id; 3],
 }
 

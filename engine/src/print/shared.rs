@@ -31,7 +31,7 @@ pub const SHARE_MIN_NODES: usize = 8;
 /// Largest expression, in nodes of its tree written out, printed inline in
 /// full without names. The brick-rod's longest, T, has 45, and every
 /// declaration of the workspace's models, examples and tests stays within
-/// it (they print as derived); the 3-link pendulum's f[0] is past it.
+/// it (they print as derived); the 3-link pendulum's `f[0]` is past it.
 pub const LONG_ROOT_NODES: usize = 60;
 
 /// Deepest nesting printed inline; a deeper subexpression gets a name, which
