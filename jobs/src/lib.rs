@@ -7,10 +7,13 @@
 //! - [`thrust_sweep`]: the thrust limits of the swing-free profile
 //!   (`cargo run --release --example thrust_sweep`);
 //! - [`lqr_cart_pole`] and [`lqr_brick_rod`]: the LQR examples, a cart-pole
-//!   balanced upright and the brick-rod's residual swing damped by feedback.
+//!   balanced upright and the brick-rod's residual swing damped by feedback;
+//! - [`quadrotor`]: a quadrotor with a tethered load hovering, then moving
+//!   under PD feedback, with plots (`cargo run --release --example quadrotor`).
 #![warn(missing_docs)]
 
 pub mod brick_rod;
 pub mod lqr_brick_rod;
 pub mod lqr_cart_pole;
+pub mod quadrotor;
 pub mod thrust_sweep;

@@ -9,7 +9,10 @@
 //!   damped and burning variants;
 //! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
 //! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
-//!   the examples of the same names, with the runs they print.
+//!   the examples of the same names, with the runs they print;
+//! - [`top`], [`free_body`], [`quadrotor`], [`double_pendulum_3d`]: the 3D
+//!   rigid bodies (the heavy top, the intermediate-axis flip, a quadrotor
+//!   with a tethered load, rods on universal joints) and their closed forms.
 //!
 //! Each model implements [`System`](lagrangian::runtime::System), so the runtime
 //! integrates it exactly like a generated one.
@@ -18,5 +21,9 @@
 pub mod brick_rod;
 pub mod cart_pole;
 pub mod double_pendulum;
+pub mod double_pendulum_3d;
 pub mod elastic_pendulum;
+pub mod free_body;
 pub mod n_pendulum;
+pub mod quadrotor;
+pub mod top;
