@@ -85,6 +85,11 @@ pub struct Lowerer<'a> {
     depth: usize,
     /// The graph's node budget, for the error once it is exceeded.
     node_budget: usize,
+    /// The stand-in's node, once one was made (see [`Lowerer::placeholder`]).
+    poison: Option<Id>,
+    /// Whether the expression being lowered used a stand-in: its errors
+    /// are then follow-ons of one already reported, and are dropped.
+    poisoned: bool,
 }
 
 impl<'a> Lowerer<'a> {
@@ -115,6 +120,8 @@ impl<'a> Lowerer<'a> {
             velocities_said: Vec::new(),
             depth: 0,
             node_budget: Graph::DEFAULT_NODE_BUDGET,
+            poison: None,
+            poisoned: false,
         }
     }
 
@@ -185,34 +192,60 @@ impl<'a> Lowerer<'a> {
 
     /// Lowers an expression that must be a scalar, with every error in it.
     pub fn scalar(&mut self, e: &Expr) -> syn::Result<Id> {
-        self.checked(|l| l.scalar_value(e))
+        self.checked(|l| l.scalar_value(e), |l| l.placeholder_id())
+            .map(|(id, _)| id)
     }
 
-    /// Lowers an expression, with every error in it.
+    /// Lowers an expression, with every error in it. One that used a
+    /// stand-in gives the stand-in, so a `let` of it is poisoned too.
     pub fn lower(&mut self, e: &Expr) -> syn::Result<Value> {
-        self.checked(|l| l.value(e))
+        match self.checked(|l| l.value(e), |l| l.placeholder())? {
+            (_, true) => Ok(self.placeholder()),
+            (v, false) => Ok(v),
+        }
     }
 
-    /// A stand-in for a value that had an error: an opaque scalar that is not
-    /// a constant, so it sets off no follow-on error (division by zero, a
-    /// non-finite constant, `dt` of a velocity).
+    /// A stand-in for a value that had an error (a failed `let`, an unknown
+    /// name): poisoned, of no shape. An opaque scalar that is not a constant,
+    /// so it sets off no error as a divisor, a non-finite constant or `dt` of
+    /// a velocity; and an expression that uses it reports no error of its own
+    /// (a shape it lacks, a matrix it is not): those are follow-ons of the
+    /// one already reported ([`Lowerer::lower`], [`Lowerer::scalar`]).
     pub fn placeholder(&mut self) -> Value {
         Value::Scalar(self.placeholder_id())
     }
 
     fn placeholder_id(&mut self) -> Id {
-        self.g.sym(Sym::Param(u32::MAX))
+        let id = self.g.sym(Sym::Param(u32::MAX));
+        self.poison = Some(id);
+        self.poisoned = true;
+        id
     }
 
-    /// Runs `f`, then adds the errors it recorded and went on after.
-    fn checked<T>(&mut self, f: impl FnOnce(&mut Self) -> syn::Result<T>) -> syn::Result<T> {
+    /// Runs `f`, then adds the errors it recorded and went on after. If it
+    /// used a stand-in, its own error is a follow-on and is dropped, and
+    /// with no other error it gives `stand_in` instead; the flag says
+    /// whether it used one.
+    fn checked<T>(
+        &mut self,
+        f: impl FnOnce(&mut Self) -> syn::Result<T>,
+        stand_in: impl FnOnce(&mut Self) -> T,
+    ) -> syn::Result<(T, bool)> {
+        self.poisoned = false;
         let r = f(self);
+        let poisoned = std::mem::take(&mut self.poisoned);
         let mut errors = std::mem::take(&mut self.recovered).into_iter();
         let Some(mut all) = errors.next() else {
-            return r;
+            return match r {
+                Ok(v) => Ok((v, poisoned)),
+                Err(_) if poisoned => Ok((stand_in(self), true)),
+                Err(e) => Err(e),
+            };
         };
         errors.for_each(|e| all.combine(e));
-        if let Err(e) = r {
+        if let Err(e) = r
+            && !poisoned
+        {
             all.combine(e);
         }
         Err(all)
@@ -421,7 +454,11 @@ impl<'a> Lowerer<'a> {
             return Ok(Value::Scalar(self.g.constant(k as f64)));
         }
         if let Some(v) = self.lookup(&name) {
-            return Ok(v.clone());
+            let v = v.clone();
+            if self.poison.is_some_and(|p| v == Value::Scalar(p)) {
+                self.poisoned = true;
+            }
+            return Ok(v);
         }
         if let Some(c) = constant(&name).filter(|c| c.bare) {
             return Ok(Value::Scalar(self.g.constant(c.value)));
@@ -619,7 +656,7 @@ impl<'a> Lowerer<'a> {
             return Ok(v);
         }
         let base = self.value(&ix.expr)?;
-        if base == self.placeholder() {
+        if self.poison.is_some_and(|p| base == Value::Scalar(p)) {
             // An unknown name, already reported.
             return Ok(base);
         }

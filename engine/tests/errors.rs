@@ -531,6 +531,46 @@ fn errors_have_no_follow_on_errors() {
 }
 
 #[test]
+fn a_failed_let_is_poisoned_whatever_its_uses_expect() {
+    // `w` fails, so it is a stand-in of no shape: its uses as a vector
+    // (`w[2]`, `.dot`, `skew(w)`), through another `let` (`spin`) and as a
+    // rotation report nothing more.
+    assert_errors(
+        quote!(
+            coordinates(x),
+            let r = [[cos(x), -sin(x), 0.0], [sin(x), cos(x), 0.0], [0.0, 0.0, 2.0]],
+            let w = body_angular_velocity(r),
+            let spin = w[2] * 2.0,
+            kinetic = 0.5 * m * w.dot(diag(1.0, 1.0, 1.0) * w) + spin.powi(2) + (skew(w) * w)[0],
+            potential = k * body_angular_velocity(w).norm_squared() + rigid_body(m, w, w, w),
+        ),
+        item(),
+        &["not a rotation: (RᵀR)[2][2]"],
+    );
+    // An unknown name likewise: reported at each use, and nothing else.
+    assert_errors(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2) + zz.dot([x, x, x]),
+            potential = zz[1][2] * k,
+        ),
+        item(),
+        &["unknown identifier `zz`"; 2],
+    );
+    // An error that uses no stand-in is still reported beside one.
+    assert_errors(
+        quote!(
+            coordinates(x),
+            let w = zz * 2.0,
+            kinetic = 0.5 * m * dt(x).powi(2) + w.dot([x, x]),
+            potential = [x, x].dot([x, x, x]),
+        ),
+        item(),
+        &["unknown identifier `zz`", "cannot"],
+    );
+}
+
+#[test]
 fn other_expression_errors() {
     let k = |potential: TokenStream| quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = #potential);
     assert_error(
