@@ -14,7 +14,7 @@
 //! Checks: the energy is conserved; at small angles the motion splits into
 //! the x–z plane (a1, a2) and the y–z plane (b1, b2), each the planar
 //! double pendulum of two rods (absolute angles φ1, φ2), with
-//! M = [[(m1/3 + m2) l1² + m1 r²/4, m2 l1 l2 / 2], [m2 l1 l2 / 2, m2 l2²/3 + m2 r²/4]],
+//! `M = [[(m1/3 + m2) l1² + m1 r²/4, m2 l1 l2 / 2], [m2 l1 l2 / 2, m2 l2²/3 + m2 r²/4]]`,
 //! K = diag((m1/2 + m2) g l1, m2 g l2 / 2) and ω² the roots of
 //! det(K − ω² M) = 0 ([`DoublePendulum3d::planar_frequencies`]); relative
 //! angles (a2 = φ2 − φ1) do not change the frequencies.

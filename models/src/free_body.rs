@@ -70,7 +70,7 @@ pub const PERTURBATION: f64 = 1e-3;
 /// Length of the run (s).
 pub const T_END: f64 = 60.0;
 
-/// The body angular velocity ω (Rᵀ Ṙ = [ω]ₓ) of Z-X-Z angles, in closed form.
+/// The body angular velocity ω (`Rᵀ Ṙ = [ω]ₓ`) of Z-X-Z angles, in closed form.
 pub fn body_omega(q: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
     let (st, ct) = q[1].sin_cos();
     let (sp, cp) = q[2].sin_cos();
