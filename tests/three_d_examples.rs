@@ -96,6 +96,11 @@ fn top_nutation_period_is_the_small_nutation_formula() {
 
 #[test]
 fn free_body_flips_at_the_elliptic_period_and_keeps_l_and_e() {
+    // K at k² = 1/2 is Γ(1/4)² / (4 √π); near k = 1, ln(4 / k') + O(k'²).
+    let k = free_body::complete_elliptic_k(std::f64::consts::FRAC_1_SQRT_2);
+    assert!((k - 1.854_074_677_301_371_9).abs() < 1e-15, "K = {k}");
+    let k = free_body::complete_elliptic_k(1e-6);
+    assert!((k - (4.0e6_f64).ln()).abs() < 1e-11, "K = {k}");
     let body = FreeBody::default();
     let i = [body.i1, body.i2, body.i3];
     let (q0, v0) = body.initial(free_body::SPIN, free_body::PERTURBATION);

@@ -110,9 +110,16 @@ impl FreeBody {
 }
 
 /// K(k) from the complementary modulus k' = √(1 − k²): π / (2 AGM(1, k')).
+///
+/// The mean converges quadratically (six steps from k' = 1e-6 to round-off);
+/// the loop stops once a and b are within a few ulps, which rounding may
+/// never make equal, or after 64 steps.
 pub fn complete_elliptic_k(k_prime: f64) -> f64 {
     let (mut a, mut b) = (1.0_f64, k_prime);
-    while (a - b).abs() > 1e-16 * a {
+    for _ in 0..64 {
+        if (a - b).abs() <= 4.0 * f64::EPSILON * a {
+            break;
+        }
         (a, b) = (0.5 * (a + b), (a * b).sqrt());
     }
     std::f64::consts::PI / (a + b)
