@@ -24,5 +24,6 @@ pub mod lower;
 pub mod parse;
 pub mod print;
 pub mod solve;
+pub mod urdf;
 
 pub use expand::{Derived, expand, expand_checked};

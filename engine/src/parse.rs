@@ -15,6 +15,8 @@
 //! emit_budget = 8000000,         // most operations and entries the generated code may hold
 //! jacobians,                     // also derive ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q symbolically
 //! allow(unused_inputs),          // accept an input that appears in no force
+//! urdf = "robots/ur5.urdf",      // the whole declaration from a robot file (see `crate::urdf`)
+//! lock(finger_joint),            // with `urdf`: movable joints held at zero
 //! ```
 //!
 //! At the edges: a literal too large for `f64` is an error; `powi` takes an
@@ -101,6 +103,8 @@ mod kw {
     syn::custom_keyword!(usize);
     syn::custom_keyword!(allow);
     syn::custom_keyword!(unused_inputs);
+    syn::custom_keyword!(urdf);
+    syn::custom_keyword!(lock);
 }
 
 /// The length of an indexed name: `theta[5]` or `theta[N]`.
@@ -210,6 +214,9 @@ pub struct Attr {
     pub jacobians: Option<Span>,
     /// `allow(unused_inputs)`: accept an input that appears in no force.
     pub allow_unused_inputs: Option<Span>,
+    /// `urdf = "path"` with its `lock(..)`: the declaration comes from a
+    /// robot file ([`crate::urdf::apply`] fills the fields above from it).
+    pub urdf: Option<crate::urdf::UrdfDecl>,
 }
 
 fn names(input: ParseStream) -> syn::Result<Vec<NameDecl>> {
@@ -239,6 +246,7 @@ impl Parse for Attr {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let mut attr = Attr::default();
         let mut inputs_seen: Option<Span> = None;
+        let mut locked: Option<(Span, Vec<Ident>)> = None;
         while !input.is_empty() {
             let look = input.lookahead1();
             if look.peek(Token![let]) {
@@ -333,6 +341,21 @@ impl Parse for Attr {
                     k.span,
                     "allow(unused_inputs)",
                 )?;
+            } else if look.peek(kw::urdf) {
+                let k: kw::urdf = input.parse()?;
+                input.parse::<Token![=]>()?;
+                let path: syn::LitStr = input.parse()?;
+                let decl = crate::urdf::UrdfDecl {
+                    path,
+                    locked: Vec::new(),
+                };
+                set_once(&mut attr.urdf, decl, k.span, "urdf")?;
+            } else if look.peek(kw::lock) {
+                let k: kw::lock = input.parse()?;
+                let content;
+                syn::parenthesized!(content in input);
+                let list = Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+                set_once(&mut locked, (k.span, list.into_iter().collect()), k.span, "lock")?;
             } else {
                 return Err(look.error());
             }
@@ -348,6 +371,16 @@ impl Parse for Attr {
             );
             e.combine(syn::Error::new(p.key, "`power` is declared here"));
             return Err(e);
+        }
+        if let Some((span, joints)) = locked {
+            let Some(urdf) = attr.urdf.as_mut() else {
+                return Err(syn::Error::new(
+                    span,
+                    "`lock(..)` holds joints of a `urdf = \"..\"` robot at zero; this declaration \
+                     has no `urdf`",
+                ));
+            };
+            urdf.locked = joints;
         }
         Ok(attr)
     }

@@ -8,6 +8,7 @@
 //!   `brick-rod.md`, and [`NewtonEuler`](brick_rod::NewtonEuler)), with the
 //!   damped and burning variants;
 //! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
+//! - [`robots`]: the UR5 and the Panda arm, declared from their URDF files;
 //! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
 //!   the examples of the same names, with the runs they print.
 //!
@@ -20,3 +21,4 @@ pub mod cart_pole;
 pub mod double_pendulum;
 pub mod elastic_pendulum;
 pub mod n_pendulum;
+pub mod robots;

@@ -37,9 +37,14 @@ impl Derived {
         let (mass_text, forcing_text) = self.entry_texts();
         let mass_rows = mass_text.iter().map(|row| quote!([#(#row),*]));
         let nl = lit(self.model.coords.len());
+        let tracked = self.urdf_file.as_ref().map(|p| {
+            let p = p.to_string_lossy();
+            quote!(const _: &[u8] = ::core::include_bytes!(#p);)
+        });
         quote! {
             #body
             #(#checks)*
+            #tracked
             impl #name {
                 /// The derived expression of each mass-matrix entry `M[i][j]`, as text in
                 /// the notation of `EQUATIONS`.

@@ -42,6 +42,9 @@ pub struct Derived {
     /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization, when the
     /// attribute asks for them (`jacobians`).
     pub jacobians: Option<Jacobians>,
+    /// The URDF file the declaration was read from: the generated code
+    /// depends on it, so cargo rebuilds when it changes.
+    pub urdf_file: Option<std::path::PathBuf>,
 }
 
 impl Derived {
@@ -56,7 +59,8 @@ impl Derived {
                 format!("`#[lagrangian]` applies to a struct with named `f64` fields: {e}"),
             )
         })?;
-        let attr: Attr = syn::parse2(attr)?;
+        let mut attr: Attr = syn::parse2(attr)?;
+        let urdf_file = crate::urdf::apply(&mut attr)?;
         let mut errors = Errors::default();
         let model = Model::new(&attr, &item, &mut errors);
         let model = match (model, errors.0.take()) {
@@ -248,6 +252,7 @@ impl Derived {
             graph,
             equations,
             jacobians,
+            urdf_file,
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {

@@ -136,7 +136,45 @@ impl Lowerer<'_> {
             }
             entries.extend(r);
         }
-        Ok(Value::Matrix(Matrix::new(rows.len(), cols, entries)))
+        let mut m = Matrix::new(rows.len(), cols, entries);
+        if self.is_constant_rotation(&m) {
+            // A fixed rotation (a URDF joint origin, a mounting angle) has
+            // no angular velocity, so products with it stay structured.
+            let zero = self.zero();
+            m.frame = Some(Box::new(Frame {
+                space: [zero; 3],
+                body: [zero; 3],
+            }));
+        }
+        Ok(Value::Matrix(m))
+    }
+
+    /// Whether `m` is a 3×3 matrix of numbers with MᵀM = I and det M = 1,
+    /// to 1e-12 per entry (numbers printed to 17 digits round-trip far
+    /// closer; a matrix that is not meant as a rotation misses by far more).
+    fn is_constant_rotation(&self, m: &Matrix) -> bool {
+        if (m.rows, m.cols) != (3, 3) {
+            return false;
+        }
+        let Some(a) = m
+            .entries
+            .iter()
+            .map(|&e| self.g.as_const(e))
+            .collect::<Option<Vec<f64>>>()
+        else {
+            return false;
+        };
+        let at = |i: usize, j: usize| a[i * 3 + j];
+        let orthonormal = (0..3).all(|i| {
+            (0..3).all(|j| {
+                let dot: f64 = (0..3).map(|k| at(k, i) * at(k, j)).sum();
+                (dot - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12
+            })
+        });
+        let det = at(0, 0) * (at(1, 1) * at(2, 2) - at(1, 2) * at(2, 1))
+            - at(0, 1) * (at(1, 0) * at(2, 2) - at(1, 2) * at(2, 0))
+            + at(0, 2) * (at(1, 0) * at(2, 1) - at(1, 1) * at(2, 0));
+        orthonormal && det > 0.0
     }
 
     fn zero(&mut self) -> Id {

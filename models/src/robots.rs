@@ -1,0 +1,24 @@
+//! Robot arms declared from their URDF files (`models/robots/`, from
+//! `example-robot-data`): the macro reads each file at compile time and
+//! derives M(q) and f(q, q̇, τ) with the joint torques as inputs, gravity `g`
+//! along −z. Checked against Pinocchio in `tests/urdf.rs`.
+
+use lagrangian::lagrangian;
+
+/// Universal Robots' UR5: six revolute joints, torques `tau_<joint>`.
+#[lagrangian(urdf = "robots/ur5_robot.urdf")]
+#[derive(Debug, Clone, Copy)]
+pub struct Ur5 {
+    /// Gravity, m/s².
+    pub g: f64,
+}
+
+/// Franka Emika's Panda arm: seven revolute joints; the gripper's two
+/// finger joints (one a `mimic` of the other) are locked shut and merged
+/// into the hand.
+#[lagrangian(urdf = "robots/panda.urdf", lock(panda_finger_joint1))]
+#[derive(Debug, Clone, Copy)]
+pub struct PandaArm {
+    /// Gravity, m/s².
+    pub g: f64,
+}

@@ -1,0 +1,96 @@
+//! Robots from URDF (`models/src/robots.rs`) against Pinocchio: M(q) and the
+//! forcing at 25 random states per robot, from `tests/data/*_pinocchio.txt`
+//! (made by `models/robots/pinocchio_reference.py` with Pinocchio 4.1.0).
+//! Pinocchio's convention is M v̇ + b = τ; ours is M q̈ = f with
+//! f = τ − b − d∘q̇ (the URDF's joint damping d as Rayleigh dissipation,
+//! which Pinocchio's b leaves out).
+
+use lagrangian::nalgebra::{SMatrix, SVector};
+use lagrangian::runtime::System;
+use lagrangian_models::robots::{PandaArm, Ur5};
+
+struct Sample<const N: usize> {
+    q: SVector<f64, N>,
+    v: SVector<f64, N>,
+    m: SMatrix<f64, N, N>,
+    b: SVector<f64, N>,
+}
+
+fn samples<const N: usize>(text: &str) -> Vec<Sample<N>> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let f: Vec<Vec<f64>> = l
+                .split('|')
+                .map(|p| p.split_whitespace().map(|x| x.parse().unwrap()).collect())
+                .collect();
+            assert_eq!(f.len(), 4);
+            Sample {
+                q: SVector::from_column_slice(&f[0]),
+                v: SVector::from_column_slice(&f[1]),
+                m: SMatrix::from_row_slice(&f[2]),
+                b: SVector::from_column_slice(&f[3]),
+            }
+        })
+        .collect()
+}
+
+/// Largest entry error relative to the largest entry of Pinocchio's value.
+fn relative<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+    (a - b).amax() / b.amax()
+}
+
+/// The bound of the issue: 1e-12 relative. Both sides evaluate the same
+/// rigid-body dynamics in double precision from the same 6-digit file
+/// values; what is left is round-off of sums of a few hundred terms
+/// (about 1e-15 relative), and the URDF's rpy angles, snapped by the macro
+/// to exact 0 and ±1 where within 4 ulps (a change of at most 4.4e-16).
+const TOLERANCE: f64 = 1e-12;
+
+fn check<S: System<N, N>, const N: usize>(robot: &S, text: &str, damping: [f64; N]) {
+    let all = samples::<N>(text);
+    assert_eq!(all.len(), 25);
+    let (mut worst_m, mut worst_f) = (0.0f64, 0.0f64);
+    for s in &all {
+        let m = robot.mass_matrix(0.0, &s.q);
+        let f = robot.forcing(0.0, &s.q, &s.v, &SVector::zeros());
+        let d = SVector::<f64, N>::from(damping).component_mul(&s.v);
+        let expected = -s.b - d;
+        worst_m = worst_m.max(relative(&m, &s.m));
+        worst_f = worst_f.max(relative(&f, &expected));
+        // The torques enter f as they are: f(τ) − f(0) = τ.
+        let tau = SVector::<f64, N>::from_fn(|i, _| 1.0 + i as f64);
+        let ft = robot.forcing(0.0, &s.q, &s.v, &tau);
+        assert!(relative(&(ft - f), &tau) < 1e-14);
+    }
+    println!("worst relative error over 25 states: M {worst_m:.1e}, f {worst_f:.1e}");
+    assert!(worst_m < TOLERANCE, "M: worst relative error {worst_m:e}");
+    assert!(worst_f < TOLERANCE, "f: worst relative error {worst_f:e}");
+}
+
+#[test]
+fn ur5_matches_pinocchio() {
+    assert_eq!(
+        Ur5::COORDINATES,
+        [
+            "shoulder_pan_joint",
+            "shoulder_lift_joint",
+            "elbow_joint",
+            "wrist_1_joint",
+            "wrist_2_joint",
+            "wrist_3_joint"
+        ]
+    );
+    check(&Ur5 { g: 9.81 }, include_str!("data/ur5_pinocchio.txt"), [0.0; 6]);
+}
+
+#[test]
+fn panda_arm_matches_pinocchio() {
+    assert_eq!(PandaArm::COORDINATES.len(), 7);
+    assert_eq!(PandaArm::INPUTS[0], "tau_panda_joint1");
+    check(
+        &PandaArm { g: 9.81 },
+        include_str!("data/panda_pinocchio.txt"),
+        [0.003; 7],
+    );
+}
