@@ -81,7 +81,11 @@ fn ur5_matches_pinocchio() {
             "wrist_3_joint"
         ]
     );
-    check(&Ur5 { g: 9.81 }, include_str!("data/ur5_pinocchio.txt"), [0.0; 6]);
+    check(
+        &Ur5 { g: 9.81 },
+        include_str!("data/ur5_pinocchio.txt"),
+        [0.0; 6],
+    );
 }
 
 #[test]

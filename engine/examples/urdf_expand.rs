@@ -19,7 +19,11 @@ fn main() {
     ];
     for (name, path, extra) in robots {
         let attr = quote!(urdf = #path #extra);
-        let item = quote!(pub struct R { pub g: f64 });
+        let item = quote!(
+            pub struct R {
+                pub g: f64,
+            }
+        );
         let mut times = Vec::new();
         let mut report = String::new();
         for _ in 0..5 {
@@ -29,6 +33,10 @@ fn main() {
                 Err(f) => panic!("{name}: {}", f.error),
             };
             let tokens = d.generate();
+            if let Some(dir) = std::env::var_os("URDF_EXPAND_DUMP") {
+                let file = std::path::Path::new(&dir).join(format!("{name}.rs"));
+                std::fs::write(file, tokens.to_string()).expect("dump");
+            }
             times.push(t.elapsed().as_secs_f64());
             let programs = d.programs();
             let ops = |which: &str| {
@@ -40,8 +48,10 @@ fn main() {
             };
             let solve = d.solve_plan().map(|p| p.op_count());
             report = format!(
-                "{} coordinates, M+f ops {}, q̈ ops {}, emitted {} bytes",
+                "{} coordinates, M ops {}, f ops {}, M+f ops {}, q̈ ops {}, emitted {} bytes",
                 d.model.coords.len(),
+                ops("mass_matrix"),
+                ops("forcing"),
                 ops("mass_matrix_and_forcing"),
                 match solve {
                     Some(s) => (ops("accelerations (M and f)") + s).to_string(),

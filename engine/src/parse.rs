@@ -355,7 +355,12 @@ impl Parse for Attr {
                 let content;
                 syn::parenthesized!(content in input);
                 let list = Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
-                set_once(&mut locked, (k.span, list.into_iter().collect()), k.span, "lock")?;
+                set_once(
+                    &mut locked,
+                    (k.span, list.into_iter().collect()),
+                    k.span,
+                    "lock",
+                )?;
             } else {
                 return Err(look.error());
             }

@@ -98,10 +98,7 @@ struct Pose {
 }
 
 impl Pose {
-    const IDENTITY: Pose = Pose {
-        r: I3,
-        p: [0.0; 3],
-    };
+    const IDENTITY: Pose = Pose { r: I3, p: [0.0; 3] };
 
     fn then(&self, b: &Pose) -> Pose {
         Pose {
@@ -236,15 +233,19 @@ fn numbers<const K: usize>(
     }
     let mut out = [0.0; K];
     for (o, p) in out.iter_mut().zip(&parts) {
-        *o = p.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-            at(
-                line,
-                format!(
-                    "`<{} {attr}=\"{text}\">`: `{p}` is not a finite number",
-                    node.tag_name().name()
-                ),
-            )
-        })?;
+        *o = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                at(
+                    line,
+                    format!(
+                        "`<{} {attr}=\"{text}\">`: `{p}` is not a finite number",
+                        node.tag_name().name()
+                    ),
+                )
+            })?;
     }
     Ok(out)
 }
@@ -317,7 +318,10 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                 None => None,
                 Some(i) => {
                     let mass_node = child(i, "mass").ok_or_else(|| {
-                        at(line_of(&doc, i), format!("link `{name}`: `<inertial>` has no `<mass>`"))
+                        at(
+                            line_of(&doc, i),
+                            format!("link `{name}`: `<inertial>` has no `<mass>`"),
+                        )
                     })?;
                     let mass = number(&doc, mass_node, "value", None)?;
                     if mass < 0.0 {
@@ -328,10 +332,16 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                     }
                     let frame = pose(&doc, i)?;
                     let t = child(i, "inertia").ok_or_else(|| {
-                        at(line_of(&doc, i), format!("link `{name}`: `<inertial>` has no `<inertia>`"))
+                        at(
+                            line_of(&doc, i),
+                            format!("link `{name}`: `<inertial>` has no `<inertia>`"),
+                        )
                     })?;
                     let mut v = [0.0; 6];
-                    for (k, key) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
+                    for (k, key) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+                        .iter()
+                        .enumerate()
+                    {
                         v[k] = number(&doc, t, key, None)?;
                     }
                     let [ixx, ixy, ixz, iyy, iyz, izz] = v;
@@ -402,13 +412,19 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                 None => 0.0,
             };
             if damping < 0.0 {
-                return Err(at(line, format!("joint `{name}`: negative damping {damping}")));
+                return Err(at(
+                    line,
+                    format!("joint `{name}`: negative damping {damping}"),
+                ));
             }
             let mimic = match child(node, "mimic") {
                 None => None,
                 Some(m) => {
                     let of = m.attribute("joint").ok_or_else(|| {
-                        at(line_of(&doc, m), format!("joint `{name}`: `<mimic>` has no `joint`"))
+                        at(
+                            line_of(&doc, m),
+                            format!("joint `{name}`: `<mimic>` has no `joint`"),
+                        )
                     })?;
                     Some((
                         of.to_owned(),
@@ -439,7 +455,13 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
 fn ident_text(name: &str) -> String {
     let mut s: String = name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
         s.insert_str(0, "j_");
@@ -496,6 +518,12 @@ struct Body {
     /// The joint variable: a coordinate, or `multiplier·coordinate + offset`.
     motion: TokenStream,
     inertial: Inertial,
+    /// Whether any of its links has an `<inertial>`.
+    has_inertial: bool,
+    /// The line of its first link and the joint that moves it.
+    link_line: u32,
+    link: String,
+    joint: String,
 }
 
 fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declaration, FileError> {
@@ -512,13 +540,19 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     for (j, joint) in robot.joints.iter().enumerate() {
         if joint_index.insert(joint.name.as_str(), j).is_some() {
-            return Err(at(joint.line, format!("joint `{}` is declared twice", joint.name)));
+            return Err(at(
+                joint.line,
+                format!("joint `{}` is declared twice", joint.name),
+            ));
         }
         for l in [&joint.parent, &joint.child] {
             if !link_index.contains_key(l.as_str()) {
                 return Err(at(
                     joint.line,
-                    format!("joint `{}` names link `{l}`, which is not declared", joint.name),
+                    format!(
+                        "joint `{}` names link `{l}`, which is not declared",
+                        joint.name
+                    ),
                 ));
             }
         }
@@ -595,7 +629,10 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
         if let Some(inertial) = &robot.links[link].inertial {
             let moved = inertial.moved(&pose);
             match body {
-                Some(b) => bodies[b].inertial = bodies[b].inertial.merged(&moved),
+                Some(b) => {
+                    bodies[b].inertial = bodies[b].inertial.merged(&moved);
+                    bodies[b].has_inertial = true;
+                }
                 None => base_inertial = base_inertial.merged(&moved),
             }
         }
@@ -611,7 +648,10 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
                 let Some(&r) = joint_index.get(of.as_str()) else {
                     return Err(at(
                         *mline,
-                        format!("joint `{}` mimics `{of}`, which is not declared", joint.name),
+                        format!(
+                            "joint `{}` mimics `{of}`, which is not declared",
+                            joint.name
+                        ),
                     ));
                 };
                 let reference = &robot.joints[r];
@@ -661,6 +701,10 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
                         axis: joint.axis,
                         motion,
                         inertial: NO_MASS,
+                        has_inertial: false,
+                        link_line: robot.links[c].line,
+                        link: robot.links[c].name.clone(),
+                        joint: joint.name.clone(),
                     });
                     stack.push((c, Some(b), Pose::IDENTITY));
                 }
@@ -679,6 +723,17 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
     }
     if coords.is_empty() {
         return Err(at(1, "the robot has no movable joint"));
+    }
+    if let Some(b) = bodies.iter().find(|b| !b.has_inertial) {
+        return Err(at(
+            b.link_line,
+            format!(
+                "link `{}` moves with joint `{}` but neither it nor a link fixed to it has an \
+                 `<inertial>`: give it one (a massless link is `<mass value=\"0\"/>` with a \
+                 zero `<inertia>`), or make the joint `fixed`",
+                b.link, b.joint
+            ),
+        ));
     }
     // Tokens.
     let mut lets = TokenStream::new();
@@ -706,7 +761,8 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
         let motion = &body.motion;
         if body.kind == Kind::Revolute {
             let axis = body.axis;
-            let unit = (0..3).find(|&k| axis[k].abs() == 1.0 && axis.iter().filter(|x| **x == 0.0).count() == 2);
+            let unit = (0..3)
+                .find(|&k| axis[k].abs() == 1.0 && axis.iter().filter(|x| **x == 0.0).count() == 2);
             factors.push(match unit {
                 Some(k) => {
                     let f = format_ident!("{}", ["rot_x", "rot_y", "rot_z"][k], span = span);
@@ -758,7 +814,10 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
         }
     }
     if kinetic.is_empty() {
-        return Err(at(1, "no moving link has a mass: the kinetic energy is zero"));
+        return Err(at(
+            1,
+            "no moving link has a mass: the kinetic energy is zero",
+        ));
     }
     let names: Vec<&Ident> = coords.iter().map(|(c, _)| c).collect();
     let taus: Vec<Ident> = names
@@ -844,11 +903,13 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<PathBuf>> {
     let written = decl.path.value();
     let path = resolve(&written);
     let text = std::fs::read_to_string(&path).map_err(|e| {
-        syn::Error::new(span, format!("cannot read the URDF file `{}`: {e}", path.display()))
+        syn::Error::new(
+            span,
+            format!("cannot read the URDF file `{}`: {e}", path.display()),
+        )
     })?;
-    let file_error = |e: FileError| {
-        syn::Error::new(span, format!("{written}:{}: {}", e.line, e.message))
-    };
+    let file_error =
+        |e: FileError| syn::Error::new(span, format!("{written}:{}: {}", e.line, e.message));
     let robot = read_robot(&text).map_err(file_error)?;
     let locked: Vec<(String, Span)> = decl
         .locked
@@ -925,12 +986,17 @@ mod tests {
         let m = a.merged(&b);
         assert_eq!(m.mass, 2.0);
         assert_eq!(m.com, [0.0; 3]);
-        assert_eq!(m.inertia, [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]);
+        assert_eq!(
+            m.inertia,
+            [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]
+        );
     }
 
     #[test]
     fn file_errors_name_the_element_and_line() {
-        let e = err(&robot("<link name=\"a\"/>\n<joint name=\"j\" type=\"revolute\">"));
+        let e = err(&robot(
+            "<link name=\"a\"/>\n<joint name=\"j\" type=\"revolute\">",
+        ));
         assert!(e.contains("not well-formed XML"), "{e}");
         let e = err(&robot(&format!(
             "<link name=\"a\"/>\n<link name=\"b\">{LINK}</link>\n\
@@ -941,7 +1007,10 @@ mod tests {
             "<link name=\"a\"/>\n<link name=\"b\">{LINK}</link>\n\
              <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"c\"/></joint>"
         )));
-        assert!(e.contains("joint `j` names link `c`, which is not declared"), "{e}");
+        assert!(
+            e.contains("joint `j` names link `c`, which is not declared"),
+            "{e}"
+        );
         let e = err(&robot(&format!(
             "<link name=\"a\"/>\n<link name=\"b\">{LINK}</link>\n<link name=\"c\">{LINK}</link>\n\
              <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n\
@@ -974,11 +1043,20 @@ mod tests {
         let r = read_robot(&text).unwrap_or_else(|e| panic!("{}", e.message));
         let d = build(&r, &[], Span::call_site()).unwrap_or_else(|e| panic!("{}", e.message));
         let s = d.tokens.to_string();
-        assert!(s.starts_with("coordinates (shoulder , elbow) , inputs (tau_shoulder , tau_elbow)"), "{s}");
+        assert!(
+            s.starts_with("coordinates (shoulder , elbow) , inputs (tau_shoulder , tau_elbow)"),
+            "{s}"
+        );
         assert!(s.contains("let r_upper = rot_z (shoulder)"), "{s}");
         assert!(s.contains("rot_y (- (elbow))"), "{s}");
         // The exact rotation of roll π/2.
-        assert!(s.contains("[[1.0 , 0.0 , 0.0] , [0.0 , 0.0 , (- 1.0)] , [0.0 , 1.0 , 0.0]]"), "{s}");
-        assert!(s.contains("dissipation = 0.25 * dt (elbow) . powi (2)"), "{s}");
+        assert!(
+            s.contains("[[1.0 , 0.0 , 0.0] , [0.0 , 0.0 , (- 1.0)] , [0.0 , 1.0 , 0.0]]"),
+            "{s}"
+        );
+        assert!(
+            s.contains("dissipation = 0.25 * dt (elbow) . powi (2)"),
+            "{s}"
+        );
     }
 }

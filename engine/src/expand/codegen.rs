@@ -39,7 +39,9 @@ impl Derived {
         let nl = lit(self.model.coords.len());
         let tracked = self.urdf_file.as_ref().map(|p| {
             let p = p.to_string_lossy();
-            quote!(const _: &[u8] = ::core::include_bytes!(#p);)
+            quote!(
+                const _: &[u8] = ::core::include_bytes!(#p);
+            )
         });
         quote! {
             #body

@@ -1,0 +1,152 @@
+//! Bad URDF input: each mistake is one compile error at the `urdf = ".."`
+//! literal (or at the `lock` name), naming the file, the element and its
+//! line. The files are written to a temporary folder, so the test does not
+//! depend on the working directory.
+
+use std::path::PathBuf;
+
+use lagrangian_engine::expand_checked;
+use proc_macro2::TokenStream;
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lagrangian-urdf-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// The one error of `#[lagrangian(urdf = "<file>" <extra>)]` over a file
+/// holding `text`, with the (line, column) it points at in the attribute.
+fn error(name: &str, text: Option<&str>, extra: &str) -> (String, usize, usize) {
+    let path = dir().join(name);
+    if let Some(text) = text {
+        std::fs::write(&path, text).expect("write");
+    }
+    let attr: TokenStream = format!("urdf = {:?}{extra}", path.to_str().unwrap())
+        .parse()
+        .expect("tokens");
+    let item: TokenStream = "pub struct R { pub g: f64 }".parse().expect("tokens");
+    let Err(f) = expand_checked(attr, item) else {
+        panic!("expected an error for {name}");
+    };
+    let all: Vec<syn::Error> = f.error.into_iter().collect();
+    assert_eq!(
+        all.len(),
+        1,
+        "{name}: {:?}",
+        all.iter().map(|e| e.to_string()).collect::<Vec<_>>()
+    );
+    let at = all[0].span().start();
+    (
+        all[0].to_string().replace(path.to_str().unwrap(), "FILE"),
+        at.line,
+        at.column + 1,
+    )
+}
+
+const LINK: &str = "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" \
+                    iyz=\"0\" izz=\"1\"/></inertial>";
+
+fn robot(body: &str) -> String {
+    format!("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n{body}\n</robot>\n")
+}
+
+fn arm(joint_type: &str, child_inertial: &str) -> String {
+    robot(&format!(
+        "<link name=\"base\"/>\n<link name=\"arm\">{child_inertial}</link>\n\
+         <joint name=\"shoulder\" type=\"{joint_type}\">\n  <parent link=\"base\"/><child link=\"arm\"/>\n</joint>"
+    ))
+}
+
+#[test]
+fn a_missing_file() {
+    let (msg, line, col) = error("missing.urdf", None, "");
+    assert!(
+        msg.starts_with("cannot read the URDF file `FILE`: "),
+        "{msg}"
+    );
+    assert_eq!((line, col), (1, 8));
+}
+
+#[test]
+fn malformed_xml_names_the_line() {
+    let (msg, ..) = error(
+        "malformed.urdf",
+        Some("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n<link name=\"a\">\n</robot>\n"),
+        "",
+    );
+    assert!(msg.starts_with("FILE:4: not well-formed XML"), "{msg}");
+}
+
+#[test]
+fn an_unsupported_joint_type() {
+    let (msg, ..) = error("floating.urdf", Some(&arm("floating", LINK)), "");
+    assert!(
+        msg.starts_with("FILE:5: joint `shoulder`: type `floating` is not supported"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_moving_link_without_an_inertial() {
+    let (msg, ..) = error("no_inertial.urdf", Some(&arm("continuous", "")), "");
+    assert!(
+        msg.starts_with("FILE:4: link `arm` moves with joint `shoulder` but neither it nor"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_kinematic_loop() {
+    let text = robot(&format!(
+        "<link name=\"a\"/>\n<link name=\"b\">{LINK}</link>\n<link name=\"c\">{LINK}</link>\n\
+         <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n\
+         <joint name=\"j2\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/></joint>\n\
+         <joint name=\"j3\" type=\"revolute\"><parent link=\"c\"/><child link=\"b\"/></joint>"
+    ));
+    let (msg, ..) = error("loop.urdf", Some(&text), "");
+    assert!(
+        msg.starts_with("FILE:8: link `b` is the child of joints `j1` and `j3`: a kinematic loop"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_lock_of_a_joint_the_file_lacks_points_at_the_name() {
+    let (msg, line, col) = error("lock.urdf", Some(&arm("revolute", LINK)), ", lock(elbow)");
+    assert!(msg.ends_with("has no joint `elbow` to lock"), "{msg}");
+    // `urdf = "<path>", lock(elbow)`: the name after `lock(`.
+    assert_eq!(line, 1);
+    assert!(col > 20, "{col}");
+}
+
+#[test]
+fn a_urdf_and_coordinates_at_once() {
+    let (msg, ..) = error(
+        "both.urdf",
+        Some(&arm("revolute", LINK)),
+        ", coordinates(x)",
+    );
+    assert_eq!(
+        msg,
+        "a `urdf` declaration declares `coordinates` itself: remove one of the two"
+    );
+}
+
+#[test]
+fn a_good_file_expands_with_a_dependency_on_it() {
+    let path = dir().join("good.urdf");
+    std::fs::write(&path, arm("revolute", LINK)).expect("write");
+    let attr: TokenStream = format!("urdf = {:?}", path.to_str().unwrap())
+        .parse()
+        .unwrap();
+    let item: TokenStream = "pub struct R { pub g: f64 }".parse().unwrap();
+    let out = expand_checked(attr, item)
+        .map_err(|f| f.error.to_string())
+        .unwrap();
+    let text = out.to_string();
+    assert!(text.contains("include_bytes"), "the file is tracked");
+    assert!(
+        text.contains("\"shoulder\""),
+        "the coordinate is named after the joint"
+    );
+}
