@@ -98,3 +98,24 @@ fn panda_arm_matches_pinocchio() {
         [0.003; 7],
     );
 }
+
+/// `cargo run --example ur5_pd`: PD control of the UR5 under gravity.
+#[test]
+fn ur5_pd_control_behaves_as_the_theory_says() {
+    use lagrangian_jobs::ur5_pd::run;
+    let f = run(&Ur5 { g: 9.81 }).expect("both runs");
+    // With g(q) compensated, q → q*: after 10 s of a loop whose slowest
+    // mode decays in well under 1 s, only round-off is left.
+    assert!(f.compensated_error < 1e-9, "{}", f.compensated_error);
+    // V̇ = −q̇ᵀ Kd q̇ ≤ 0: V may rise between samples only by the
+    // integrator's error (rtol 1e-10 of V's 671 J scale).
+    assert!(
+        f.lyapunov_rise < 1e-8 * f.lyapunov_start,
+        "{}",
+        f.lyapunov_rise
+    );
+    // Plain PD stops short, where Kp (q* − q) = g(q): a real offset, and a
+    // balance that holds to the integrator's tolerance.
+    assert!(f.plain_error > 0.01, "{}", f.plain_error);
+    assert!(f.plain_balance < 1e-6, "{}", f.plain_balance);
+}

@@ -8,9 +8,11 @@
 //!   (`cargo run --release --example thrust_sweep`);
 //! - [`lqr_cart_pole`] and [`lqr_brick_rod`]: the LQR examples, a cart-pole
 //!   balanced upright and the brick-rod's residual swing damped by feedback.
+//! - [`ur5_pd`]: the UR5, declared from its URDF, under joint-space PD control.
 #![warn(missing_docs)]
 
 pub mod brick_rod;
 pub mod lqr_brick_rod;
 pub mod lqr_cart_pole;
 pub mod thrust_sweep;
+pub mod ur5_pd;
