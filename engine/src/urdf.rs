@@ -33,6 +33,8 @@ use quote::{format_ident, quote_spanned};
 
 use crate::parse::Attr;
 
+pub mod rnea;
+
 /// A 3-vector of numbers.
 type V3 = [f64; 3];
 /// A 3×3 matrix of numbers, row-major.
@@ -500,9 +502,34 @@ fn mat_tokens(m: &M3, span: Span) -> TokenStream {
     quote_spanned!(span=> [#a, #b, #c])
 }
 
-/// The URDF's declaration, as tokens of the attribute language.
+/// The URDF's declaration, as tokens of the attribute language, and its
+/// tree of bodies for the recursive Newton–Euler forcing ([`rnea`]).
 struct Declaration {
     tokens: TokenStream,
+    tree: Tree,
+}
+
+/// The bodies of a robot, base outwards (a parent before its children), as
+/// numbers: what [`rnea`] builds the forcing from.
+#[derive(Debug, Clone)]
+pub struct Tree {
+    bodies: Vec<TreeBody>,
+    /// Joint damping per coordinate.
+    damping: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct TreeBody {
+    parent: Option<usize>,
+    /// The joint frame in the parent body's frame.
+    origin: Pose,
+    kind: Kind,
+    axis: V3,
+    /// q_joint = multiplier · q[coord] + offset.
+    coord: usize,
+    multiplier: f64,
+    offset: f64,
+    inertial: Inertial,
 }
 
 /// How a body moves relative to its parent body.
@@ -517,6 +544,10 @@ struct Body {
     axis: V3,
     /// The joint variable: a coordinate, or `multiplier·coordinate + offset`.
     motion: TokenStream,
+    /// That coordinate's index, the multiplier and the offset.
+    coord: usize,
+    multiplier: f64,
+    offset: f64,
     inertial: Inertial,
     /// Whether any of its links has an `<inertial>`.
     has_inertial: bool,
@@ -681,17 +712,25 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
                         None
                     }
                     Some(q) => {
-                        let (k, o) = (num(*k, span), num(*offset, span));
-                        Some(quote_spanned!(span=> (#k * #q + #o)))
+                        let index = coords
+                            .iter()
+                            .position(|(c, _)| c == q)
+                            .expect("a coordinate");
+                        let (kt, o) = (num(*k, span), num(*offset, span));
+                        Some((quote_spanned!(span=> (#kt * #q + #o)), index, *k, *offset))
                     }
                 }
             } else {
                 let q = &coordinate_of[joint.name.as_str()];
-                Some(quote_spanned!(span=> #q))
+                let index = coords
+                    .iter()
+                    .position(|(c, _)| c == q)
+                    .expect("a coordinate");
+                Some((quote_spanned!(span=> #q), index, 1.0, 0.0))
             };
             match motion {
                 None => stack.push((c, body, frame)),
-                Some(motion) => {
+                Some((motion, coord, multiplier, offset)) => {
                     let b = bodies.len();
                     bodies.push(Body {
                         stem: ident_text(&robot.links[c].name),
@@ -700,6 +739,9 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
                         kind: joint.kind,
                         axis: joint.axis,
                         motion,
+                        coord,
+                        multiplier,
+                        offset,
                         inertial: NO_MASS,
                         has_inertial: false,
                         link_line: robot.links[c].line,
@@ -843,7 +885,23 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
     if !damping.is_empty() {
         tokens.extend(quote_spanned!(span=> dissipation = #(#damping)+*,));
     }
-    Ok(Declaration { tokens })
+    let tree = Tree {
+        bodies: bodies
+            .iter()
+            .map(|b| TreeBody {
+                parent: b.parent,
+                origin: b.origin,
+                kind: b.kind,
+                axis: b.axis,
+                coord: b.coord,
+                multiplier: b.multiplier,
+                offset: b.offset,
+                inertial: b.inertial,
+            })
+            .collect(),
+        damping: coords.iter().map(|(_, j)| j.damping).collect(),
+    };
+    Ok(Declaration { tokens, tree })
 }
 
 /// The `urdf = "..."` of an attribute, with the joints it locks.
@@ -872,7 +930,7 @@ fn resolve(path: &str) -> PathBuf {
 /// Replaces `urdf = ".."` by the declaration the file describes, keeping the
 /// attribute's other settings (`crate`, `jacobians`, budgets). Returns the
 /// absolute path of the file read, for the generated code to depend on.
-pub fn apply(attr: &mut Attr) -> syn::Result<Option<PathBuf>> {
+pub fn apply(attr: &mut Attr) -> syn::Result<Option<(PathBuf, Tree)>> {
     let Some(decl) = attr.urdf.take() else {
         return Ok(None);
     };
@@ -938,7 +996,7 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<PathBuf>> {
     attr.potential = parsed.potential;
     attr.forces = parsed.forces;
     attr.dissipation = parsed.dissipation;
-    Ok(Some(path))
+    Ok(Some((path, declaration.tree)))
 }
 
 #[cfg(test)]
@@ -1023,10 +1081,10 @@ mod tests {
              <origin xyz=\"0 nan 0\"/></joint>"
         )));
         assert!(e.contains("`nan` is not a finite number"), "{e}");
-        let e = err(&robot(&format!(
+        let e = err(&robot(
             "<link name=\"a\"/>\n<link name=\"b\"><inertial><mass value=\"-1\"/></inertial></link>\n\
-             <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>"
-        )));
+             <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>",
+        ));
         assert!(e.starts_with("4: link `b`: negative mass"), "{e}");
     }
 

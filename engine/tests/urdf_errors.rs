@@ -150,3 +150,54 @@ fn a_good_file_expands_with_a_dependency_on_it() {
         "the coordinate is named after the joint"
     );
 }
+
+/// A robot with every kind of joint: revolute about a skew axis, a
+/// prismatic slide, a mimic of it with a multiplier and an offset, and a
+/// fixed link merged in, with turned origins and full inertia tensors. Its
+/// expansion derives the forcing twice, by recursive Newton–Euler (emitted)
+/// and from the Lagrangian, and refuses to expand if they differ at any of
+/// four random states (1e-9 relative): expanding is the check.
+#[test]
+fn every_joint_kind_agrees_with_the_lagrangian() {
+    let inertial = |m: f64, x: f64| {
+        format!(
+            "<inertial><origin xyz=\"{x} 0.02 -0.03\" rpy=\"0.1 -0.2 0.3\"/><mass value=\"{m}\"/>\
+             <inertia ixx=\"0.03\" ixy=\"0.001\" ixz=\"-0.002\" iyy=\"0.04\" iyz=\"0.003\" izz=\"0.05\"/></inertial>"
+        )
+    };
+    let text = robot(&format!(
+        "<link name=\"base\"/>\n<link name=\"a\">{}</link>\n<link name=\"b\">{}</link>\n\
+         <link name=\"c\">{}</link>\n<link name=\"d\">{}</link>\n<link name=\"tool\">{}</link>\n\
+         <joint name=\"ja\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/>\
+           <origin xyz=\"0 0 0.3\" rpy=\"0.2 0.4 -0.1\"/><axis xyz=\"0.3 -0.5 0.8\"/></joint>\n\
+         <joint name=\"jb\" type=\"prismatic\"><parent link=\"a\"/><child link=\"b\"/>\
+           <origin xyz=\"0.1 0.2 0\" rpy=\"1.5707963267948966 0 0\"/><axis xyz=\"0 1 0\"/>\
+           <dynamics damping=\"0.7\"/></joint>\n\
+         <joint name=\"jc\" type=\"continuous\"><parent link=\"b\"/><child link=\"c\"/>\
+           <origin xyz=\"0 0 0.25\"/><axis xyz=\"1 0 0\"/></joint>\n\
+         <joint name=\"jd\" type=\"revolute\"><parent link=\"b\"/><child link=\"d\"/>\
+           <origin xyz=\"0 0.1 0.25\" rpy=\"0 -1.5707963267948966 0\"/><axis xyz=\"0 0 -1\"/>\
+           <mimic joint=\"jc\" multiplier=\"-2\" offset=\"0.3\"/></joint>\n\
+         <joint name=\"jt\" type=\"fixed\"><parent link=\"c\"/><child link=\"tool\"/>\
+           <origin xyz=\"0.05 0 0.1\" rpy=\"0 0 0.5\"/></joint>",
+        inertial(1.2, 0.1),
+        inertial(0.8, -0.05),
+        inertial(0.5, 0.07),
+        inertial(0.3, 0.02),
+        inertial(0.2, 0.01),
+    ));
+    let path = dir().join("kinds.urdf");
+    std::fs::write(&path, text).expect("write");
+    let attr: TokenStream = format!("urdf = {:?}", path.to_str().unwrap())
+        .parse()
+        .unwrap();
+    let item: TokenStream = "pub struct R { pub g: f64 }".parse().unwrap();
+    let out = expand_checked(attr, item)
+        .map_err(|f| f.error.to_string())
+        .unwrap();
+    let text = out.to_string();
+    assert!(
+        text.contains("[\"ja\" , \"jb\" , \"jc\"]"),
+        "three coordinates: the mimic has none"
+    );
+}

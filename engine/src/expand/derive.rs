@@ -60,7 +60,10 @@ impl Derived {
             )
         })?;
         let mut attr: Attr = syn::parse2(attr)?;
-        let urdf_file = crate::urdf::apply(&mut attr)?;
+        let (urdf_file, urdf_tree) = match crate::urdf::apply(&mut attr)? {
+            Some((file, tree)) => (Some(file), Some(tree)),
+            None => (None, None),
+        };
         let mut errors = Errors::default();
         let model = Model::new(&attr, &item, &mut errors);
         let model = match (model, errors.0.take()) {
@@ -216,6 +219,18 @@ impl Derived {
                 stub: stub_of(&model),
             }
         })?;
+        // A URDF robot's forcing by recursive Newton–Euler: the same f in
+        // far fewer operations (checked against the Lagrangian one).
+        let equations = match (&urdf_tree, model.params.iter().position(|p| p.base == "g")) {
+            (Some(tree), Some(g)) => crate::urdf::rnea::replace_forcing(
+                &mut graph, tree, g as u32, equations,
+            )
+            .map_err(|msg| Failure {
+                error: syn::Error::new(Span::call_site(), msg),
+                stub: stub_of(&model),
+            })?,
+            _ => equations,
+        };
         if attr.allow_unused_inputs.is_none()
             && let Some(error) = unused_inputs_error(&graph, &equations, &model)
         {
@@ -235,6 +250,14 @@ impl Derived {
         // Past the budget there is nothing to factor: the error follows.
         let equations = if graph.over_budget() {
             equations
+        } else if urdf_tree.is_some() {
+            // The Newton–Euler forcing is already a shared recursion:
+            // factoring its sums would copy their terms apart again.
+            let forcing = equations.forcing.clone();
+            Equations {
+                forcing,
+                ..factored(&mut graph, equations)
+            }
         } else {
             factored(&mut graph, equations)
         };
