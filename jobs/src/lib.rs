@@ -9,7 +9,8 @@
 //! - [`lqr_cart_pole`] and [`lqr_brick_rod`]: the LQR examples, a cart-pole
 //!   balanced upright and the brick-rod's residual swing damped by feedback;
 //! - [`quadrotor`]: a quadrotor with a tethered load hovering, then moving
-//!   under PD feedback, with plots (`cargo run --release --example quadrotor`).
+//!   under PD feedback, with plots (`cargo run --release --example quadrotor`);
+//! - [`ur5_pd`]: the UR5, declared from its URDF, under joint-space PD control.
 #![warn(missing_docs)]
 
 pub mod brick_rod;
@@ -17,3 +18,4 @@ pub mod lqr_brick_rod;
 pub mod lqr_cart_pole;
 pub mod quadrotor;
 pub mod thrust_sweep;
+pub mod ur5_pd;

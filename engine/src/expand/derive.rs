@@ -42,6 +42,9 @@ pub struct Derived {
     /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization, when the
     /// attribute asks for them (`jacobians`).
     pub jacobians: Option<Jacobians>,
+    /// The URDF file the declaration was read from: the generated code
+    /// depends on it, so cargo rebuilds when it changes.
+    pub urdf_file: Option<std::path::PathBuf>,
 }
 
 impl Derived {
@@ -56,7 +59,11 @@ impl Derived {
                 format!("`#[lagrangian]` applies to a struct with named `f64` fields: {e}"),
             )
         })?;
-        let attr: Attr = syn::parse2(attr)?;
+        let mut attr: Attr = syn::parse2(attr)?;
+        let (urdf_file, urdf_tree) = match crate::urdf::apply(&mut attr)? {
+            Some((file, tree)) => (Some(file), Some(tree)),
+            None => (None, None),
+        };
         let mut errors = Errors::default();
         let model = Model::new(&attr, &item, &mut errors);
         let model = match (model, errors.0.take()) {
@@ -212,6 +219,18 @@ impl Derived {
                 stub: stub_of(&model),
             }
         })?;
+        // A URDF robot's forcing by recursive Newton–Euler: the same f in
+        // far fewer operations (checked against the Lagrangian one).
+        let equations = match (&urdf_tree, model.params.iter().position(|p| p.base == "g")) {
+            (Some(tree), Some(g)) => crate::urdf::rnea::replace_forcing(
+                &mut graph, tree, g as u32, equations,
+            )
+            .map_err(|msg| Failure {
+                error: syn::Error::new(Span::call_site(), msg),
+                stub: stub_of(&model),
+            })?,
+            _ => equations,
+        };
         if attr.allow_unused_inputs.is_none()
             && let Some(error) = unused_inputs_error(&graph, &equations, &model)
         {
@@ -231,6 +250,14 @@ impl Derived {
         // Past the budget there is nothing to factor: the error follows.
         let equations = if graph.over_budget() {
             equations
+        } else if urdf_tree.is_some() {
+            // The Newton–Euler forcing is already a shared recursion:
+            // factoring its sums would copy their terms apart again.
+            let forcing = equations.forcing.clone();
+            Equations {
+                forcing,
+                ..factored(&mut graph, equations)
+            }
         } else {
             factored(&mut graph, equations)
         };
@@ -248,6 +275,7 @@ impl Derived {
             graph,
             equations,
             jacobians,
+            urdf_file,
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {
