@@ -119,3 +119,16 @@ fn ur5_pd_control_behaves_as_the_theory_says() {
     assert!(f.plain_error > 0.01, "{}", f.plain_error);
     assert!(f.plain_balance < 1e-6, "{}", f.plain_balance);
 }
+
+/// The joint limits of the files, as constants: the UR5's ±2π on every
+/// joint with its effort and velocity limits; the Panda's fourth joint
+/// only bends one way.
+#[test]
+fn joint_limits_are_read_from_the_files() {
+    let two_pi = 6.28318530718;
+    assert_eq!(Ur5::JOINT_LIMITS[0], [-two_pi, two_pi]);
+    assert_eq!(Ur5::EFFORT_LIMITS, [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]);
+    assert_eq!(Ur5::VELOCITY_LIMITS[0], 3.15);
+    assert_eq!(PandaArm::JOINT_LIMITS[3], [-3.0718, -0.0698]);
+    assert_eq!(PandaArm::EFFORT_LIMITS[6], 12.0);
+}

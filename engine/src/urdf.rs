@@ -177,6 +177,8 @@ struct Joint {
     origin: Pose,
     axis: V3,
     damping: f64,
+    /// `[lower, upper, effort, velocity]` of `<limit>`.
+    limits: [f64; 4],
     /// (joint, multiplier, offset)
     mimic: Option<(String, f64, f64, u32)>,
 }
@@ -399,6 +401,14 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                 }
                 axis = axis.map(|x| snap(x / n));
             }
+            // [lower, upper, effort, velocity]; unbounded where the file
+            // gives none, and a continuous joint's position always is.
+            let mut limits = [
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::INFINITY,
+            ];
             if let Some(l) = child(node, "limit") {
                 let lower = number(&doc, l, "lower", Some(0.0))?;
                 let upper = number(&doc, l, "upper", Some(0.0))?;
@@ -407,6 +417,19 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                         line_of(&doc, l),
                         format!("joint `{name}`: limit lower {lower} > upper {upper}"),
                     ));
+                }
+                let effort = number(&doc, l, "effort", Some(f64::INFINITY))?;
+                let velocity = number(&doc, l, "velocity", Some(f64::INFINITY))?;
+                if effort < 0.0 || velocity < 0.0 {
+                    return Err(at(
+                        line_of(&doc, l),
+                        format!("joint `{name}`: a negative effort or velocity limit"),
+                    ));
+                }
+                limits = [lower, upper, effort, velocity];
+                if node.attribute("type") == Some("continuous") {
+                    limits[0] = f64::NEG_INFINITY;
+                    limits[1] = f64::INFINITY;
                 }
             }
             let damping = match child(node, "dynamics") {
@@ -445,6 +468,7 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
                 origin,
                 axis,
                 damping,
+                limits,
                 mimic,
             });
         }
@@ -516,6 +540,8 @@ pub struct Tree {
     bodies: Vec<TreeBody>,
     /// Joint damping per coordinate.
     damping: Vec<f64>,
+    /// `[lower, upper, effort, velocity]` per coordinate, from `<limit>`.
+    pub limits: Vec<[f64; 4]>,
 }
 
 #[derive(Debug, Clone)]
@@ -900,8 +926,40 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
             })
             .collect(),
         damping: coords.iter().map(|(_, j)| j.damping).collect(),
+        limits: coords.iter().map(|(_, j)| j.limits).collect(),
     };
     Ok(Declaration { tokens, tree })
+}
+
+/// `impl` items of a URDF robot: its joints' limits as constants.
+pub fn limit_items(tree: &Tree) -> TokenStream {
+    let value = |x: f64| -> TokenStream {
+        if x == f64::INFINITY {
+            quote::quote!(::core::primitive::f64::INFINITY)
+        } else if x == f64::NEG_INFINITY {
+            quote::quote!(::core::primitive::f64::NEG_INFINITY)
+        } else {
+            num(x, Span::call_site())
+        }
+    };
+    let n = tree.limits.len();
+    let pos = tree.limits.iter().map(|l| {
+        let (a, b) = (value(l[0]), value(l[1]));
+        quote::quote!([#a, #b])
+    });
+    let effort = tree.limits.iter().map(|l| value(l[2]));
+    let velocity = tree.limits.iter().map(|l| value(l[3]));
+    quote::quote! {
+        /// Each coordinate's `[lower, upper]` position limit from the URDF's
+        /// `<limit>` (rad or m; infinite for a continuous joint or none given).
+        pub const JOINT_LIMITS: [[f64; 2]; #n] = [#(#pos),*];
+        /// Each coordinate's `effort` limit from the URDF (N m or N; infinite
+        /// where none is given).
+        pub const EFFORT_LIMITS: [f64; #n] = [#(#effort),*];
+        /// Each coordinate's `velocity` limit from the URDF (rad/s or m/s;
+        /// infinite where none is given).
+        pub const VELOCITY_LIMITS: [f64; #n] = [#(#velocity),*];
+    }
 }
 
 /// The `urdf = "..."` of an attribute, with the joints it locks.

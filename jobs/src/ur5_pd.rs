@@ -149,12 +149,12 @@ pub fn plot(f: &Figures, png: &Path, svg: &Path) -> Result<(), Error> {
                 .series(Series::new(
                     "PD",
                     f.plain.times(),
-                    f.plain.column(&|r: &Row<6, 6>| r.q[j]),
+                    f.plain.column(|r: &Row<6, 6>| r.q[j]),
                 ))
                 .series(Series::new(
                     "PD + g(q)",
                     f.compensated.times(),
-                    f.compensated.column(&|r: &Row<6, 6>| r.q[j]),
+                    f.compensated.column(|r: &Row<6, 6>| r.q[j]),
                 ))
                 .y_label("q [rad]"),
         );

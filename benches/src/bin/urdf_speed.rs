@@ -6,6 +6,7 @@
 //!
 //! `cargo run --release -p lagrangian-bench --bin urdf_speed`
 
+use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -45,7 +46,7 @@ fn states<const N: usize>() -> States<N> {
     (0..STATES)
         .map(|_| {
             let mut r = |lo, hi| SVector::<f64, N>::from_fn(|_, _| uniform(&mut seed, lo, hi));
-            (r(-3.14159, 3.14159), r(-2.0, 2.0), r(-10.0, 10.0))
+            (r(-PI, PI), r(-2.0, 2.0), r(-10.0, 10.0))
         })
         .collect()
 }

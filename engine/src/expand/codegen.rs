@@ -43,10 +43,17 @@ impl Derived {
                 const _: &[u8] = ::core::include_bytes!(#p);
             )
         });
+        let urdf_items = self
+            .urdf_items
+            .as_ref()
+            // The file's numbers as written: 6.28318530718 is the file's
+            // limit, not a mistyped τ.
+            .map(|items| quote!(#[allow(clippy::approx_constant)] impl #name { #items }));
         quote! {
             #body
             #(#checks)*
             #tracked
+            #urdf_items
             impl #name {
                 /// The derived expression of each mass-matrix entry `M[i][j]`, as text in
                 /// the notation of `EQUATIONS`.

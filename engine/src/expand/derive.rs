@@ -45,6 +45,8 @@ pub struct Derived {
     /// The URDF file the declaration was read from: the generated code
     /// depends on it, so cargo rebuilds when it changes.
     pub urdf_file: Option<std::path::PathBuf>,
+    /// Items a URDF robot adds to the inherent `impl` (its joint limits).
+    pub urdf_items: Option<TokenStream>,
 }
 
 impl Derived {
@@ -276,6 +278,7 @@ impl Derived {
             equations,
             jacobians,
             urdf_file,
+            urdf_items: urdf_tree.as_ref().map(crate::urdf::limit_items),
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {
