@@ -7,7 +7,7 @@
 
 use lagrangian::nalgebra::{SMatrix, SVector};
 use lagrangian::runtime::System;
-use lagrangian_models::robots::{PandaArm, Ur5};
+use lagrangian_models::robots::{PandaArm, Ur5, Ur5Floating};
 
 struct Sample<const N: usize> {
     q: SVector<f64, N>,
@@ -99,6 +99,27 @@ fn panda_arm_matches_pinocchio() {
     );
 }
 
+#[test]
+fn ur5_on_a_floating_base_matches_pinocchio() {
+    assert_eq!(
+        Ur5Floating::COORDINATES[..7],
+        [
+            "base_x",
+            "base_y",
+            "base_z",
+            "base_yaw",
+            "base_pitch",
+            "base_roll",
+            "shoulder_pan_joint"
+        ]
+    );
+    check(
+        &Ur5Floating { g: 9.81 },
+        include_str!("data/ur5_floating_pinocchio.txt"),
+        [0.0; 12],
+    );
+}
+
 /// `cargo run --example ur5_pd`: PD control of the UR5 under gravity.
 #[test]
 fn ur5_pd_control_behaves_as_the_theory_says() {
@@ -125,6 +146,8 @@ fn ur5_pd_control_behaves_as_the_theory_says() {
 /// only bends one way.
 #[test]
 fn joint_limits_are_read_from_the_files() {
+    // The file's 2π to 12 digits, as written there.
+    #[allow(clippy::approx_constant)]
     let two_pi = 6.28318530718;
     assert_eq!(Ur5::JOINT_LIMITS[0], [-two_pi, two_pi]);
     assert_eq!(Ur5::EFFORT_LIMITS, [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]);

@@ -17,6 +17,7 @@
 //! allow(unused_inputs),          // accept an input that appears in no force
 //! urdf = "robots/ur5.urdf",      // the whole declaration from a robot file (see `crate::urdf`)
 //! lock(finger_joint),            // with `urdf`: movable joints held at zero
+//! floating_base,                 // with `urdf`: the root link moves freely
 //! ```
 //!
 //! At the edges: a literal too large for `f64` is an error; `powi` takes an
@@ -105,6 +106,7 @@ mod kw {
     syn::custom_keyword!(unused_inputs);
     syn::custom_keyword!(urdf);
     syn::custom_keyword!(lock);
+    syn::custom_keyword!(floating_base);
 }
 
 /// The length of an indexed name: `theta[5]` or `theta[N]`.
@@ -247,6 +249,7 @@ impl Parse for Attr {
         let mut attr = Attr::default();
         let mut inputs_seen: Option<Span> = None;
         let mut locked: Option<(Span, Vec<Ident>)> = None;
+        let mut floating: Option<Span> = None;
         while !input.is_empty() {
             let look = input.lookahead1();
             if look.peek(Token![let]) {
@@ -348,8 +351,12 @@ impl Parse for Attr {
                 let decl = crate::urdf::UrdfDecl {
                     path,
                     locked: Vec::new(),
+                    floating: false,
                 };
                 set_once(&mut attr.urdf, decl, k.span, "urdf")?;
+            } else if look.peek(kw::floating_base) {
+                let k: kw::floating_base = input.parse()?;
+                set_once(&mut floating, k.span, k.span, "floating_base")?;
             } else if look.peek(kw::lock) {
                 let k: kw::lock = input.parse()?;
                 let content;
@@ -386,6 +393,16 @@ impl Parse for Attr {
                 ));
             };
             urdf.locked = joints;
+        }
+        if let Some(span) = floating {
+            let Some(urdf) = attr.urdf.as_mut() else {
+                return Err(syn::Error::new(
+                    span,
+                    "`floating_base` frees the root link of a `urdf = \"..\"` robot; this \
+                     declaration has no `urdf`",
+                ));
+            };
+            urdf.floating = true;
         }
         Ok(attr)
     }

@@ -11,6 +11,7 @@
 //! ```text
 //! urdf = "path",        // relative to the crate's manifest directory
 //! lock(j1, j2),         // movable joints held at 0 (a gripper's fingers)
+//! floating_base,        // the root link free: base_x, y, z, yaw, pitch, roll first
 //! ```
 //!
 //! What is read: links with their `inertial` (mass, `origin xyz rpy`, the
@@ -20,7 +21,9 @@
 //! `dynamics damping`, and `mimic` (q = multiplier·q_ref + offset, no
 //! coordinate of its own). Rigidly attached links (fixed joints, locked
 //! joints) are merged into one body: mass, centre of mass and inertia
-//! combined numerically. The base is fixed (the root link does not move).
+//! combined numerically. The base is fixed (the root link does not move), or
+//! free with `floating_base`: six massless virtual bodies, slides along the
+//! world's x, y, z then Z-Y-X rotations, carry the root link.
 //! `floating` and `planar` joints, kinematic loops, a link without an
 //! inertial that moves, and anything malformed are compile errors naming the
 //! file, the element and its line.
@@ -583,7 +586,24 @@ struct Body {
     joint: String,
 }
 
-fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declaration, FileError> {
+/// The six joints of a floating base, base outwards: slides along x, y, z of
+/// the world, then Z-Y-X (yaw, pitch, roll) rotations; the root link hangs
+/// from the last. Pitch ±π/2 is the parametrization's singularity.
+const FLOATING: [(&str, Kind, V3); 6] = [
+    ("base_x", Kind::Prismatic, [1.0, 0.0, 0.0]),
+    ("base_y", Kind::Prismatic, [0.0, 1.0, 0.0]),
+    ("base_z", Kind::Prismatic, [0.0, 0.0, 1.0]),
+    ("base_yaw", Kind::Revolute, [0.0, 0.0, 1.0]),
+    ("base_pitch", Kind::Revolute, [0.0, 1.0, 0.0]),
+    ("base_roll", Kind::Revolute, [1.0, 0.0, 0.0]),
+];
+
+fn build(
+    robot: &Robot,
+    locked: &[(String, Span)],
+    floating: bool,
+    span: Span,
+) -> Result<Declaration, FileError> {
     let link_index: HashMap<&str, usize> = {
         let mut m = HashMap::new();
         for (i, l) in robot.links.iter().enumerate() {
@@ -657,7 +677,28 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
     // Coordinates: movable, not locked, not mimic, in file order.
     let mut coordinate_of: HashMap<&str, Ident> = HashMap::new();
     let mut coords: Vec<(Ident, &Joint)> = Vec::new();
-    for joint in &robot.joints {
+    let virtual_joints: Vec<Joint> = FLOATING
+        .iter()
+        .filter(|_| floating)
+        .map(|(name, kind, axis)| Joint {
+            name: (*name).to_owned(),
+            line: robot.links[root].line,
+            kind: *kind,
+            parent: String::new(),
+            child: String::new(),
+            origin: Pose::IDENTITY,
+            axis: *axis,
+            damping: 0.0,
+            limits: [
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::INFINITY,
+            ],
+            mimic: None,
+        })
+        .collect();
+    for joint in virtual_joints.iter().chain(&robot.joints) {
         if joint.kind != Kind::Fixed && joint.mimic.is_none() && !is_locked(joint) {
             let id = Ident::new(&ident_text(&joint.name), span);
             if let Some((_, other)) = coords.iter().find(|(c, _)| *c == id) {
@@ -679,7 +720,33 @@ fn build(robot: &Robot, locked: &[(String, Span)], span: Span) -> Result<Declara
     let mut bodies: Vec<Body> = Vec::new();
     let mut seen = vec![false; robot.links.len()];
     // (link, body it belongs to, its pose in that body's frame)
-    let mut stack: Vec<(usize, Option<usize>, Pose)> = vec![(root, None, Pose::IDENTITY)];
+    // A floating base: six massless bodies from the world to the root link.
+    for (k, joint) in virtual_joints.iter().enumerate() {
+        let q = &coordinate_of[joint.name.as_str()];
+        bodies.push(Body {
+            stem: joint.name.clone(),
+            parent: k.checked_sub(1),
+            origin: Pose::IDENTITY,
+            kind: joint.kind,
+            axis: joint.axis,
+            motion: quote_spanned!(span=> #q),
+            coord: k,
+            multiplier: 1.0,
+            offset: 0.0,
+            inertial: NO_MASS,
+            has_inertial: true,
+            link_line: joint.line,
+            link: robot.links[root].name.clone(),
+            joint: joint.name.clone(),
+        });
+    }
+    let root_body = bodies.len().checked_sub(1);
+    if let Some(b) = root_body {
+        // The root link is the last virtual body's: its stem names it.
+        bodies[b].stem = format!("{}_{}", FLOATING[5].0, ident_text(&robot.links[root].name));
+        bodies[b].has_inertial = false;
+    }
+    let mut stack: Vec<(usize, Option<usize>, Pose)> = vec![(root, root_body, Pose::IDENTITY)];
     let mut base_inertial = NO_MASS;
     while let Some((link, body, pose)) = stack.pop() {
         seen[link] = true;
@@ -969,6 +1036,9 @@ pub struct UrdfDecl {
     pub path: syn::LitStr,
     /// `lock(j1, j2)`: joints held at zero.
     pub locked: Vec<Ident>,
+    /// `floating_base`: the root link moves freely (six more coordinates
+    /// first, `base_x` .. `base_roll`).
+    pub floating: bool,
 }
 
 /// Where the file is: relative paths from the manifest directory of the
@@ -1040,7 +1110,7 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<(PathBuf, Tree)>> {
             ));
         }
     }
-    let declaration = build(&robot, &locked, span).map_err(file_error)?;
+    let declaration = build(&robot, &locked, decl.floating, span).map_err(file_error)?;
     let parsed: Attr = syn::parse2(declaration.tokens).map_err(|e| {
         syn::Error::new(
             span,
@@ -1066,7 +1136,7 @@ mod tests {
     }
 
     fn err(text: &str) -> String {
-        match read_robot(text).and_then(|r| build(&r, &[], Span::call_site())) {
+        match read_robot(text).and_then(|r| build(&r, &[], false, Span::call_site())) {
             Ok(_) => panic!("expected an error"),
             Err(e) => format!("{}: {}", e.line, e.message),
         }
@@ -1157,7 +1227,8 @@ mod tests {
              <dynamics damping=\"0.5\"/></joint>"
         ));
         let r = read_robot(&text).unwrap_or_else(|e| panic!("{}", e.message));
-        let d = build(&r, &[], Span::call_site()).unwrap_or_else(|e| panic!("{}", e.message));
+        let d =
+            build(&r, &[], false, Span::call_site()).unwrap_or_else(|e| panic!("{}", e.message));
         let s = d.tokens.to_string();
         assert!(
             s.starts_with("coordinates (shoulder , elbow) , inputs (tau_shoulder , tau_elbow)"),

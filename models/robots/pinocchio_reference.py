@@ -5,7 +5,8 @@ For each robot: 25 random states (seeded), the joint-space mass matrix M(q)
 b(q, v) = C(q, v) v + g(q) (`nonLinearEffects`), Pinocchio's convention
 being M v̇ + b = τ; gravity 9.81 m/s² along −z (Pinocchio's default).
 The Panda's finger joints are locked at zero (`buildReducedModel`), leaving
-the 7 arm joints. Joint damping is not in Pinocchio's b; the tests add it.
+the 7 arm joints; `ur5_floating` is the UR5 on a free base (a composite root
+joint of three slides and Z-Y-X rotations, 12 coordinates). Joint damping is not in Pinocchio's b; the tests add it.
 
     pip install pin example-robot-data    # Pinocchio 4.1.0 made the committed files
     python3 models/robots/pinocchio_reference.py
@@ -33,10 +34,21 @@ def ur5():
     return pin.buildModelFromUrdf(os.path.join(HERE, "ur5_robot.urdf"))
 
 
+def ur5_floating():
+    # The macro's `floating_base`: slides along world x, y, z, then Z-Y-X
+    # rotations, as one composite root joint (q and v are then the six
+    # coordinates and their rates, as in the generated code).
+    root = pin.JointModelComposite()
+    for joint in (pin.JointModelPX(), pin.JointModelPY(), pin.JointModelPZ(),
+                  pin.JointModelRZ(), pin.JointModelRY(), pin.JointModelRX()):
+        root.addJoint(joint)
+    return pin.buildModelFromUrdf(os.path.join(HERE, "ur5_robot.urdf"), root)
+
+
 def main():
     rng = np.random.default_rng(20261216)
     os.makedirs(OUT, exist_ok=True)
-    for name, build in (("ur5", ur5), ("panda", panda)):
+    for name, build in (("ur5", ur5), ("panda", panda), ("ur5_floating", ur5_floating)):
         model = build()
         data = model.createData()
         lines = [

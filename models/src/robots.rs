@@ -22,3 +22,15 @@ pub struct PandaArm {
     /// Gravity, m/s².
     pub g: f64,
 }
+
+/// The UR5 on a floating base (`floating_base`): six more coordinates
+/// first, `base_x`, `base_y`, `base_z` (world slides) and `base_yaw`,
+/// `base_pitch`, `base_roll` (Z-Y-X angles of the base, singular at pitch
+/// ±π/2), unactuated in a real flying arm but inputs here like every
+/// coordinate.
+#[lagrangian(urdf = "robots/ur5_robot.urdf", floating_base)]
+#[derive(Debug, Clone, Copy)]
+pub struct Ur5Floating {
+    /// Gravity, m/s².
+    pub g: f64,
+}
