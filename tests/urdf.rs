@@ -7,7 +7,7 @@
 
 use lagrangian::nalgebra::{SMatrix, SVector};
 use lagrangian::runtime::System;
-use lagrangian_models::robots::{PandaArm, Ur5, Ur5Floating};
+use lagrangian_models::robots::{PandaArm, Solo12, Ur5, Ur5Floating};
 
 struct Sample<const N: usize> {
     q: SVector<f64, N>,
@@ -116,6 +116,16 @@ fn ur5_on_a_floating_base_matches_pinocchio() {
     check(
         &Ur5Floating { g: 9.81 },
         include_str!("data/ur5_floating_pinocchio.txt"),
+        [0.0; 12],
+    );
+}
+
+#[test]
+fn solo12_tree_matches_pinocchio() {
+    assert_eq!(Solo12::COORDINATES[..3], ["fl_haa", "fl_hfe", "fl_kfe"]);
+    check(
+        &Solo12 { g: 9.81 },
+        include_str!("data/solo12_pinocchio.txt"),
         [0.0; 12],
     );
 }

@@ -33,10 +33,12 @@ double median_ns(int rounds, int states, F f) {
 int main(int argc, char** argv) {
   std::string dir = argc > 1 ? argv[1] : "models/robots/";
   const int states = 1000, rounds = 31;
-  for (std::string name : {"ur5", "panda"}) {
+  for (std::string name : {"ur5", "panda", "solo12"}) {
     Model full, model;
     if (name == "ur5") {
       pinocchio::urdf::buildModel(dir + "ur5_robot.urdf", model);
+    } else if (name == "solo12") {
+      pinocchio::urdf::buildModel(dir + "solo12.urdf", model);
     } else {
       pinocchio::urdf::buildModel(dir + "panda.urdf", full);
       std::vector<JointIndex> lock = {full.getJointId("panda_finger_joint1"),

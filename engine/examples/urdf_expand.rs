@@ -1,5 +1,5 @@
-//! Times the expansion of the URDF robots in `models/robots/` (the UR5 and
-//! the Panda arm with its fingers locked) and prints the emitted operation
+//! Times the expansion of the URDF robots in `models/robots/` (the UR5, the
+//! Panda arm with its fingers locked and the Solo12 quadruped, base fixed) and prints the emitted operation
 //! counts: M+f, the written-out q̈, and the size of the generated tokens.
 //!
 //! `cargo run --release -p lagrangian-engine --example urdf_expand`
@@ -16,6 +16,7 @@ fn main() {
             format!("{dir}panda.urdf"),
             quote!(, lock(panda_finger_joint1)),
         ),
+        ("Solo12", format!("{dir}solo12.urdf"), quote!()),
     ];
     for (name, path, extra) in robots {
         let attr = quote!(urdf = #path #extra);

@@ -479,14 +479,16 @@ fn read_robot(text: &str) -> Result<Robot, FileError> {
     Ok(Robot { links, joints })
 }
 
-/// An identifier from a URDF name: characters other than ASCII letters,
-/// digits and `_` become `_`, a leading digit gets `j_`, a keyword `_`.
+/// An identifier from a URDF name, in Rust's snake case so the generated
+/// locals raise no lint: ASCII letters lowercased, characters other than
+/// letters, digits and `_` become `_`, a leading digit gets `j_`, a keyword
+/// `_` (`FL_HAA` → `fl_haa`).
 fn ident_text(name: &str) -> String {
     let mut s: String = name
         .chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || c == '_' {
-                c
+                c.to_ascii_lowercase()
             } else {
                 '_'
             }

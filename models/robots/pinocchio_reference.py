@@ -6,7 +6,8 @@ b(q, v) = C(q, v) v + g(q) (`nonLinearEffects`), Pinocchio's convention
 being M v̇ + b = τ; gravity 9.81 m/s² along −z (Pinocchio's default).
 The Panda's finger joints are locked at zero (`buildReducedModel`), leaving
 the 7 arm joints; `ur5_floating` is the UR5 on a free base (a composite root
-joint of three slides and Z-Y-X rotations, 12 coordinates). Joint damping is not in Pinocchio's b; the tests add it.
+joint of three slides and Z-Y-X rotations, 12 coordinates); `solo12` the
+quadruped with its base fixed (a tree of four legs, 12 joints). Joint damping is not in Pinocchio's b; the tests add it.
 
     pip install pin example-robot-data    # Pinocchio 4.1.0 made the committed files
     python3 models/robots/pinocchio_reference.py
@@ -34,6 +35,10 @@ def ur5():
     return pin.buildModelFromUrdf(os.path.join(HERE, "ur5_robot.urdf"))
 
 
+def solo12():
+    return pin.buildModelFromUrdf(os.path.join(HERE, "solo12.urdf"))
+
+
 def ur5_floating():
     # The macro's `floating_base`: slides along world x, y, z, then Z-Y-X
     # rotations, as one composite root joint (q and v are then the six
@@ -48,7 +53,8 @@ def ur5_floating():
 def main():
     rng = np.random.default_rng(20261216)
     os.makedirs(OUT, exist_ok=True)
-    for name, build in (("ur5", ur5), ("panda", panda), ("ur5_floating", ur5_floating)):
+    for name, build in (("ur5", ur5), ("panda", panda), ("ur5_floating", ur5_floating),
+                        ("solo12", solo12)):
         model = build()
         data = model.createData()
         lines = [

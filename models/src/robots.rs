@@ -34,3 +34,13 @@ pub struct Ur5Floating {
     /// Gravity, m/s².
     pub g: f64,
 }
+
+/// The Solo12 quadruped of `example-robot-data` with its base held fixed:
+/// a tree of four three-joint legs (`fl_haa`, `fl_hfe`, `fl_kfe`, … from the
+/// file's `FL_HAA`, … in snake case).
+#[lagrangian(urdf = "robots/solo12.urdf")]
+#[derive(Debug, Clone, Copy)]
+pub struct Solo12 {
+    /// Gravity, m/s².
+    pub g: f64,
+}

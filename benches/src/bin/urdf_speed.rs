@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::System;
-use lagrangian_models::robots::{PandaArm, Ur5};
+use lagrangian_models::robots::{PandaArm, Solo12, Ur5};
 
 const STATES: usize = 1000;
 const ROUNDS: usize = 31;
@@ -78,4 +78,5 @@ fn run<S: System<N, N>, const N: usize>(name: &str, robot: &S) {
 fn main() {
     run("ur5", &Ur5 { g: 9.81 });
     run("panda", &PandaArm { g: 9.81 });
+    run("solo12", &Solo12 { g: 9.81 });
 }
