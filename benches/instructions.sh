@@ -5,7 +5,8 @@
 #
 # Brick-rod evaluators run N calls (default 200000), the N-link pendulum ones
 # N10 at N = 10 and N20 at N = 20 (defaults 40000 and 8000, so each run takes
-# well under 30 s under callgrind). The pendulum counts are multiples of the 8
+# well under 30 s under callgrind), the 20 s integrator run RUNS times
+# (default 4). The pendulum counts are multiples of the 8
 # states cycled through, so every state is evaluated equally often.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +30,8 @@ for e in generated hand generated-combined hand-combined generated-accelerations
     generated-call hand-call generated-combined-call hand-combined-call; do
     row "$e" "$N"
 done
+# The 20 s DOPRI5 brick-rod run of benches/integrator.rs, per run (RUNS runs).
+row integrator-dopri5-20s "${RUNS:-4}"
 pendulum="generated-combined generated-separate generated-accelerations closed closed-accelerations"
 for e in $pendulum; do
     row "npendulum10-$e" "$N10"

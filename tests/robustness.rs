@@ -105,7 +105,7 @@ where
     let _cleanup = Cleanup(vec![dir.clone()]);
     let mut sink = CsvSink::create(dir.join("run.csv"), system, input, &[]).unwrap();
     let e = solver
-        .solve_with_stats(system, input, v1(1.0), v1(0.0), |s| sink.record(s))
+        .solve(system, input, v1(1.0), v1(0.0), &mut sink)
         .expect_err("the run must fail");
     drop(sink);
     let message = e.to_string();
@@ -500,7 +500,7 @@ fn csv_rename_failure_leaves_no_temp_file() {
         .unwrap();
     let mut sink = CsvSink::create(&target, &OSC, &ZeroInput, &[]).unwrap();
     solver
-        .solve(&OSC, &ZeroInput, v1(1.0), v1(0.0), |s| sink.record(s))
+        .solve(&OSC, &ZeroInput, v1(1.0), v1(0.0), &mut sink)
         .unwrap();
     let e = sink.finish().unwrap_err();
     let message = e.to_string();

@@ -5,7 +5,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::Vector2;
-use lagrangian::runtime::integrate::radau5::Radau5;
+use lagrangian::runtime::integrate::Method;
 use lagrangian::runtime::test_systems::ZeroInput;
 use lagrangian::runtime::{Sample, integrate::Solver};
 
@@ -44,9 +44,9 @@ fn start() -> (Vector2<f64>, Vector2<f64>) {
     )
 }
 
-fn schedule(rtol: f64) -> Solver {
+fn schedule(method: Method) -> Solver {
     Solver::builder()
-        .dopri5(rtol, rtol)
+        .method(method)
         .t_span(0.0, T_END)
         .output_dt(0.25)
         .build()
@@ -82,12 +82,11 @@ fn symbolic_jacobians_agree_with_finite_differences() {
 #[test]
 fn radau_follows_dopri5_with_ten_times_fewer_evaluations() {
     let (q0, v0) = start();
-    let (reference, dopri) = schedule(1e-10)
+    let (reference, dopri) = schedule(Method::dopri5(1e-10, 1e-10))
         .solve_collect(&P, &ZeroInput, q0, v0)
         .unwrap();
-    let (radau, stats) = Radau5::new(1e-8, 1e-8)
-        .unwrap()
-        .solve_collect(&schedule(1e-10), &P, &ZeroInput, q0, v0)
+    let (radau, stats) = schedule(Method::radau5(1e-8, 1e-8))
+        .solve_collect(&P, &ZeroInput, q0, v0)
         .unwrap();
     assert_eq!(radau.len(), reference.len());
     let worst = radau
@@ -100,12 +99,12 @@ fn radau_follows_dopri5_with_ten_times_fewer_evaluations() {
         .iter()
         .map(|s| (energy(s) - e0).abs())
         .fold(0.0, f64::max);
-    let ratio = dopri.rhs_evaluations as f64 / stats.stats.rhs_evaluations as f64;
+    let ratio = dopri.rhs_evaluations as f64 / stats.rhs_evaluations as f64;
     println!(
         "max |Δθ| {worst:e}, energy drift {drift:e} (E0 = {e0}); Radau5 {} RHS, {} steps, \
          {} Jacobians, {} LU; DOPRI5 {} RHS, {} steps; ratio {ratio:.1}",
-        stats.stats.rhs_evaluations,
-        stats.stats.steps,
+        stats.rhs_evaluations,
+        stats.steps,
         stats.jacobians,
         stats.lu_decompositions,
         dopri.rhs_evaluations,

@@ -10,10 +10,14 @@
 //!   balanced upright and the brick-rod's residual swing damped by feedback;
 //! - [`quadrotor`]: a quadrotor with a tethered load hovering, then moving
 //!   under PD feedback, with plots (`cargo run --release --example quadrotor`);
-//! - [`ur5_pd`]: the UR5, declared from its URDF, under joint-space PD control.
+//! - [`ur5_pd`]: the UR5, declared from its URDF, under joint-space PD control;
+//! - [`events`]: the runtime's events against closed forms (a bouncing
+//!   ball, the brick stopped at its target, the rods' periods, end stops),
+//!   behind `cargo run --release --example events`.
 #![warn(missing_docs)]
 
 pub mod brick_rod;
+pub mod events;
 pub mod lqr_brick_rod;
 pub mod lqr_cart_pole;
 pub mod quadrotor;

@@ -419,21 +419,27 @@ pub fn run_point(
     let mut previous: Option<(f64, f64)> = None;
     let mut final_x = f64::NAN;
     solver
-        .solve(&system, &input, Vector3::zeros(), Vector3::zeros(), |s| {
-            peak = peak.max(angle(s));
-            if s.t >= end {
-                if previous.is_none() {
-                    final_x = s.q[0];
+        .solve(
+            &system,
+            &input,
+            Vector3::zeros(),
+            Vector3::zeros(),
+            |s: &Sample<3>| {
+                peak = peak.max(angle(s));
+                if s.t >= end {
+                    if previous.is_none() {
+                        final_x = s.q[0];
+                    }
+                    residual = residual.max(angle(s));
+                    if let Some((t0, v0)) = previous {
+                        integral += 0.5 * (v0 + s.v[0]) * (s.t - t0);
+                    }
+                    previous = Some((s.t, s.v[0]));
                 }
-                residual = residual.max(angle(s));
-                if let Some((t0, v0)) = previous {
-                    integral += 0.5 * (v0 + s.v[0]) * (s.t - t0);
-                }
-                previous = Some((s.t, s.v[0]));
-            }
-            Ok::<(), std::convert::Infallible>(())
-        })
-        .map_err(PointError::Simulation)?;
+                Ok::<(), std::convert::Infallible>(())
+            },
+        )
+        .map_err(|e| PointError::Simulation(e.error))?;
     Ok(Point {
         distance,
         thrust,

@@ -114,19 +114,25 @@ pub fn run(s: &CartPole) -> Result<Summary, lagrangian::runtime::integrate::SimE
         energy_balance: 0.0,
         energy_change: 0.0,
     };
-    solver.solve(s, &input, Vector2::zeros(), Vector2::zeros(), |x| {
-        if x.q[1].abs() > out.peak_angle.0 {
-            out.peak_angle = (x.q[1].abs(), x.t);
-        }
-        if x.t >= PUSH_TIME {
-            let p: SVector<f64, 2> = s.momenta(x.t, &x.q, &x.v);
-            out.momentum_error = out.momentum_error.max((p[0] - impulse).abs());
-        }
-        let de = energy(&x.q, &x.v) - e0;
-        out.energy_change = out.energy_change.max(de.abs());
-        out.energy_balance = out.energy_balance.max((de - x.work).abs());
-        out.final_x = x.q[0];
-        Ok::<(), std::convert::Infallible>(())
-    })?;
+    solver.solve(
+        s,
+        &input,
+        Vector2::zeros(),
+        Vector2::zeros(),
+        |x: &lagrangian::runtime::Sample<2>| {
+            if x.q[1].abs() > out.peak_angle.0 {
+                out.peak_angle = (x.q[1].abs(), x.t);
+            }
+            if x.t >= PUSH_TIME {
+                let p: SVector<f64, 2> = s.momenta(x.t, &x.q, &x.v);
+                out.momentum_error = out.momentum_error.max((p[0] - impulse).abs());
+            }
+            let de = energy(&x.q, &x.v) - e0;
+            out.energy_change = out.energy_change.max(de.abs());
+            out.energy_balance = out.energy_balance.max((de - x.work).abs());
+            out.final_x = x.q[0];
+            Ok::<(), std::convert::Infallible>(())
+        },
+    )?;
     Ok(out)
 }

@@ -80,11 +80,17 @@ pub fn energy_kept(
     let e0 = energy(&q0, &Vector2::zeros());
     let mut max_error = 0.0_f64;
     let mut final_q = q0;
-    let stats = solver.solve(&s, &no_input, q0, Vector2::zeros(), |x| {
-        max_error = max_error.max((energy(&x.q, &x.v) - e0).abs());
-        final_q = x.q;
-        Ok::<(), std::convert::Infallible>(())
-    })?;
+    let stats = solver.solve(
+        &s,
+        &no_input,
+        q0,
+        Vector2::zeros(),
+        |x: &lagrangian::runtime::Sample<2>| {
+            max_error = max_error.max((energy(&x.q, &x.v) - e0).abs());
+            final_q = x.q;
+            Ok::<(), std::convert::Infallible>(())
+        },
+    )?;
     Ok(EnergyKept {
         max_error,
         e0: e0.abs(),

@@ -14,6 +14,9 @@
 //!   order and stop at the first error, so a run is recorded and written at
 //!   once without glue.
 //!
+//! A sink may also take the run's located events ([`Sink::event`], ignored
+//! unless a sink overrides it).
+//!
 //! ```
 //! use lagrangian_runtime::Sample;
 //! use lagrangian_runtime::csv::CsvSink;
@@ -47,6 +50,7 @@ use std::convert::Infallible;
 
 use crate::Sample;
 use crate::integrate::SinkError;
+use crate::integrate::event::EventHit;
 
 /// Takes the samples of a run, in time order; an error stops the run.
 pub trait Sink<const N: usize> {
@@ -55,6 +59,14 @@ pub trait Sink<const N: usize> {
 
     /// Takes one sample.
     fn record(&mut self, sample: &Sample<N>) -> Result<(), Self::Error>;
+
+    /// Takes one located event ([`Stepper::run`](crate::integrate::stepper::Stepper::run)
+    /// hands them over after the samples of the step they occur in). The
+    /// default ignores it.
+    fn event(&mut self, hit: &EventHit<N>) -> Result<(), Self::Error> {
+        let _ = hit;
+        Ok(())
+    }
 }
 
 impl<F, E, const N: usize> Sink<N> for F
@@ -91,6 +103,11 @@ macro_rules! tuple_sink {
 
             fn record(&mut self, sample: &Sample<N>) -> Result<(), SinkError> {
                 $(self.$index.record(sample).map_err(Into::into)?;)+
+                Ok(())
+            }
+
+            fn event(&mut self, hit: &EventHit<N>) -> Result<(), SinkError> {
+                $(self.$index.event(hit).map_err(Into::into)?;)+
                 Ok(())
             }
         }
@@ -164,7 +181,7 @@ mod tests {
         ));
         let mut recorder = Recorder::new(&system, &input);
         let mut csv = CsvSink::create(&path, &system, &input, &["x"]).unwrap();
-        let mut both = (&mut recorder, &mut csv);
+        let both = (&mut recorder, &mut csv);
         Solver::builder()
             .dopri5(1e-10, 1e-12)
             .t_span(0.0, 2.0)
@@ -176,7 +193,7 @@ mod tests {
                 &input,
                 SVector::from([0.1]),
                 SVector::zeros(),
-                |s: &Sample<1>| both.record(s),
+                both,
             )
             .unwrap();
         let trajectory = recorder.finish();

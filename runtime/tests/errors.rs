@@ -262,8 +262,9 @@ fn sink_error_stops_the_run() {
             })
             .unwrap_err();
         assert_eq!(rows, 3);
+        assert_eq!(err.stats.outputs, 3);
         assert_eq!(
-            err.to_string(),
+            err.error.to_string(),
             "output sink failed at t = 0.5 s: disk full"
         );
     }

@@ -257,7 +257,8 @@ fn stats_snapshot() {
             rejected_steps: 0,
             rhs_evaluations: 4000,
             implicit_iterations: 0,
-            outputs: 21
+            outputs: 21,
+            ..Stats::default()
         }
     );
     let (_, dp) = run(Method::dopri5(1e-8, 1e-8), 10.0, Output::Every(0.5));
@@ -284,6 +285,9 @@ const SNAPSHOT_DOPRI5: Stats = Stats {
     rhs_evaluations: 584,
     implicit_iterations: 0,
     outputs: 21,
+    jacobians: 0,
+    lu_decompositions: 0,
+    events: 0,
 };
 // Gauss–Legendre: 2 evaluations per iteration, plus f(t0, y0) for the first
 // guess; 8 iterations per step at h = 0.1 to reach 1e-14.
@@ -293,6 +297,9 @@ const SNAPSHOT_GAUSS_LEGENDRE: Stats = Stats {
     rhs_evaluations: 1603,
     implicit_iterations: 801,
     outputs: 21,
+    jacobians: 0,
+    lu_decompositions: 0,
+    events: 0,
 };
 // Forced: 3 switch times, each restarting FSAL with one extra evaluation:
 // 64 · 6 + 2 + 3 = 389.
@@ -302,6 +309,9 @@ const SNAPSHOT_DOPRI5_FORCED: Stats = Stats {
     rhs_evaluations: 389,
     implicit_iterations: 0,
     outputs: 65,
+    jacobians: 0,
+    lu_decompositions: 0,
+    events: 0,
 };
 
 // The shared pendulum's period formula against the known value: an

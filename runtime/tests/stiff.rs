@@ -3,7 +3,6 @@
 //! the energy balance, switch-time landing, errors, and the right-hand-side
 //! evaluations against DOPRI5 at the same accuracy.
 
-use lagrangian_runtime::integrate::radau5::{Radau5, Radau5Stats};
 use lagrangian_runtime::integrate::{Method, Output, Solver, Stats};
 use lagrangian_runtime::test_systems::{
     FnSystem, HarmonicOscillator, Pendulum, PiecewiseConstant, ZeroInput,
@@ -17,9 +16,10 @@ fn s1(x: f64) -> V1 {
     V1::new(x)
 }
 
-fn schedule(t_end: f64, output: Output) -> Solver {
+/// Radau IIA at (rtol, atol) over [0, t_end] with `output`.
+fn radau(rtol: f64, atol: f64, t_end: f64, output: Output) -> Solver {
     Solver::builder()
-        .dopri5(1e-6, 1e-9)
+        .radau5(rtol, atol)
         .t_span(0.0, t_end)
         .output(output)
         .build()
@@ -38,15 +38,8 @@ const OSC: HarmonicOscillator = HarmonicOscillator {
 fn harmonic_oscillator_matches_the_exact_solution() {
     let mut last = f64::INFINITY;
     for rtol in [1e-6, 1e-8, 1e-10] {
-        let (samples, stats) = Radau5::new(rtol, rtol)
-            .unwrap()
-            .solve_collect(
-                &schedule(10.0 * std::f64::consts::PI, Output::Every(0.1)),
-                &OSC,
-                &ZeroInput,
-                s1(1.0),
-                s1(0.0),
-            )
+        let (samples, stats) = radau(rtol, rtol, 10.0 * std::f64::consts::PI, Output::Every(0.1))
+            .solve_collect(&OSC, &ZeroInput, s1(1.0), s1(0.0))
             .unwrap();
         let err = samples
             .iter()
@@ -61,7 +54,7 @@ fn harmonic_oscillator_matches_the_exact_solution() {
         assert!(err < last, "error did not shrink with the tolerance");
         last = err;
         assert!(stats.jacobians >= 1 && stats.lu_decompositions >= stats.jacobians);
-        assert!(stats.stats.implicit_iterations >= stats.stats.steps);
+        assert!(stats.implicit_iterations >= stats.steps);
     }
     assert!(last < 1e-8);
 }
@@ -230,17 +223,10 @@ fn chain_error(samples: &[Sample<4>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn chain_radau(system: &Chain<4>, rtol: f64) -> (Vec<Sample<4>>, Radau5Stats) {
+fn chain_radau(system: &Chain<4>, rtol: f64) -> (Vec<Sample<4>>, Stats) {
     let (q0, v0) = chain_start();
-    Radau5::new(rtol, rtol)
-        .unwrap()
-        .solve_collect(
-            &schedule(CHAIN_T_END, Output::Every(0.5)),
-            system,
-            &ZeroInput,
-            q0,
-            v0,
-        )
+    radau(rtol, rtol, CHAIN_T_END, Output::Every(0.5))
+        .solve_collect(system, &ZeroInput, q0, v0)
         .unwrap()
 }
 
@@ -307,13 +293,13 @@ fn stiff_chain_needs_ten_times_fewer_evaluations_than_dopri5() {
     let (radau, radau_stats) = chain_radau(&CHAIN, 1e-8);
     let (dopri, dopri_stats) = chain_dopri5(DOPRI_RTOL);
     let (e_radau, e_dopri) = (chain_error(&radau), chain_error(&dopri));
-    let ratio = dopri_stats.rhs_evaluations as f64 / radau_stats.stats.rhs_evaluations as f64;
+    let ratio = dopri_stats.rhs_evaluations as f64 / radau_stats.rhs_evaluations as f64;
     println!(
         "Radau5: error {e_radau:e}, {} RHS, {} steps ({} rejected), {} Jacobians, {} LU; \
          DOPRI5: error {e_dopri:e}, {} RHS, {} steps ({} rejected); ratio {ratio:.1}",
-        radau_stats.stats.rhs_evaluations,
-        radau_stats.stats.steps,
-        radau_stats.stats.rejected_steps,
+        radau_stats.rhs_evaluations,
+        radau_stats.steps,
+        radau_stats.rejected_steps,
         radau_stats.jacobians,
         radau_stats.lu_decompositions,
         dopri_stats.rhs_evaluations,
@@ -338,15 +324,8 @@ fn energy_balance_holds_and_switch_times_are_landed_on() {
         times: vec![0.7, 2.3, 4.05],
         values: vec![s1(0.0), s1(3.0), s1(-1.5), s1(0.0)],
     };
-    let (samples, stats) = Radau5::new(1e-10, 1e-10)
-        .unwrap()
-        .solve_collect(
-            &schedule(6.0, Output::Steps),
-            &pendulum,
-            &input,
-            s1(0.4),
-            s1(0.0),
-        )
+    let (samples, stats) = radau(1e-10, 1e-10, 6.0, Output::Steps)
+        .solve_collect(&pendulum, &input, s1(0.4), s1(0.0))
         .unwrap();
     println!("{stats:?}");
     for &ts in &input.times {
@@ -362,7 +341,7 @@ fn energy_balance_holds_and_switch_times_are_landed_on() {
     assert!(work.abs() > 0.1, "the torque did work");
     assert!(worst < 1e-9 * e0.abs().max(1.0), "energy balance {worst:e}");
     // With output at every step, one sample per accepted step and t0.
-    assert_eq!(samples.len() as u64, stats.stats.steps + 1);
+    assert_eq!(samples.len() as u64, stats.steps + 1);
 }
 
 // Output times falling inside steps come from the collocation polynomial:
@@ -370,15 +349,8 @@ fn energy_balance_holds_and_switch_times_are_landed_on() {
 #[test]
 fn dense_output_is_as_accurate_as_the_steps() {
     let times: Vec<f64> = (0..=200).map(|i| 0.0371 * i as f64).collect();
-    let (samples, _) = Radau5::new(1e-9, 1e-9)
-        .unwrap()
-        .solve_collect(
-            &schedule(7.42, Output::Times(times.clone())),
-            &OSC,
-            &ZeroInput,
-            s1(1.0),
-            s1(0.0),
-        )
+    let (samples, _) = radau(1e-9, 1e-9, 7.42, Output::Times(times.clone()))
+        .solve_collect(&OSC, &ZeroInput, s1(1.0), s1(0.0))
         .unwrap();
     assert_eq!(samples.iter().map(|s| s.t).collect::<Vec<_>>(), times);
     let err = samples
@@ -398,15 +370,8 @@ fn singular_mass_matrix_is_an_error_with_time_and_state() {
         mass: |t, _| 1.0 - 0.5 * t,
         force: |_, _| 0.0,
     };
-    let err = Radau5::new(1e-8, 1e-8)
-        .unwrap()
-        .solve_collect(
-            &schedule(5.0, Output::Steps),
-            &system,
-            &ZeroInput,
-            s1(0.0),
-            s1(1.0),
-        )
+    let err = radau(1e-8, 1e-8, 5.0, Output::Steps)
+        .solve_collect(&system, &ZeroInput, s1(0.0), s1(1.0))
         .unwrap_err();
     println!("{err}");
     match err {
@@ -432,10 +397,8 @@ fn blow_up_ends_in_an_error_not_nan() {
         force: |_, q| q * q * q,
     };
     let mut all_finite = true;
-    let err = Radau5::new(1e-8, 1e-8)
-        .unwrap()
-        .solve_with_stats(
-            &schedule(3.0, Output::Steps),
+    let err = radau(1e-8, 1e-8, 3.0, Output::Steps)
+        .solve(
             &system,
             &ZeroInput,
             s1(1.0),
@@ -461,22 +424,15 @@ fn blow_up_ends_in_an_error_not_nan() {
 // The step budget is honoured: accepted plus rejected attempts.
 #[test]
 fn step_budget_is_an_error() {
-    let sched = Solver::builder()
-        .dopri5(1e-6, 1e-9)
+    let err = Solver::builder()
+        .radau5(1e-10, 1e-10)
         .t_span(0.0, 100.0)
         .max_steps(20)
         .build()
-        .unwrap();
-    let err = Radau5::new(1e-10, 1e-10)
         .unwrap()
-        .solve_with_stats(
-            &sched,
-            &OSC,
-            &ZeroInput,
-            s1(1.0),
-            s1(0.0),
-            |_: &Sample<1>| Ok::<(), std::convert::Infallible>(()),
-        )
+        .solve(&OSC, &ZeroInput, s1(1.0), s1(0.0), |_: &Sample<1>| {
+            Ok::<(), std::convert::Infallible>(())
+        })
         .unwrap_err();
     assert!(matches!(
         err.error,
@@ -485,16 +441,27 @@ fn step_budget_is_an_error() {
     assert_eq!(err.stats.steps + err.stats.rejected_steps, 20);
 }
 
-// `Method` is untouched by the schedule: a DOPRI5 schedule runs Radau here.
+// The Jacobian and LU counts are part of the run's `Stats` (and zero for
+// the other methods).
 #[test]
-fn schedule_method_is_not_used() {
-    let sched = schedule(1.0, Output::Every(0.5));
-    assert!(matches!(sched.method(), Method::Dopri5 { .. }));
-    let (_, stats) = Radau5::new(1e-8, 1e-8)
-        .unwrap()
-        .solve_collect(&sched, &OSC, &ZeroInput, s1(1.0), s1(0.0))
+fn radau_reports_jacobians_and_factorizations() {
+    let (_, stats) = radau(1e-8, 1e-8, 1.0, Output::Every(0.5))
+        .solve_collect(&OSC, &ZeroInput, s1(1.0), s1(0.0))
         .unwrap();
-    assert!(stats.jacobians > 0 && stats.stats.implicit_iterations > 0);
+    assert!(matches!(
+        radau(1e-8, 1e-8, 1.0, Output::Steps).method(),
+        Method::Radau5 { .. }
+    ));
+    assert!(stats.jacobians > 0 && stats.implicit_iterations > 0);
+    assert!(stats.lu_decompositions >= stats.jacobians, "{stats:?}");
+    let (_, dopri) = Solver::builder()
+        .dopri5(1e-8, 1e-8)
+        .t_span(0.0, 1.0)
+        .build()
+        .unwrap()
+        .solve_collect(&OSC, &ZeroInput, s1(1.0), s1(0.0))
+        .unwrap();
+    assert_eq!((dopri.jacobians, dopri.lu_decompositions), (0, 0));
 }
 
 // A high-gain LQR (R = 1e-8) on the inverted pendulum makes the closed loop
@@ -540,29 +507,22 @@ fn high_gain_feedback_is_integrated_with_few_evaluations() {
         .unwrap()
         .solve_collect(&pendulum, &lqr, q0, s1(0.0))
         .unwrap();
-    let (radau, stats) = Radau5::new(1e-8, 1e-8)
-        .unwrap()
-        .solve_collect(
-            &schedule(5.0, Output::Every(0.25)),
-            &pendulum,
-            &lqr,
-            q0,
-            s1(0.0),
-        )
+    let (radau, stats) = radau(1e-8, 1e-8, 5.0, Output::Every(0.25))
+        .solve_collect(&pendulum, &lqr, q0, s1(0.0))
         .unwrap();
     let worst = radau
         .iter()
         .zip(&reference)
         .map(|(a, b)| (a.q[0] - b.q[0]).abs())
         .fold(0.0, f64::max);
-    let ratio = dopri.rhs_evaluations as f64 / stats.stats.rhs_evaluations as f64;
+    let ratio = dopri.rhs_evaluations as f64 / stats.rhs_evaluations as f64;
     println!(
         "max |Δθ| {worst:e}; Radau5 {} RHS, {} steps, {} Jacobians, {} Newton iterations; \
          DOPRI5 {} RHS; ratio {ratio:.1}",
-        stats.stats.rhs_evaluations,
-        stats.stats.steps,
+        stats.rhs_evaluations,
+        stats.steps,
         stats.jacobians,
-        stats.stats.implicit_iterations,
+        stats.implicit_iterations,
         dopri.rhs_evaluations
     );
     assert!(worst < 2e-7, "Δθ {worst:e}");

@@ -1,8 +1,7 @@
-//! `Method::Radau5` through the `Solver`: the same run as
-//! `integrate::radau5::Radau5` called directly, and its options validated by
-//! the builder.
+//! `Method::Radau5` through the `Solver`: the same run as stepping it by
+//! hand, and its options validated by the builder.
 
-use lagrangian_runtime::integrate::radau5::Radau5;
+use lagrangian_runtime::integrate::stepper::StopReason;
 use lagrangian_runtime::integrate::{Method, Output, Solver};
 use lagrangian_runtime::test_systems::{Pendulum, PiecewiseConstant};
 use nalgebra::SVector;
@@ -16,7 +15,9 @@ fn method(rtol: f64, atol: f64) -> Method {
     }
 }
 
-// Same samples to the bit and the same counts, switch times included.
+// `solve` is the stepper's loop: stepping by hand and interpolating at the
+// output times gives the same samples to the bit and the same counts,
+// switch times included.
 #[test]
 fn solver_dispatch_matches_the_direct_call() {
     let pendulum = Pendulum {
@@ -41,12 +42,31 @@ fn solver_dispatch_matches_the_direct_call() {
     let q0 = SVector::from([0.4]);
     let v0 = SVector::from([0.0]);
     let (via_solver, stats) = solver.solve_collect(&pendulum, &input, q0, v0).unwrap();
-    let (direct, direct_stats) = Radau5::new(1e-9, 1e-9)
-        .unwrap()
-        .solve_collect(&solver, &pendulum, &input, q0, v0)
-        .unwrap();
-    assert_eq!(via_solver, direct);
-    assert_eq!(stats, direct_stats.stats);
+    let mut stepper = solver.stepper(&pendulum, &input, q0, v0).unwrap();
+    let mut by_hand = vec![stepper.state()];
+    let mut next = 1;
+    let mut switches = 0;
+    loop {
+        let reason = stepper.step().unwrap();
+        switches += usize::from(reason == StopReason::Switch);
+        while next <= 16 && f64::from(next) * 0.25 <= stepper.t() {
+            let t = f64::from(next) * 0.25;
+            by_hand.push(if t == stepper.t() {
+                stepper.state()
+            } else {
+                stepper.interpolate(t).unwrap()
+            });
+            next += 1;
+        }
+        if reason == StopReason::End {
+            break;
+        }
+    }
+    assert_eq!(switches, 2);
+    assert_eq!(via_solver, by_hand);
+    let mut hand_stats = stepper.stats();
+    hand_stats.outputs = 17;
+    assert_eq!(stats, hand_stats);
     assert_eq!(via_solver.len(), 17);
     assert!(stats.implicit_iterations > 0);
 }

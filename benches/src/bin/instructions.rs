@@ -20,6 +20,9 @@
 //! closed-form M + f) and `-closed-accelerations` (closed-form q̈ by
 //! Cholesky).
 //!
+//! `integrator-dopri5-20s` runs the whole 20 s DOPRI5 brick-rod simulation of
+//! `benches/integrator.rs` by the runtime's `Solver` (a count per run).
+//!
 //! Every output (whole M, f and q̈) goes through `black_box`, so the optimizer
 //! cannot drop the entries nobody reads once an evaluator is inlined.
 //! `benches/instructions.sh` subtracts a zero-iteration run.
@@ -152,6 +155,41 @@ fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
     }
 }
 
+/// `runs` runs of the 20 s brick-rod simulation of `benches/integrator.rs`
+/// (DOPRI5 at rtol 1e-10, atol 1e-12, bang-coast-bang thrust 1 N from
+/// t = 0.5 s, burn 1 s, coast 3 s, from rest, output at `t_end` only), by the
+/// runtime's `Solver` on the generated `BrickRods`.
+fn integrator_runs(runs: usize) {
+    use lagrangian::runtime::input::BangCoastBang;
+    use lagrangian::runtime::integrate::{Output, Solver};
+    let system = BrickRods::from(BrickRodParams::default());
+    let input = BangCoastBang::<2>::new(1.0, 1.0, 3.0)
+        .and_then(|p| p.starting_at(0.5))
+        .expect("valid profile");
+    let solver = Solver::builder()
+        .dopri5(1e-10, 1e-12)
+        .t_span(0.0, 20.0)
+        .output(Output::Times(vec![20.0]))
+        .build()
+        .expect("valid solver");
+    for _ in 0..runs {
+        let mut last = V3::zeros();
+        solver
+            .solve(
+                black_box(&system),
+                &input,
+                V3::zeros(),
+                V3::zeros(),
+                |s: &lagrangian::runtime::Sample<3>| {
+                    last = s.q;
+                    Ok::<(), std::convert::Infallible>(())
+                },
+            )
+            .expect("runtime integrates");
+        black_box(last);
+    }
+}
+
 fn unknown(which: &str) -> ! {
     eprintln!("unknown evaluator `{which}`");
     std::process::exit(2);
@@ -161,7 +199,9 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let which = args.next().unwrap_or_else(|| "generated".into());
     let iterations: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1000);
-    if let Some(rest) = which.strip_prefix("npendulum10-") {
+    if which == "integrator-dopri5-20s" {
+        integrator_runs(iterations);
+    } else if let Some(rest) = which.strip_prefix("npendulum10-") {
         npendulum::<10, Pendulum10>(rest, iterations);
     } else if let Some(rest) = which.strip_prefix("npendulum20-") {
         npendulum::<20, Pendulum20>(rest, iterations);

@@ -127,7 +127,7 @@ pub fn simulate(
         scenario: name.to_owned(),
         model,
         source: e.error,
-        stats: Some(Box::new(e.stats)),
+        stats: Some(e.stats),
     };
     let simulation = &scenario.simulation;
     let solver = simulation.solver().map_err(|source| AppError::Simulation {
@@ -164,16 +164,16 @@ pub fn simulate(
                 let send =
                     |s: &Sample<3>| tx.send(*s).map_err(|_| "the generated model's run ended");
                 if system == "hand-written" {
-                    solver.solve_with_stats(&HandWritten(p), input, q0, v0, send)
+                    solver.solve(&HandWritten(p), input, q0, v0, send)
                 } else {
-                    solver.solve_with_stats(&NewtonEuler(p), input, q0, v0, send)
+                    solver.solve(&NewtonEuler(p), input, q0, v0, send)
                 }
             });
             (rx, handle)
         };
         let (hw_rx, hw_handle) = reference("hand-written");
         let (ne_rx, ne_handle) = reference("Newton-Euler");
-        let gen_result = solver.solve_with_stats(&generated, input, q0, v0, |s: &Sample<3>| {
+        let gen_result = solver.solve(&generated, input, q0, v0, |s: &Sample<3>| {
             let (Ok(hw), Ok(ne)) = (hw_rx.recv(), ne_rx.recv()) else {
                 return Err(SinkError::from(ReferenceStopped));
             };

@@ -19,6 +19,7 @@ pub struct SolverBuilder {
     max_steps: u64,
     implicit_tolerance: f64,
     max_iterations: u32,
+    event_tolerance: f64,
 }
 
 impl Default for SolverBuilder {
@@ -38,6 +39,7 @@ impl SolverBuilder {
             max_steps: DEFAULT_MAX_STEPS,
             implicit_tolerance: DEFAULT_IMPLICIT_TOLERANCE,
             max_iterations: DEFAULT_MAX_ITERATIONS,
+            event_tolerance: DEFAULT_EVENT_TOLERANCE,
         }
     }
 
@@ -60,6 +62,11 @@ impl SolverBuilder {
     /// Shorthand for [`Method::GaussLegendre`].
     pub fn gauss_legendre(self, dt: f64) -> Self {
         self.method(Method::GaussLegendre { dt })
+    }
+
+    /// Shorthand for [`Method::radau5`].
+    pub fn radau5(self, rtol: f64, atol: f64) -> Self {
+        self.method(Method::radau5(rtol, atol))
     }
 
     /// Start and end time; `t_end > t0`, both finite.
@@ -100,6 +107,17 @@ impl SolverBuilder {
     /// Maximum implicit stage iterations per step (default [`DEFAULT_MAX_ITERATIONS`]), ≥ 1.
     pub fn max_iterations(mut self, n: u32) -> Self {
         self.max_iterations = n;
+        self
+    }
+
+    /// The time tolerance, in seconds, to which a [`Stepper`]'s events are
+    /// located on the dense output of the step they occur in (default
+    /// [`DEFAULT_EVENT_TOLERANCE`], 1e-12 s): the reported time is within it
+    /// of a zero of g along the interpolant. Must be finite and positive;
+    /// below the spacing of `f64` near t the location stops at adjacent
+    /// floating-point times.
+    pub fn event_tolerance(mut self, tol: f64) -> Self {
+        self.event_tolerance = tol;
         self
     }
 
@@ -186,6 +204,15 @@ impl SolverBuilder {
                 ),
             ));
         }
+        if !(self.event_tolerance.is_finite() && self.event_tolerance > 0.0) {
+            return Err(SimError::invalid(
+                "event_tolerance",
+                format!(
+                    "must be positive and finite, got {}",
+                    Num(self.event_tolerance)
+                ),
+            ));
+        }
         if self.max_iterations == 0 {
             return Err(SimError::invalid("max_iterations", "must be at least 1"));
         }
@@ -254,6 +281,7 @@ impl SolverBuilder {
             max_steps: self.max_steps,
             implicit_tolerance: self.implicit_tolerance,
             max_iterations: self.max_iterations,
+            event_tolerance: self.event_tolerance,
         })
     }
 }

@@ -17,7 +17,7 @@
 //! producing NaN, so a blow-up ends in [`SimError::StepSizeTooSmall`]; the
 //! work W is part of the error norm; there is no stiffness detection.
 
-use super::{MIN_STEP_FACTOR, Run, SimError, Span, State};
+use super::{Run, SimError, Span, State, keep_uncut_proposal};
 use crate::{System, input::Input};
 
 const C2: f64 = 1.0 / 5.0;
@@ -69,8 +69,6 @@ const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// Floor of the previous error kept for the PI controller (`FACOLD` minimum).
 const ERR_OLD_MIN: f64 = 1e-4;
-/// A step that reaches within this factor of a stop is stretched onto it.
-const STRETCH: f64 = 1.01;
 
 /// Validated settings.
 pub(crate) struct Options {
@@ -130,115 +128,154 @@ struct Stages<const N: usize> {
     k: [State<N>; 7],
 }
 
-/// Integrates with Dormand–Prince 5(4).
-pub(crate) fn run<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
-    options: &Options,
-    y0: State<N>,
-    t0_is_switch: bool,
-) -> Result<(), SimError>
-where
-    S: System<N, M> + ?Sized,
-    I: Input<N, M> + ?Sized,
-{
-    let t_end = run.t_end;
-    let mut t = run.t0;
-    let mut y = y0;
-    let mut start_is_switch = t0_is_switch;
-    run.emit_initial(&y)?;
-    let first = Span {
-        t,
-        t_new: t,
-        start_is_switch,
-        end_is_switch: false,
-    };
-    let k1 = run.rhs.eval(t, first.input_at_start(), &y)?;
-    let mut h = match options.initial_step {
-        Some(h0) => h0,
-        None => initial_step(run, options, &y, &k1, start_is_switch)?,
-    };
-    let mut st = Stages {
-        y_new: y,
-        k: [k1; 7],
-    };
-    let mut err_old = ERR_OLD_MIN;
-    let mut last_rejected = false;
-    while t < t_end {
-        run.check_budget(t, &y)?;
-        h = h.min(options.max_step);
-        if h < MIN_STEP_FACTOR * t.abs().max(t_end.abs()) || !h.is_finite() {
-            return Err(SimError::StepSizeTooSmall {
-                t,
-                h,
-                min_step: MIN_STEP_FACTOR * t.abs().max(t_end.abs()),
-                state: y.state_vec(),
-            });
+/// Where the first stage of the next step comes from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum First {
+    /// k₇ of the last step (first same as last).
+    Fsal,
+    /// Evaluated anew: at the start, after a switch time, after the state
+    /// was replaced.
+    Evaluate,
+}
+
+/// The Dormand–Prince integrator between steps: settings, step proposal,
+/// the stages of the last accepted step (its dense output) and the PI
+/// controller's memory.
+pub(crate) struct Dopri5<const N: usize> {
+    options: Options,
+    /// The next step's proposal; `None` before the first step.
+    h: Option<f64>,
+    st: Stages<N>,
+    first: First,
+    err_old: f64,
+    last_rejected: bool,
+    /// `RCONT` of the last accepted step, once computed.
+    dense: Option<[State<N>; 5]>,
+}
+
+impl<const N: usize> Dopri5<N> {
+    pub fn new(options: Options, y0: &State<N>) -> Self {
+        Dopri5 {
+            options,
+            h: None,
+            st: Stages {
+                y_new: *y0,
+                k: [*y0; 7],
+            },
+            first: First::Evaluate,
+            err_old: ERR_OLD_MIN,
+            last_rejected: false,
+            dense: None,
         }
-        let stop = run.next_stop();
-        let lands = t + STRETCH * h >= stop;
-        let t_new = if lands { stop } else { t + h };
-        let span = Span {
-            t,
-            t_new,
-            start_is_switch,
-            end_is_switch: lands && run.next_switch() == Some(stop),
-        };
-        let h_step = span.h();
-        let err = match stages(run, &span, &y, &mut st) {
-            Ok(()) => options.error_norm(h_step, &st, &y),
-            // Non-finite stages: reject and shrink, like a huge error.
-            Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
-            Err(e) => return Err(e),
-        };
-        let err = if err.is_nan() { f64::INFINITY } else { err };
-        let fac11 = err.powf(EXPO1);
-        if err <= 1.0 && st.y_new.is_finite() {
-            // PI step-size control (Gustafsson), as in dopri5.f.
-            let fac = (fac11 / err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            let mut h_new = h_step / fac;
-            err_old = err.max(ERR_OLD_MIN);
-            if last_rejected {
-                h_new = h_new.min(h_step);
-            }
-            if lands && h_step < h && h_new >= h_step {
-                // The step was cut short to reach a stop and its error
-                // allows growth: the uncut proposal h still holds, and
-                // keeping it avoids creeping up from a sliver step.
-                h_new = h_new.max(h);
-            }
-            last_rejected = false;
-            run.rhs.stats.steps += 1;
-            emit_step(run, &span, &y, &st)?;
-            t = t_new;
-            y = st.y_new;
-            if span.end_is_switch {
-                run.pass_switch();
-                start_is_switch = true;
-                let restart = Span {
+    }
+
+    /// The state was replaced or a step cut short: the first stage of the
+    /// next step is evaluated anew.
+    pub fn forget(&mut self) {
+        self.first = First::Evaluate;
+    }
+
+    /// The 5th-order solution at the end of the last accepted step.
+    pub fn y_new(&self) -> &State<N> {
+        &self.st.y_new
+    }
+
+    /// One accepted step from (t, y), after as many rejected attempts as
+    /// the error control needs.
+    pub fn step<S, I, const M: usize>(
+        &mut self,
+        run: &mut Run<'_, S, I>,
+        t: f64,
+        y: &State<N>,
+        start_is_switch: bool,
+    ) -> Result<Span, SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+    {
+        let options = &self.options;
+        let st = &mut self.st;
+        match self.first {
+            First::Fsal => st.k[0] = st.k[6],
+            First::Evaluate => {
+                let start = Span {
                     t,
                     t_new: t,
                     start_is_switch,
                     end_is_switch: false,
                 };
-                st.k[0] = run.rhs.eval(t, restart.input_at_start(), &y)?;
-            } else {
-                start_is_switch = false;
-                st.k[0] = st.k[6];
+                st.k[0] = run.rhs.eval(t, start.input_at_start(), y)?;
             }
-            h = h_new;
-        } else {
+        }
+        self.first = First::Fsal;
+        let mut h = match (self.h, options.initial_step) {
+            (Some(h), _) | (None, Some(h)) => h,
+            (None, None) => initial_step(run, options, t, y, &st.k[0], start_is_switch)?,
+        };
+        loop {
+            run.check_budget(t, y)?;
+            h = h.min(options.max_step);
+            if h < run.min_step(t) || !h.is_finite() {
+                self.h = Some(h);
+                return Err(SimError::StepSizeTooSmall {
+                    t,
+                    h,
+                    min_step: run.min_step(t),
+                    state: y.state_vec(),
+                });
+            }
+            let (span, lands) = run.landing(t, h, start_is_switch);
+            let h_step = span.h();
+            let err = match stages(run, &span, y, st) {
+                Ok(()) => options.error_norm(h_step, st, y),
+                // Non-finite stages: reject and shrink, like a huge error.
+                Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
+                Err(e) => return Err(e),
+            };
+            let err = if err.is_nan() { f64::INFINITY } else { err };
+            let fac11 = err.powf(EXPO1);
+            if err <= 1.0 && st.y_new.is_finite() {
+                // PI step-size control (Gustafsson), as in dopri5.f.
+                let fac =
+                    (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let mut h_new = h_step / fac;
+                self.err_old = err.max(ERR_OLD_MIN);
+                if self.last_rejected {
+                    h_new = h_new.min(h_step);
+                }
+                h_new = keep_uncut_proposal(lands, h_step, h, h_new);
+                self.last_rejected = false;
+                run.rhs.stats.steps += 1;
+                if span.end_is_switch {
+                    // Not FSAL: the input changes at the switch time.
+                    self.first = First::Evaluate;
+                }
+                self.h = Some(h_new);
+                self.dense = None;
+                return Ok(span);
+            }
             run.rhs.stats.rejected_steps += 1;
             h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
-            last_rejected = true;
+            self.last_rejected = true;
         }
     }
-    Ok(())
+
+    /// The dense output of the last accepted step `span` (which started at
+    /// `y`) at `t`, as `dopri5.f`'s `CONTD5`.
+    pub fn interpolate(&mut self, span: &Span, y: &State<N>, t: f64) -> State<N> {
+        let r = *self
+            .dense
+            .get_or_insert_with(|| dense_coefficients(span.h(), y, &self.st));
+        let theta = (t - span.t) / span.h();
+        let theta1 = 1.0 - theta;
+        r[0] + theta * (r[1] + theta1 * (r[2] + theta * (r[3] + theta1 * r[4])))
+    }
 }
 
 /// Stages 2 to 7 and the 5th-order solution, into `st` (whose `k[0]` is k₁).
 #[inline]
 fn stages<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
+    run: &mut Run<'_, S, I>,
     span: &Span,
     y: &State<N>,
     st: &mut Stages<N>,
@@ -250,64 +287,26 @@ where
     let (t, h) = (span.t, span.h());
     let rhs = &mut run.rhs;
     let k = &mut st.k;
-    k[1] = rhs.eval(t + C2 * h, t + C2 * h, &y.combine(h * A21, &[1.0], [&k[0]]))?;
-    k[2] = rhs.eval(
-        t + C3 * h,
-        t + C3 * h,
-        &y.combine(h, &[A31, A32], [&k[0], &k[1]]),
-    )?;
-    k[3] = rhs.eval(
-        t + C4 * h,
-        t + C4 * h,
-        &y.combine(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]),
-    )?;
-    k[4] = rhs.eval(
-        t + C5 * h,
-        t + C5 * h,
-        &y.combine(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]),
-    )?;
+    let y2 = y.combine(h * A21, &[1.0], [&k[0]]);
+    rhs.eval_into(t + C2 * h, t + C2 * h, &y2, &mut k[1])?;
+    let y3 = y.combine(h, &[A31, A32], [&k[0], &k[1]]);
+    rhs.eval_into(t + C3 * h, t + C3 * h, &y3, &mut k[2])?;
+    let y4 = y.combine(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]);
+    rhs.eval_into(t + C4 * h, t + C4 * h, &y4, &mut k[3])?;
+    let y5 = y.combine(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]);
+    rhs.eval_into(t + C5 * h, t + C5 * h, &y5, &mut k[4])?;
     let y6 = y.combine(
         h,
         &[A61, A62, A63, A64, A65],
         [&k[0], &k[1], &k[2], &k[3], &k[4]],
     );
-    k[5] = rhs.eval(span.t_new, span.input_at_end(), &y6)?;
+    rhs.eval_into(span.t_new, span.input_at_end(), &y6, &mut k[5])?;
     st.y_new = y.combine(
         h,
         &[A71, A73, A74, A75, A76],
         [&k[0], &k[2], &k[3], &k[4], &k[5]],
     );
-    k[6] = rhs.eval(span.t_new, span.input_at_end(), &st.y_new)?;
-    Ok(())
-}
-
-/// Emits the outputs that fall in (t, t_new] of an accepted step: the step
-/// end value where an output time is the step end, dense output otherwise.
-fn emit_step<S: ?Sized, I: ?Sized, const N: usize>(
-    run: &mut Run<'_, S, I, N>,
-    span: &Span,
-    y: &State<N>,
-    a: &Stages<N>,
-) -> Result<(), SimError> {
-    if run.outputs.every_step() {
-        return run.emit(span.t_new, &a.y_new);
-    }
-    let mut dense: Option<[State<N>; 5]> = None;
-    while let Some(t_out) = run.outputs.peek() {
-        if t_out > span.t_new {
-            break;
-        }
-        run.outputs.advance();
-        if t_out == span.t_new {
-            run.emit(t_out, &a.y_new)?;
-            continue;
-        }
-        let r = *dense.get_or_insert_with(|| dense_coefficients(span.h(), y, a));
-        let theta = (t_out - span.t) / span.h();
-        let theta1 = 1.0 - theta;
-        let value = r[0] + theta * (r[1] + theta1 * (r[2] + theta * (r[3] + theta1 * r[4])));
-        run.emit(t_out, &value)?;
-    }
+    rhs.eval_into(span.t_new, span.input_at_end(), &st.y_new, &mut k[6])?;
     Ok(())
 }
 
@@ -325,11 +324,12 @@ fn dense_coefficients<const N: usize>(h: f64, y: &State<N>, a: &Stages<N>) -> [S
     ]
 }
 
-/// Initial step as `HINIT` of `dopri5.f` (order 5), capped by the distance
-/// to the first stop and the maximal step.
+/// Initial step as `HINIT` of `dopri5.f` (order 5) from (t, y), capped by
+/// the distance to the next stop and the maximal step.
 fn initial_step<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
+    run: &mut Run<'_, S, I>,
     options: &Options,
+    t: f64,
     y: &State<N>,
     f0: &State<N>,
     start_is_switch: bool,
@@ -339,7 +339,6 @@ where
     I: Input<N, M> + ?Sized,
 {
     const ORDER: i32 = 5;
-    let t = run.t0;
     let stop = run.next_stop();
     let h_cap = options.max_step.min(stop - t);
     let scale = |yi: f64| options.atol + options.rtol * yi.abs();

@@ -103,6 +103,35 @@ pub enum SimError {
         /// The tolerance it had to reach.
         tolerance: f64,
     },
+    /// An event function g(t, q, q̇) returned NaN or an infinity.
+    #[error(
+        "event {event} is not finite at t = {} s (g = {value}, state {state:?})",
+        num(.t)
+    )]
+    EventNotFinite {
+        /// Time at which g was evaluated.
+        t: f64,
+        /// The state passed to g, q then q̇.
+        state: Vec<f64>,
+        /// The index of the event, in the order the events were added.
+        event: usize,
+        /// The value g returned.
+        value: f64,
+    },
+    /// [`Stepper::interpolate`](super::stepper::Stepper::interpolate) was
+    /// asked for a time outside the last accepted step.
+    #[error(
+        "cannot interpolate at t = {} s: the last step spans [{}, {}] s",
+        num(.t), num(.from), num(.to)
+    )]
+    OutsideLastStep {
+        /// The time asked for.
+        t: f64,
+        /// Start of the last accepted step (the current time when there is none).
+        from: f64,
+        /// End of the last accepted step (the current time when there is none).
+        to: f64,
+    },
     /// An option given to the builder (or a switch time of the input) is invalid.
     #[error("invalid option `{option}`: {reason}")]
     InvalidOption {
@@ -132,7 +161,9 @@ impl SimError {
             | SimError::NonFiniteInput { t, .. }
             | SimError::MaxStepsExceeded { t, .. }
             | SimError::ImplicitNotConverged { t, .. }
-            | SimError::Sink { t, .. } => Some(*t),
+            | SimError::Sink { t, .. }
+            | SimError::EventNotFinite { t, .. }
+            | SimError::OutsideLastStep { t, .. } => Some(*t),
             SimError::InvalidOption { .. } => None,
         }
     }
@@ -180,7 +211,7 @@ fn step_floor_cause(h: f64, min_step: f64) -> &'static str {
 }
 
 /// A [`SimError`] with how far the run got: the [`Stats`] up to the failure,
-/// as [`Solver::solve_with_stats`](super::Solver::solve_with_stats) returns it.
+/// as [`Solver::solve`](super::Solver::solve) returns it.
 #[derive(Debug, thiserror::Error)]
 #[error(
     "{error} after {} steps ({} rejected, {} right-hand-side evaluations)",
@@ -192,8 +223,9 @@ pub struct RunError {
     /// Why the run stopped.
     pub error: SimError,
     /// The counts of the run until it stopped (all zero when it stopped
-    /// before the first step).
-    pub stats: Stats,
+    /// before the first step); boxed, so that a `Result` carrying this error
+    /// stays small.
+    pub stats: Box<Stats>,
 }
 
 impl From<RunError> for SimError {

@@ -19,9 +19,10 @@
 //! Lipschitz constant of f), until every component of the increment satisfies
 //! h·|ΔK_i| ≤ tol·(1 + |y_i|). The starting guess extrapolates the previous
 //! step's collocation polynomial (Hairer, Lubich & Wanner, Sect. VIII.6.1);
-//! on the first step and after a switch time it is K_i = f(t, y).
+//! on the first step, after a switch time and after the state was replaced
+//! it is K_i = f(t, y).
 
-use super::fixed::Stepper;
+use super::fixed::FixedStep;
 use super::{Run, SimError, Span, State};
 use crate::{System, input::Input};
 
@@ -49,12 +50,17 @@ impl<const N: usize> GaussLegendre<N> {
             previous: None,
         }
     }
+
+    /// Drops the last step's stages: the next guess is K_i = f(t, y).
+    pub fn forget(&mut self) {
+        self.previous = None;
+    }
 }
 
-impl<const N: usize> Stepper<N> for GaussLegendre<N> {
+impl<const N: usize> FixedStep<N> for GaussLegendre<N> {
     fn step<S, I, const M: usize>(
         &mut self,
-        run: &mut Run<'_, S, I, N>,
+        run: &mut Run<'_, S, I>,
         span: Span,
         y: &State<N>,
     ) -> Result<State<N>, SimError>

@@ -27,8 +27,13 @@
 //! a jump is seen on the correct side whichever way the input treats the
 //! switch instant itself.
 //!
-//! Output goes to a sink callback at the requested [`Output`] times, in order,
-//! so long runs can stream to disk with bounded memory:
+//! [`Solver::solve`] hands the samples at the requested [`Output`] times, in
+//! order, to a [`Sink`] (a closure, a `Vec`, a recorder, a CSV writer), so
+//! long runs can stream to disk with bounded memory, and returns the run's
+//! [`Stats`]; [`Solver::stepper`] gives the same integration one step at a
+//! time, with dense output, events ([`event`]) and a state that may be
+//! replaced between steps ([`stepper`]). `solve` is that stepper's loop, so
+//! both give the same bits:
 //!
 //! ```
 //! use lagrangian_runtime::integrate::{Method, Solver};
@@ -52,6 +57,7 @@
 mod builder;
 mod dopri5;
 mod error;
+pub mod event;
 mod fixed;
 mod gauss_legendre;
 mod kind;
@@ -59,15 +65,17 @@ pub mod radau5;
 mod rk4;
 mod state;
 mod stats;
+pub mod stepper;
 
 use nalgebra::SVector;
 
-use crate::{Sample, System, input::Input};
+use crate::{Sample, System, input::Input, sink::Sink};
 pub use builder::SolverBuilder;
 use error::Num;
 pub use error::{RunError, SimError, SinkError};
 use state::{State, next_down, next_up};
 pub use stats::Stats;
+use stepper::Stepper;
 
 pub use kind::{MethodKind, UnknownMethod};
 
@@ -86,6 +94,9 @@ pub const MIN_STEP_FACTOR: f64 = 1e-14;
 /// The most output intervals [`Output::Every`] may ask for (a run of that
 /// many samples would take days and, written out, terabytes).
 pub const MAX_OUTPUT_INTERVALS: f64 = 1e12;
+/// Default tolerance, in seconds, to which events are located on the dense
+/// output ([`SolverBuilder::event_tolerance`]).
+pub const DEFAULT_EVENT_TOLERANCE: f64 = 1e-12;
 
 /// Which integrator to use, with its own settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,8 +126,8 @@ pub enum Method {
         dt: f64,
     },
     /// Radau IIA of order 5 (implicit, L-stable, adaptive) for stiff
-    /// systems, after Hairer's RADAU5: see [`radau5`], whose
-    /// [`radau5::Radau5`] also reports the Jacobian and LU counts.
+    /// systems, after Hairer's RADAU5: see [`radau5`] (its Jacobian and LU
+    /// counts are in [`Stats`]).
     Radau5 {
         /// Relative tolerance, ≥ 10 ε.
         rtol: f64,
@@ -133,6 +144,16 @@ impl Method {
     /// [`Method::Dopri5`] with automatic initial step and no step limit.
     pub fn dopri5(rtol: f64, atol: f64) -> Self {
         Method::Dopri5 {
+            rtol,
+            atol,
+            initial_step: None,
+            max_step: None,
+        }
+    }
+
+    /// [`Method::Radau5`] with the default initial step and no step limit.
+    pub fn radau5(rtol: f64, atol: f64) -> Self {
+        Method::Radau5 {
             rtol,
             atol,
             initial_step: None,
@@ -172,6 +193,7 @@ pub struct Solver {
     max_steps: u64,
     implicit_tolerance: f64,
     max_iterations: u32,
+    event_tolerance: f64,
 }
 
 impl Solver {
@@ -195,35 +217,23 @@ impl Solver {
         self.t_end
     }
 
-    /// Integrates from (q0, v0) at `t0` (work 0) to `t_end`, calling `sink`
-    /// in time order for every output time.
+    /// Integrates from (q0, v0) at `t0` (work 0) to `t_end`, handing the
+    /// samples at every output time to `sink` in time order, and returns the
+    /// run's [`Stats`].
     ///
-    /// A sink error stops the run with [`SimError::Sink`]. Any error of the
-    /// system, the input or the integration stops it with the matching
-    /// [`SimError`] variant; nothing panics. [`Solver::solve_with_stats`]
-    /// also tells how far a failed run got.
-    pub fn solve<S, I, F, E, const N: usize, const M: usize>(
-        &self,
-        system: &S,
-        input: &I,
-        q0: SVector<f64, N>,
-        v0: SVector<f64, N>,
-        sink: F,
-    ) -> Result<Stats, SimError>
-    where
-        S: System<N, M> + ?Sized,
-        I: Input<N, M> + ?Sized,
-        F: FnMut(&Sample<N>) -> Result<(), E>,
-        E: Into<SinkError>,
-    {
-        self.solve_with_stats(system, input, q0, v0, sink)
-            .map_err(|e| e.error)
-    }
-
-    /// [`Solver::solve`], with the [`Stats`] of the run up to the failure in
-    /// the error (its message ends with the steps done and the evaluations).
+    /// The sink is any [`Sink`]: a closure `|s: &Sample<N>| -> Result<(), E>`
+    /// (the argument typed, since the bound is the trait), `&mut Vec<Sample<N>>`,
+    /// a [`Recorder`](crate::trajectory::Recorder), a
+    /// [`CsvSink`](crate::csv::CsvSink), or a pair or triple of them.
+    ///
+    /// This is [`Solver::stepper`] followed by [`Stepper::run`], the one
+    /// run loop of every method. A sink error stops the run with
+    /// [`SimError::Sink`]; any error of the system, the input or the
+    /// integration stops it with the matching [`SimError`] variant, inside a
+    /// [`RunError`] with the [`Stats`] up to the failure; nothing panics.
     ///
     /// ```
+    /// use lagrangian_runtime::Sample;
     /// use lagrangian_runtime::integrate::Solver;
     /// use lagrangian_runtime::test_systems::{HarmonicOscillator, ZeroInput};
     /// use nalgebra::SVector;
@@ -232,45 +242,66 @@ impl Solver {
     /// let oscillator = HarmonicOscillator { mass: 1.0, stiffness: 1.0 };
     /// let v = SVector::<f64, 1>::new;
     /// let e = solver
-    ///     .solve_with_stats(&oscillator, &ZeroInput, v(1.0), v(0.0), |_| Ok::<(), std::io::Error>(()))
+    ///     .solve(&oscillator, &ZeroInput, v(1.0), v(0.0), |_: &Sample<1>| Ok::<(), std::io::Error>(()))
     ///     .unwrap_err();
     /// assert_eq!(e.stats.steps, 10);
     /// assert!(e.to_string().ends_with("after 10 steps (0 rejected, 40 right-hand-side evaluations)"), "{e}");
     /// # Ok::<(), lagrangian_runtime::integrate::SimError>(())
     /// ```
-    pub fn solve_with_stats<S, I, F, E, const N: usize, const M: usize>(
+    pub fn solve<S, I, K, const N: usize, const M: usize>(
         &self,
         system: &S,
         input: &I,
         q0: SVector<f64, N>,
         v0: SVector<f64, N>,
-        mut sink: F,
+        sink: K,
     ) -> Result<Stats, RunError>
     where
         S: System<N, M> + ?Sized,
         I: Input<N, M> + ?Sized,
-        F: FnMut(&Sample<N>) -> Result<(), E>,
-        E: Into<SinkError>,
+        K: Sink<N>,
+        K::Error: Into<SinkError>,
     {
-        let early = |error| RunError {
-            error,
-            stats: Stats::default(),
-        };
+        let mut stepper = self
+            .stepper(system, input, q0, v0)
+            .map_err(|error| RunError {
+                error,
+                stats: Box::default(),
+            })?;
+        stepper.run(sink)
+    }
+
+    /// An integrator for `system` and `input` from (q0, v0) at `t0` (work 0),
+    /// advanced one accepted step at a time by [`Stepper::step`]: see
+    /// [`stepper`] for the interface (events, dense output,
+    /// replacing the state between steps).
+    ///
+    /// Fails when (q0, v0) is not finite or the input's switch times are not.
+    pub fn stepper<'a, S, I, const N: usize, const M: usize>(
+        &'a self,
+        system: &'a S,
+        input: &'a I,
+        q0: SVector<f64, N>,
+        v0: SVector<f64, N>,
+    ) -> Result<Stepper<'a, S, I, N, M>, SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+    {
         let y0 = State {
             q: q0,
             v: v0,
             w: 0.0,
         };
         if !y0.is_finite() {
-            return Err(early(SimError::NonFiniteState {
+            return Err(SimError::NonFiniteState {
                 t: self.t0,
                 state: y0.state_vec(),
                 work: 0.0,
-            }));
+            });
         }
-        let (switches, t0_is_switch) =
-            prepare_switches(input.switch_times(), self.t0, self.t_end).map_err(early)?;
-        let mut run = Run {
+        let (switches, t0_is_switch) = prepare_switches(input.switch_times(), self.t0, self.t_end)?;
+        let run = Run {
             rhs: Rhs {
                 system,
                 input,
@@ -284,60 +315,66 @@ impl Solver {
                 t0: self.t0,
                 t_end: self.t_end,
             },
-            sink: &mut |t: f64, y: &State<N>| {
-                let sample = Sample {
-                    t,
-                    q: y.q,
-                    v: y.v,
-                    work: y.w,
-                };
-                sink(&sample).map_err(|e| SimError::Sink {
-                    t,
-                    source: e.into(),
-                })
-            },
             t0: self.t0,
             t_end: self.t_end,
             max_steps: self.max_steps,
         };
-        let result = match self.method {
-            Method::Rk4 { dt } => fixed::run(&mut run, &mut rk4::Rk4, y0, t0_is_switch, dt),
-            Method::GaussLegendre { dt } => {
-                let mut stepper = gauss_legendre::GaussLegendre::new(
+        let method = match self.method {
+            Method::Rk4 { dt } => stepper::MethodState::Fixed(fixed::Fixed::new(
+                fixed::FixedKind::Rk4(rk4::Rk4),
+                dt,
+                self.t0,
+                self.t_end,
+                &y0,
+            )),
+            Method::GaussLegendre { dt } => stepper::MethodState::Fixed(fixed::Fixed::new(
+                fixed::FixedKind::GaussLegendre(gauss_legendre::GaussLegendre::new(
                     self.implicit_tolerance,
                     self.max_iterations,
-                );
-                fixed::run(&mut run, &mut stepper, y0, t0_is_switch, dt)
-            }
+                )),
+                dt,
+                self.t0,
+                self.t_end,
+                &y0,
+            )),
             Method::Dopri5 {
                 rtol,
                 atol,
                 initial_step,
                 max_step,
-            } => {
-                let options = dopri5::Options {
+            } => stepper::MethodState::Dopri5(dopri5::Dopri5::new(
+                dopri5::Options {
                     rtol,
                     atol,
                     initial_step,
                     max_step: max_step.unwrap_or(self.t_end - self.t0),
-                };
-                dopri5::run(&mut run, &options, y0, t0_is_switch)
-            }
+                },
+                &y0,
+            )),
             Method::Radau5 {
                 rtol,
                 atol,
                 initial_step,
                 max_step,
-            } => radau5::Radau5::from_method(rtol, atol, initial_step, max_step)
-                .and_then(|radau| radau.run(&mut run, y0, t0_is_switch)),
+            } => {
+                let radau = radau5::Radau5::from_method(rtol, atol, initial_step, max_step)?;
+                stepper::MethodState::Radau5(radau5::Radau5State::new(
+                    radau.options(self.t0, self.t_end),
+                    &y0,
+                ))
+            }
         };
-        let stats = run.rhs.stats;
-        result
-            .map(|()| stats)
-            .map_err(|error| RunError { error, stats })
+        Ok(Stepper::new(
+            run,
+            method,
+            y0,
+            t0_is_switch,
+            self.event_tolerance,
+        ))
     }
 
-    /// [`Solver::solve`] into memory: all samples, in time order, and the stats.
+    /// [`Solver::solve`] into memory: all samples, in time order, and the
+    /// stats (the same as `solve` with a `&mut Vec<Sample<N>>` sink).
     pub fn solve_collect<S, I, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -350,10 +387,7 @@ impl Solver {
         I: Input<N, M> + ?Sized,
     {
         let mut samples = Vec::new();
-        let stats = self.solve(system, input, q0, v0, |s: &Sample<N>| {
-            samples.push(*s);
-            Ok::<(), std::convert::Infallible>(())
-        })?;
+        let stats = self.solve(system, input, q0, v0, &mut samples)?;
         Ok((samples, stats))
     }
 }
@@ -387,12 +421,31 @@ pub(crate) struct Rhs<'a, S: ?Sized, I: ?Sized> {
 impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
     /// y' at time `t`, with the input evaluated at `t_input` (equal to `t`,
     /// or one ulp beside it at a switch time).
+    #[inline]
     pub fn eval<const N: usize, const M: usize>(
         &mut self,
         t: f64,
         t_input: f64,
         y: &State<N>,
     ) -> Result<State<N>, SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        let mut out = *y;
+        self.eval_into(t, t_input, y, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Rhs::eval`] written into `out` (left as it was on an error), so a
+    /// method's stage array is filled without a copy through the `Result`.
+    pub fn eval_into<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        y: &State<N>,
+        out: &mut State<N>,
+    ) -> Result<(), SimError>
     where
         S: System<N, M>,
         I: Input<N, M>,
@@ -422,11 +475,29 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
                 source,
             })?;
         let forces = self.system.generalized_forces(t, &y.q, &y.v, &u);
-        Ok(State {
+        *out = State {
             q: y.v,
             v: a,
             w: forces.dot(&y.v),
-        })
+        };
+        Ok(())
+    }
+}
+
+/// An adaptive step that reaches within this factor of a stop is stretched
+/// (or cut) onto it.
+pub(crate) const STRETCH: f64 = 1.01;
+
+/// The step proposal after an accepted step `h_step` that `lands` on a stop:
+/// when it was cut short from the proposal `h` and its error allows growth
+/// (`h_new ≥ h_step`), the uncut proposal still holds, which avoids creeping
+/// up from a sliver step.
+#[inline]
+pub(crate) fn keep_uncut_proposal(lands: bool, h_step: f64, h: f64, h_new: f64) -> f64 {
+    if lands && h_step < h && h_new >= h_step {
+        h_new.max(h)
+    } else {
+        h_new
     }
 }
 
@@ -480,14 +551,24 @@ impl OutputCursor<'_> {
 
     /// The next output time not yet emitted.
     pub fn peek(&self) -> Option<f64> {
+        self.at(self.next)
+    }
+
+    /// The index of the next output time.
+    pub fn index(&self) -> u64 {
+        self.next
+    }
+
+    /// The output time of index `k`, if there is one.
+    pub fn at(&self, k: u64) -> Option<f64> {
         match self.plan {
             OutputPlan::Steps => None,
-            OutputPlan::Every { dt, intervals } => match self.next.cmp(intervals) {
-                std::cmp::Ordering::Less => Some(self.t0 + self.next as f64 * dt),
+            OutputPlan::Every { dt, intervals } => match k.cmp(intervals) {
+                std::cmp::Ordering::Less => Some(self.t0 + k as f64 * dt),
                 std::cmp::Ordering::Equal => Some(self.t_end),
                 std::cmp::Ordering::Greater => None,
             },
-            OutputPlan::Times(times) => times.get(self.next as usize).copied(),
+            OutputPlan::Times(times) => usize::try_from(k).ok().and_then(|k| times.get(k)).copied(),
         }
     }
 
@@ -497,19 +578,20 @@ impl OutputCursor<'_> {
     }
 }
 
-/// One run: the right-hand side, the stops and the sink.
-pub(crate) struct Run<'a, S: ?Sized, I: ?Sized, const N: usize> {
+/// What every method's step needs besides its own state: the right-hand
+/// side with its counters, the input's switch times, the output cursor (the
+/// fixed-step methods land on output times) and the step budget.
+pub(crate) struct Run<'a, S: ?Sized, I: ?Sized> {
     pub rhs: Rhs<'a, S, I>,
     switches: Vec<f64>,
     next_switch: usize,
     pub outputs: OutputCursor<'a>,
-    sink: &'a mut dyn FnMut(f64, &State<N>) -> Result<(), SimError>,
     pub t0: f64,
     pub t_end: f64,
     pub max_steps: u64,
 }
 
-impl<S: ?Sized, I: ?Sized, const N: usize> Run<'_, S, I, N> {
+impl<S: ?Sized, I: ?Sized> Run<'_, S, I> {
     /// The next switch time after the current time, if any.
     pub fn next_switch(&self) -> Option<f64> {
         self.switches.get(self.next_switch).copied()
@@ -525,26 +607,32 @@ impl<S: ?Sized, I: ?Sized, const N: usize> Run<'_, S, I, N> {
         self.next_switch().map_or(self.t_end, |s| s.min(self.t_end))
     }
 
-    /// Hands (t, y) to the sink.
-    pub fn emit(&mut self, t: f64, y: &State<N>) -> Result<(), SimError> {
-        self.rhs.stats.outputs += 1;
-        (self.sink)(t, y)
+    /// The adaptive step from `t` of proposed size `h`: stretched or cut to
+    /// end exactly on the next stop (a switch time or `t_end`) when it
+    /// reaches within [`STRETCH`] of it; with whether it does.
+    #[inline]
+    pub fn landing(&self, t: f64, h: f64, start_is_switch: bool) -> (Span, bool) {
+        let stop = self.next_stop();
+        let lands = t + STRETCH * h >= stop;
+        let t_new = if lands { stop } else { t + h };
+        let span = Span {
+            t,
+            t_new,
+            start_is_switch,
+            end_is_switch: lands && self.next_switch() == Some(stop),
+        };
+        (span, lands)
     }
 
-    /// Emits the output times equal to `t0`.
-    pub fn emit_initial(&mut self, y0: &State<N>) -> Result<(), SimError> {
-        if self.outputs.every_step() {
-            return self.emit(self.t0, y0);
-        }
-        if self.outputs.peek() == Some(self.t0) {
-            self.outputs.advance();
-            self.emit(self.t0, y0)?;
-        }
-        Ok(())
+    /// The smallest adaptive step allowed at `t`,
+    /// [`MIN_STEP_FACTOR`]` · max(|t|, |t_end|)`.
+    #[inline]
+    pub fn min_step(&self, t: f64) -> f64 {
+        MIN_STEP_FACTOR * t.abs().max(self.t_end.abs())
     }
 
     /// Fails when the step budget is spent.
-    pub fn check_budget(&self, t: f64, y: &State<N>) -> Result<(), SimError> {
+    pub fn check_budget<const N: usize>(&self, t: f64, y: &State<N>) -> Result<(), SimError> {
         let stats = &self.rhs.stats;
         if stats.steps + stats.rejected_steps >= self.max_steps {
             Err(SimError::MaxStepsExceeded {

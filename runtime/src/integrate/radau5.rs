@@ -93,18 +93,18 @@
 //! right-hand side (3 per Newton iteration, 1 per accepted step for the next
 //! f(t, y), 1 per refined error estimate); [`Stats::implicit_iterations`] the
 //! Newton iterations; [`Stats::rejected_steps`] every attempt not accepted
-//! (error test or Newton failure). [`Radau5Stats`] adds the Jacobian
-//! evaluations and LU decompositions (one real and one complex
-//! factorization counted as one, as `radau5.f`'s `NDEC`).
+//! (error test or Newton failure); [`Stats::jacobians`] the Jacobian
+//! evaluations and [`Stats::lu_decompositions`] the LU decompositions (one
+//! real and one complex factorization counted as one, as `radau5.f`'s
+//! `NDEC`).
 
 use nalgebra::{Complex, SMatrix, SVector};
 
-use super::{
-    MIN_STEP_FACTOR, OutputCursor, Rhs, Run, Solver, Span, State, Stats, prepare_switches,
-};
-use super::{RunError, SimError, SinkError};
+#[cfg(doc)]
+use super::{MIN_STEP_FACTOR, Stats};
+use super::{Run, SimError, Span, State, keep_uncut_proposal};
 use crate::input::Input;
-use crate::{MassMatrixError, Sample, System};
+use crate::{MassMatrixError, System};
 
 /// √6.
 const SQ6: f64 = 2.449_489_742_783_178;
@@ -176,8 +176,6 @@ const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
 /// Default initial step, s (`radau5.f`'s `H = 1e-6` when none is given).
 pub const DEFAULT_INITIAL_STEP: f64 = 1e-6;
-/// A step that reaches within this factor of a stop is stretched onto it.
-const STRETCH: f64 = 1.01;
 /// Relative step of the central differences of the input in the Jacobian:
 /// ε^(1/3), the step that balances truncation and round-off.
 pub const INPUT_RELATIVE_STEP: f64 = 6.055_454_452_393_343e-6;
@@ -191,26 +189,6 @@ pub struct Radau5 {
     atol: f64,
     initial_step: Option<f64>,
     max_step: Option<f64>,
-}
-
-/// Counts of one Radau IIA run: the runtime's [`Stats`] and the linear algebra.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Radau5Stats {
-    /// Steps, rejections, right-hand-side evaluations, Newton iterations
-    /// (`implicit_iterations`) and outputs.
-    pub stats: Stats,
-    /// Evaluations of the Jacobian of the first-order system.
-    pub jacobians: u64,
-    /// LU decompositions of the iteration matrices (a real and a complex one
-    /// counted together).
-    pub lu_decompositions: u64,
-}
-
-/// Jacobian and LU counters, kept beside the [`Run`]'s [`Stats`].
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Counts {
-    pub jacobians: u64,
-    pub lu_decompositions: u64,
 }
 
 impl Radau5 {
@@ -281,22 +259,6 @@ impl Radau5 {
         Ok(radau)
     }
 
-    /// Runs inside `Solver::solve_with_stats` for `Method::Radau5`; the
-    /// Jacobian and LU counts are not part of [`Stats`] and are dropped.
-    pub(crate) fn run<S, I, const N: usize, const M: usize>(
-        &self,
-        run: &mut Run<'_, S, I, N>,
-        y0: State<N>,
-        t0_is_switch: bool,
-    ) -> Result<(), SimError>
-    where
-        S: System<N, M> + ?Sized,
-        I: Input<N, M> + ?Sized,
-    {
-        let options = self.options(run.t0, run.t_end);
-        run_radau5(run, &options, y0, t0_is_switch, &mut Counts::default())
-    }
-
     /// The settings for a run over `[t0, t_end]`.
     pub(crate) fn options(&self, t0: f64, t_end: f64) -> Options {
         let rtol = 0.1 * self.rtol.powf(2.0 / 3.0);
@@ -308,110 +270,6 @@ impl Radau5 {
             max_step: self.max_step.unwrap_or(t_end - t0),
             newton_tolerance: (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt())),
         }
-    }
-
-    /// Integrates over `schedule`'s time span, with its output times and step
-    /// budget (its method is not used), from (q0, v0) at `t0` (work 0),
-    /// calling `sink` in time order for every output time.
-    ///
-    /// Errors as [`Solver::solve_with_stats`]: the [`SimError`] with the time
-    /// and state, and the [`Stats`] up to the failure.
-    pub fn solve_with_stats<S, I, F, E, const N: usize, const M: usize>(
-        &self,
-        schedule: &Solver,
-        system: &S,
-        input: &I,
-        q0: SVector<f64, N>,
-        v0: SVector<f64, N>,
-        mut sink: F,
-    ) -> Result<Radau5Stats, RunError>
-    where
-        S: System<N, M> + ?Sized,
-        I: Input<N, M> + ?Sized,
-        F: FnMut(&Sample<N>) -> Result<(), E>,
-        E: Into<SinkError>,
-    {
-        let early = |error| RunError {
-            error,
-            stats: Stats::default(),
-        };
-        let y0 = State {
-            q: q0,
-            v: v0,
-            w: 0.0,
-        };
-        if !y0.is_finite() {
-            return Err(early(SimError::NonFiniteState {
-                t: schedule.t0,
-                state: y0.state_vec(),
-                work: 0.0,
-            }));
-        }
-        let (switches, t0_is_switch) =
-            prepare_switches(input.switch_times(), schedule.t0, schedule.t_end).map_err(early)?;
-        let mut run = Run {
-            rhs: Rhs {
-                system,
-                input,
-                stats: Stats::default(),
-            },
-            switches,
-            next_switch: 0,
-            outputs: OutputCursor {
-                plan: &schedule.output,
-                next: 0,
-                t0: schedule.t0,
-                t_end: schedule.t_end,
-            },
-            sink: &mut |t: f64, y: &State<N>| {
-                let sample = Sample {
-                    t,
-                    q: y.q,
-                    v: y.v,
-                    work: y.w,
-                };
-                sink(&sample).map_err(|e| SimError::Sink {
-                    t,
-                    source: e.into(),
-                })
-            },
-            t0: schedule.t0,
-            t_end: schedule.t_end,
-            max_steps: schedule.max_steps,
-        };
-        let mut counts = Counts::default();
-        let options = self.options(schedule.t0, schedule.t_end);
-        let result = run_radau5(&mut run, &options, y0, t0_is_switch, &mut counts);
-        let stats = run.rhs.stats;
-        result
-            .map(|()| Radau5Stats {
-                stats,
-                jacobians: counts.jacobians,
-                lu_decompositions: counts.lu_decompositions,
-            })
-            .map_err(|error| RunError { error, stats })
-    }
-
-    /// [`Radau5::solve_with_stats`] into memory: all samples, in time order,
-    /// and the counts.
-    pub fn solve_collect<S, I, const N: usize, const M: usize>(
-        &self,
-        schedule: &Solver,
-        system: &S,
-        input: &I,
-        q0: SVector<f64, N>,
-        v0: SVector<f64, N>,
-    ) -> Result<(Vec<Sample<N>>, Radau5Stats), SimError>
-    where
-        S: System<N, M> + ?Sized,
-        I: Input<N, M> + ?Sized,
-    {
-        let mut samples = Vec::new();
-        let stats = self.solve_with_stats(schedule, system, input, q0, v0, |s: &Sample<N>| {
-            samples.push(*s);
-            Ok::<(), std::convert::Infallible>(())
-        })?;
-        Ok((samples, stats))
     }
 }
 
@@ -650,191 +508,248 @@ struct NewtonFailure {
     increment: f64,
 }
 
-/// Integrates with Radau IIA of order 5.
-pub(crate) fn run_radau5<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
-    options: &Options,
-    y0: State<N>,
-    t0_is_switch: bool,
-    counts: &mut Counts,
-) -> Result<(), SimError>
-where
-    S: System<N, M> + ?Sized,
-    I: Input<N, M> + ?Sized,
-{
-    let t_end = run.t_end;
-    let mut t = run.t0;
-    let mut y = y0;
-    let mut start_is_switch = t0_is_switch;
-    run.emit_initial(&y)?;
-    let start_input = |t: f64, switch: bool| if switch { super::next_up(t) } else { t };
-    let mut f0 = run.rhs.eval(t, start_input(t, start_is_switch), &y)?;
-    let mut h = options.initial_step.min(options.max_step);
-    let mut jacobian: Option<Jacobian<N>> = None;
-    // Whether `jacobian` was evaluated at the current (t, y).
-    let mut jacobian_current = false;
-    let mut factors: Option<Factors<N>> = None;
-    // No step accepted since t0 or the last switch time.
-    let mut first = true;
-    let mut reject = false;
-    let mut previous: Option<Dense<N>> = None;
-    // (h, err) of the last accepted step, for Gustafsson's controller.
-    let mut accepted: Option<(f64, f64)> = None;
-    let mut faccon = 1.0f64;
-    let mut last_failure: Option<NewtonFailure> = None;
-    while t < t_end {
-        run.check_budget(t, &y)?;
-        h = h.min(options.max_step);
-        if h < MIN_STEP_FACTOR * t.abs().max(t_end.abs()) || !h.is_finite() {
-            return Err(match last_failure {
-                Some(f) => SimError::ImplicitNotConverged {
-                    t,
-                    h,
-                    state: y.state_vec(),
-                    iterations: f.iterations,
-                    increment: f.increment,
-                    tolerance: options.newton_tolerance,
-                },
-                None => SimError::StepSizeTooSmall {
-                    t,
-                    h,
-                    min_step: MIN_STEP_FACTOR * t.abs().max(t_end.abs()),
-                    state: y.state_vec(),
-                },
-            });
+/// The Radau IIA integrator between steps: settings, step proposal, the
+/// Jacobian and factorizations kept while they serve, the collocation
+/// polynomial of the last accepted step (its dense output and the Newton
+/// iteration's starting values) and the step controller's memory.
+pub(crate) struct Radau5State<const N: usize> {
+    options: Options,
+    h: f64,
+    /// f(t, y) at the current step start, `None` when it must be evaluated.
+    f0: Option<State<N>>,
+    jacobian: Option<Jacobian<N>>,
+    /// Whether `jacobian` was evaluated at the current (t, y).
+    jacobian_current: bool,
+    factors: Option<Factors<N>>,
+    /// No step accepted since t0 or the last switch time.
+    first: bool,
+    /// The state was replaced since the last step: no extrapolation.
+    replaced: bool,
+    reject: bool,
+    previous: Option<Dense<N>>,
+    /// (h, err) of the last accepted step, for Gustafsson's controller.
+    accepted: Option<(f64, f64)>,
+    faccon: f64,
+    last_failure: Option<NewtonFailure>,
+}
+
+impl<const N: usize> Radau5State<N> {
+    pub fn new(options: Options, _y0: &State<N>) -> Self {
+        Radau5State {
+            options,
+            h: options.initial_step.min(options.max_step),
+            f0: None,
+            jacobian: None,
+            jacobian_current: false,
+            factors: None,
+            first: true,
+            replaced: false,
+            reject: false,
+            previous: None,
+            accepted: None,
+            faccon: 1.0,
+            last_failure: None,
         }
-        let stop = run.next_stop();
-        let lands = t + STRETCH * h >= stop;
-        let t_new = if lands { stop } else { t + h };
-        let span = Span {
-            t,
-            t_new,
-            start_is_switch,
-            end_is_switch: lands && run.next_switch() == Some(stop),
+    }
+
+    /// The state was replaced or a step cut short: f(t, y) is evaluated
+    /// anew and the next Newton iteration starts from zero. The Jacobian is
+    /// kept (the iteration only needs an approximation; it is re-evaluated
+    /// when the iteration fails), so a small correction after every step
+    /// does not cost a Jacobian each.
+    pub fn forget(&mut self) {
+        self.f0 = None;
+        self.replaced = true;
+        self.jacobian_current = false;
+    }
+
+    /// The solution at the end of the last accepted step.
+    pub fn y_new(&self) -> Option<&State<N>> {
+        self.previous.as_ref().map(|d| &d.y_new)
+    }
+
+    /// The collocation polynomial of the last accepted step `span` at `t`.
+    pub fn interpolate(&self, span: &Span, t: f64) -> Option<State<N>> {
+        self.previous
+            .as_ref()
+            .map(|dense| dense.at((t - span.t_new) / span.h()))
+    }
+
+    /// One accepted step from (t, y), after as many rejected attempts as the
+    /// error test and the Newton iteration need.
+    pub fn step<S, I, const M: usize>(
+        &mut self,
+        run: &mut Run<'_, S, I>,
+        t: f64,
+        y: &State<N>,
+        start_is_switch: bool,
+    ) -> Result<Span, SimError>
+    where
+        S: System<N, M> + ?Sized,
+        I: Input<N, M> + ?Sized,
+    {
+        let options = self.options;
+        let start_input = if start_is_switch {
+            super::next_up(t)
+        } else {
+            t
         };
-        let h_step = span.h();
-        if jacobian.is_none() {
-            jacobian = Some(first_order_jacobian(run, &span, &y, &f0)?);
-            counts.jacobians += 1;
-            jacobian_current = true;
-            factors = None;
-        }
-        let Some(jac) = jacobian.as_ref() else {
-            unreachable!("the Jacobian was just set")
+        let f0 = match self.f0 {
+            Some(f0) => f0,
+            None => *self.f0.insert(run.rhs.eval(t, start_input, y)?),
         };
-        if factors.as_ref().is_none_or(|f| f.h != h_step) {
-            counts.lu_decompositions += 1;
-            factors = Factors::new(jac, h_step);
-        }
-        let newton = match factors.as_ref() {
-            Some(fs) => newton(
-                run,
-                options,
-                &span,
-                &y,
-                fs,
-                if first { None } else { previous.as_ref() },
-                &mut faccon,
-            )?,
-            None => Err(NewtonFailure {
-                factor: 0.5,
-                iterations: 0,
-                increment: f64::INFINITY,
-            }),
-        };
-        let (z, iterations, theta) = match newton {
-            Ok(done) => done,
-            Err(failure) => {
-                run.rhs.stats.rejected_steps += 1;
-                h = failure.factor * h_step;
-                last_failure = Some(failure);
-                reject = true;
-                if !jacobian_current {
-                    jacobian = None;
-                }
-                continue;
-            }
-        };
-        let Some(fs) = factors.as_ref() else {
-            unreachable!("Newton converged with these factors")
-        };
-        let err = error_estimate(run, options, &span, &y, &f0, &z, fs, first || reject)?;
-        let fac = SAFETY
-            .min(SAFETY * f64::from(1 + 2 * MAX_NEWTON) / f64::from(iterations + 2 * MAX_NEWTON));
-        let mut quot = FAC_R.max(FAC_L.min(err.powf(0.25) / fac));
-        let mut h_new = h_step / quot;
-        if err < 1.0 {
-            if let Some((h_acc, err_acc)) = accepted {
-                let facgus = (h_acc / h_step * (err * err / err_acc).powf(0.25) / SAFETY)
-                    .clamp(FAC_R, FAC_L);
-                quot = quot.max(facgus);
-                h_new = h_step / quot;
-            }
-            accepted = Some((h_step, err.max(1e-2)));
-            let dense = Dense::new(&y, &z, h_step);
-            if !dense.y_new.is_finite() {
-                return Err(SimError::NonFiniteState {
-                    t: t_new,
-                    state: dense.y_new.state_vec(),
-                    work: dense.y_new.w,
+        let mut h = self.h;
+        loop {
+            run.check_budget(t, y)?;
+            h = h.min(options.max_step);
+            if h < run.min_step(t) || !h.is_finite() {
+                self.h = h;
+                return Err(match &self.last_failure {
+                    Some(f) => SimError::ImplicitNotConverged {
+                        t,
+                        h,
+                        state: y.state_vec(),
+                        iterations: f.iterations,
+                        increment: f.increment,
+                        tolerance: options.newton_tolerance,
+                    },
+                    None => SimError::StepSizeTooSmall {
+                        t,
+                        h,
+                        min_step: run.min_step(t),
+                        state: y.state_vec(),
+                    },
                 });
             }
-            run.rhs.stats.steps += 1;
-            emit_step(run, &span, &dense)?;
-            t = t_new;
-            y = dense.y_new;
-            last_failure = None;
-            jacobian_current = false;
-            if span.end_is_switch {
-                run.pass_switch();
-                start_is_switch = true;
-                first = true;
-                accepted = None;
-                jacobian = None;
-            } else {
-                start_is_switch = false;
-                first = false;
-                if theta > THET {
-                    jacobian = None;
+            let (span, lands) = run.landing(t, h, start_is_switch);
+            let h_step = span.h();
+            if self.jacobian.is_none() {
+                self.jacobian = Some(first_order_jacobian(run, &span, y, &f0)?);
+                run.rhs.stats.jacobians += 1;
+                self.jacobian_current = true;
+                self.factors = None;
+            }
+            let Some(jac) = self.jacobian.as_ref() else {
+                unreachable!("the Jacobian was just set")
+            };
+            if self.factors.as_ref().is_none_or(|f| f.h != h_step) {
+                run.rhs.stats.lu_decompositions += 1;
+                self.factors = Factors::new(jac, h_step);
+            }
+            let extrapolate = !(self.first || self.replaced);
+            let newton = match self.factors.as_ref() {
+                Some(fs) => newton(
+                    run,
+                    &options,
+                    &span,
+                    y,
+                    fs,
+                    if extrapolate {
+                        self.previous.as_ref()
+                    } else {
+                        None
+                    },
+                    &mut self.faccon,
+                )?,
+                None => Err(NewtonFailure {
+                    factor: 0.5,
+                    iterations: 0,
+                    increment: f64::INFINITY,
+                }),
+            };
+            let (z, iterations, theta) = match newton {
+                Ok(done) => done,
+                Err(failure) => {
+                    run.rhs.stats.rejected_steps += 1;
+                    h = failure.factor * h_step;
+                    self.last_failure = Some(failure);
+                    self.reject = true;
+                    if !self.jacobian_current {
+                        self.jacobian = None;
+                    }
+                    continue;
                 }
+            };
+            let Some(fs) = self.factors.as_ref() else {
+                unreachable!("Newton converged with these factors")
+            };
+            let err = error_estimate(
+                run,
+                &options,
+                &span,
+                y,
+                &f0,
+                &z,
+                fs,
+                self.first || self.reject,
+            )?;
+            let fac = SAFETY.min(
+                SAFETY * f64::from(1 + 2 * MAX_NEWTON) / f64::from(iterations + 2 * MAX_NEWTON),
+            );
+            let mut quot = FAC_R.max(FAC_L.min(err.powf(0.25) / fac));
+            let mut h_new = h_step / quot;
+            if err < 1.0 {
+                if let Some((h_acc, err_acc)) = self.accepted {
+                    let facgus = (h_acc / h_step * (err * err / err_acc).powf(0.25) / SAFETY)
+                        .clamp(FAC_R, FAC_L);
+                    quot = quot.max(facgus);
+                    h_new = h_step / quot;
+                }
+                self.accepted = Some((h_step, err.max(1e-2)));
+                let dense = Dense::new(y, &z, h_step);
+                if !dense.y_new.is_finite() {
+                    self.h = h;
+                    return Err(SimError::NonFiniteState {
+                        t: span.t_new,
+                        state: dense.y_new.state_vec(),
+                        work: dense.y_new.w,
+                    });
+                }
+                run.rhs.stats.steps += 1;
+                self.last_failure = None;
+                self.jacobian_current = false;
+                self.replaced = false;
+                if span.end_is_switch {
+                    self.first = true;
+                    self.accepted = None;
+                    self.jacobian = None;
+                } else {
+                    self.first = false;
+                    if theta > THET {
+                        self.jacobian = None;
+                    }
+                }
+                self.previous = Some(dense);
+                // f(t_new, y_new), evaluated at the next step's start.
+                self.f0 = None;
+                h_new = h_new.min(options.max_step);
+                if self.reject {
+                    h_new = h_new.min(h_step);
+                }
+                self.reject = false;
+                h_new = keep_uncut_proposal(lands, h_step, h, h_new);
+                let ratio = h_new / h_step;
+                if self.jacobian.is_some() && (QUOT1..=QUOT2).contains(&ratio) {
+                    // Keep the step and the LU (`radau5.f`, label 30).
+                    h_new = h_step;
+                }
+                self.h = h_new;
+                return Ok(span);
             }
-            previous = Some(dense);
-            if t >= t_end {
-                break;
-            }
-            f0 = run.rhs.eval(t, start_input(t, start_is_switch), &y)?;
-            h_new = h_new.min(options.max_step);
-            if reject {
-                h_new = h_new.min(h_step);
-            }
-            reject = false;
-            if lands && h_step < h && h_new >= h_step {
-                // Cut short to reach a stop with an error that allows
-                // growth: the uncut proposal still holds.
-                h_new = h_new.max(h);
-            }
-            let ratio = h_new / h_step;
-            if jacobian.is_some() && (QUOT1..=QUOT2).contains(&ratio) {
-                // Keep the step and the LU (`radau5.f`, label 30).
-                h_new = h_step;
-            }
-            h = h_new;
-        } else {
             run.rhs.stats.rejected_steps += 1;
-            reject = true;
-            last_failure = None;
-            h = if first { 0.1 * h_step } else { h_new };
-            if !jacobian_current {
-                jacobian = None;
+            self.reject = true;
+            self.last_failure = None;
+            h = if self.first { 0.1 * h_step } else { h_new };
+            if !self.jacobian_current {
+                self.jacobian = None;
             }
         }
     }
-    Ok(())
 }
 
 /// Jq, Jv at the step start, from [`System::jacobians`] and q̈ = f0.v.
 fn first_order_jacobian<S, I, const N: usize, const M: usize>(
-    run: &Run<'_, S, I, N>,
+    run: &Run<'_, S, I>,
     span: &Span,
     y: &State<N>,
     f0: &State<N>,
@@ -898,7 +813,7 @@ where
 /// to cut the step.
 #[allow(clippy::type_complexity)]
 fn newton<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
+    run: &mut Run<'_, S, I>,
     options: &Options,
     span: &Span,
     y: &State<N>,
@@ -1023,7 +938,7 @@ where
 /// The scaled error of the step (`ESTRAD`), at least 1e-10.
 #[allow(clippy::too_many_arguments)]
 fn error_estimate<S, I, const N: usize, const M: usize>(
-    run: &mut Run<'_, S, I, N>,
+    run: &mut Run<'_, S, I>,
     options: &Options,
     span: &Span,
     y: &State<N>,
@@ -1061,31 +976,6 @@ where
         Err(SimError::NonFiniteState { .. }) => Ok(err),
         Err(error) => Err(error),
     }
-}
-
-/// Emits the outputs in (t, t_new] of an accepted step: the step end value
-/// where an output time is the step end, the collocation polynomial otherwise.
-fn emit_step<S: ?Sized, I: ?Sized, const N: usize>(
-    run: &mut Run<'_, S, I, N>,
-    span: &Span,
-    dense: &Dense<N>,
-) -> Result<(), SimError> {
-    if run.outputs.every_step() {
-        return run.emit(span.t_new, &dense.y_new);
-    }
-    while let Some(t_out) = run.outputs.peek() {
-        if t_out > span.t_new {
-            break;
-        }
-        run.outputs.advance();
-        let value = if t_out == span.t_new {
-            dense.y_new
-        } else {
-            dense.at((t_out - span.t_new) / span.h())
-        };
-        run.emit(t_out, &value)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

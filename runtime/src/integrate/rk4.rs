@@ -5,17 +5,17 @@
 //! Ordinary Differential Equations I*, 2nd ed., Sect. II.1 ("the" Runge–Kutta
 //! method): c = (0, 1/2, 1/2, 1), a21 = a32 = 1/2, a43 = 1, b = (1, 2, 2, 1)/6.
 
-use super::fixed::Stepper;
+use super::fixed::FixedStep;
 use super::{Run, SimError, Span, State};
 use crate::{System, input::Input};
 
 /// Classic RK4, stateless.
 pub(crate) struct Rk4;
 
-impl<const N: usize> Stepper<N> for Rk4 {
+impl<const N: usize> FixedStep<N> for Rk4 {
     fn step<S, I, const M: usize>(
         &mut self,
-        run: &mut Run<'_, S, I, N>,
+        run: &mut Run<'_, S, I>,
         span: Span,
         y: &State<N>,
     ) -> Result<State<N>, SimError>

@@ -14,4 +14,12 @@ pub struct Stats {
     pub implicit_iterations: u64,
     /// Samples handed to the sink.
     pub outputs: u64,
+    /// Evaluations of the Jacobian of the first-order system (Radau IIA
+    /// only).
+    pub jacobians: u64,
+    /// LU decompositions of the iteration matrices (Radau IIA only; a real
+    /// and a complex one counted together, as `radau5.f`'s `NDEC`).
+    pub lu_decompositions: u64,
+    /// Events located (see [`stepper`](super::stepper)).
+    pub events: u64,
 }
