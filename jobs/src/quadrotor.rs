@@ -118,7 +118,7 @@ pub fn run(s: &Quadrotor) -> Result<Move, Error> {
     let input = |t: f64, q: &SVector<f64, 8>, v: &SVector<f64, 8>| thrusts(s, t, q, v);
     let mut samples = Vec::new();
     let z = SVector::<f64, 8>::zeros();
-    let stats = solver.solve(s, &input, z, z, |x| {
+    let stats = solver.solve(s, &input, z, z, |x: &Sample<8>| {
         samples.push(*x);
         Ok::<(), std::convert::Infallible>(())
     })?;

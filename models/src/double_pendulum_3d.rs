@@ -24,6 +24,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::SVector;
+use lagrangian::runtime::Sample;
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{SimError, Solver, Stats};
 use lagrangian::runtime::linearize::{ModalError, linearize};
@@ -146,7 +147,7 @@ pub fn energy_run(
         max_b: [0.0; 2],
         stats: Stats::default(),
     };
-    out.stats = solver.solve(s, &NoInput, q0, v0, |x| {
+    out.stats = solver.solve(s, &NoInput, q0, v0, |x: &Sample<4>| {
         out.max_error = out.max_error.max((energy(&x.q, &x.v) - e0).abs());
         out.max_b = [
             out.max_b[0].max(x.q[1].abs()),

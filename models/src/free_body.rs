@@ -31,6 +31,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{Matrix3, Rotation3, Vector3};
+use lagrangian::runtime::Sample;
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{SimError, Solver, Stats};
 
@@ -209,7 +210,7 @@ pub fn run(
     let mut growing = true;
     // Least-squares sums of (t, ln |ω⊥|) over the growth window.
     let (mut n, mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    out.stats = solver.solve(body, &NoInput, q0, v0, |x| {
+    out.stats = solver.solve(body, &NoInput, q0, v0, |x: &Sample<3>| {
         let w = body_omega(&x.q, &x.v);
         let dl = (body.space_momentum(&x.q, &x.v) - l0).norm() / l0.norm();
         out.momentum_drift = out.momentum_drift.max(dl);

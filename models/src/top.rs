@@ -19,6 +19,7 @@
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SVector, Vector3};
+use lagrangian::runtime::Sample;
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{SimError, Solver, Stats};
 
@@ -160,7 +161,7 @@ pub fn run(
     // Zero crossings of θ̇, linearly interpolated between samples.
     let mut previous: Option<(f64, f64)> = None;
     let mut crossings: Vec<f64> = Vec::new();
-    let stats = solver.solve(top, &NoInput, q0, v0, |x| {
+    let stats = solver.solve(top, &NoInput, q0, v0, |x: &Sample<3>| {
         let c = conserved(&x.q, &x.v);
         for k in 0..3 {
             drift[k] = drift[k].max(((c[k] - c0[k]) / c0[k]).abs());
