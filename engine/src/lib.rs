@@ -14,6 +14,7 @@
 //!   tokens to a model to generated code.
 #![warn(missing_docs)]
 
+pub mod constraint;
 pub mod diff;
 pub mod emit;
 pub mod expand;

@@ -10,6 +10,8 @@
 //! potential = <expr>,            // default 0
 //! power = <expr> | forces = [<expr>, ...],
 //! dissipation = <expr>,          // Rayleigh function D(q, q̇)
+//! constraints = [<expr>, ...],   // holonomic constraints φ(t, q) = 0
+//! velocity_constraints = [<expr>, ...], // A(t, q) q̇ + b(t, q) = 0
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
 //! node_budget = 5000000,         // most expression nodes the derivation may create
 //! emit_budget = 8000000,         // most operations and entries the generated code may hold
@@ -95,6 +97,8 @@ mod kw {
     syn::custom_keyword!(power);
     syn::custom_keyword!(forces);
     syn::custom_keyword!(dissipation);
+    syn::custom_keyword!(constraints);
+    syn::custom_keyword!(velocity_constraints);
     syn::custom_keyword!(node_budget);
     syn::custom_keyword!(emit_budget);
     syn::custom_keyword!(jacobians);
@@ -196,6 +200,11 @@ pub struct Attr {
     pub forces: Option<Decl>,
     /// `dissipation = ...`.
     pub dissipation: Option<Decl>,
+    /// `constraints = [...]`: holonomic constraints φ(t, q) = 0.
+    pub constraints: Option<Decl>,
+    /// `velocity_constraints = [...]`: constraints linear in the velocities,
+    /// A(t, q) q̇ + b(t, q) = 0 (nonholonomic ones included).
+    pub velocity_constraints: Option<Decl>,
     /// `crate = path`.
     pub krate: Option<syn::Path>,
     /// `node_budget = <integer>`: the most expression nodes the derivation
@@ -295,6 +304,19 @@ impl Parse for Attr {
                 let k: kw::dissipation = input.parse()?;
                 let d = decl(input, k.span)?;
                 set_once(&mut attr.dissipation, d, k.span, "dissipation")?;
+            } else if look.peek(kw::constraints) {
+                let k: kw::constraints = input.parse()?;
+                let d = decl(input, k.span)?;
+                set_once(&mut attr.constraints, d, k.span, "constraints")?;
+            } else if look.peek(kw::velocity_constraints) {
+                let k: kw::velocity_constraints = input.parse()?;
+                let d = decl(input, k.span)?;
+                set_once(
+                    &mut attr.velocity_constraints,
+                    d,
+                    k.span,
+                    "velocity_constraints",
+                )?;
             } else if look.peek(Token![crate]) {
                 let k: Token![crate] = input.parse()?;
                 input.parse::<Token![=]>()?;

@@ -8,6 +8,9 @@
 //!   `brick-rod.md`, and [`NewtonEuler`](brick_rod::NewtonEuler)), with the
 //!   damped and burning variants;
 //! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
+//! - [`linkages`]: closed chains declared with `constraints = [...]` (a
+//!   Cartesian pendulum, a slider-crank, a four-bar) and the independent
+//!   models they are checked against;
 //! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
 //!   the examples of the same names, with the runs they print.
 //!
@@ -19,4 +22,5 @@ pub mod brick_rod;
 pub mod cart_pole;
 pub mod double_pendulum;
 pub mod elastic_pendulum;
+pub mod linkages;
 pub mod n_pendulum;

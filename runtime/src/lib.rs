@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod constraint;
 pub mod csv;
 pub mod input;
 pub mod integrate;

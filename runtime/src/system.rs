@@ -16,6 +16,23 @@ pub enum MassMatrixError {
     /// The mass matrix or the forcing contains NaN or an infinity.
     #[error("mass matrix or forcing is not finite")]
     NonFinite,
+    /// A constrained system's constraint Jacobian J = [Φ_q; A] lost rank
+    /// (a linkage at a toggle point, or dependent constraints): row `row`
+    /// of J is, to within the rank tolerance of
+    /// [`crate::constraint::RANK_TOLERANCE`], a combination of the rows
+    /// before it, so the multipliers are not determined.
+    #[error(
+        "the constraint Jacobian lost rank: constraint {row} depends on the ones before it \
+         (relative pivot {pivot:e})"
+    )]
+    ConstraintRankDeficient {
+        /// The first dependent constraint row.
+        row: usize,
+        /// Its pivot in the Cholesky factorization of J M⁻¹ Jᵀ over its
+        /// diagonal entry (1 for a row orthogonal to the others, 0 for a
+        /// dependent one).
+        pivot: f64,
+    },
 }
 
 /// A mechanical system with `N` generalized coordinates and `M` inputs,

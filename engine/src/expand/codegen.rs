@@ -75,15 +75,18 @@ impl Derived {
     fn items(&self) -> TokenStream {
         let m = &self.model;
         let name = &m.name;
-        let sigs = Signatures::new(&m.krate, m.coords.len(), m.inputs.len());
+        let nc = self.constraints.as_ref().map_or(0, |c| c.residual.len());
+        let sigs = Signatures::new(&m.krate, m.coords.len(), m.inputs.len()).with_constraints(nc);
         let coords = Model::strings(&m.coords);
         let inputs = Model::strings(&m.inputs);
         let programs = self.mass_and_forcing_programs();
         let plan = self.solve_plan();
         let derived = self.jacobians.is_some();
+        let constrained = self.constraints.is_some();
         let methods = METHODS
             .iter()
             .filter(|method| derived || !method.only_with_jacobians)
+            .filter(|method| constrained || !method.only_with_constraints)
             .map(|method| match method.body {
                 Body::Program(cut) => {
                     let doc = self.with_equations(method);
@@ -150,6 +153,7 @@ impl Derived {
             },
             entry_text_methods(name),
         );
+        let constrained_impl = self.constrained_impl(&sigs);
         let Signatures { nl, kl, .. } = &sigs;
         quote! {
             impl #name {
@@ -160,6 +164,7 @@ impl Derived {
                 #(#methods)*
             }
             #trait_impl
+            #constrained_impl
         }
     }
 
@@ -340,6 +345,21 @@ impl Derived {
                     #na::SVector::<f64, #nl>::from_array_storage(#fs),
                 ))
             }
+            Returns::ConstraintVector => {
+                let s = columns(&outs, outs.len());
+                let cl = &sigs.cl;
+                quote!(#na::SVector::<f64, #cl>::from_array_storage(#s))
+            }
+            Returns::ConstraintMatrix => {
+                let cl = &sigs.cl;
+                let rows = outs.len() / n.max(1);
+                let s = if rows == 0 {
+                    quote!(#na::ArrayStorage([[]; #nl]))
+                } else {
+                    columns(&outs, rows)
+                };
+                quote!(#na::SMatrix::<f64, #cl, #nl>::from_array_storage(#s))
+            }
             Returns::Jacobians => unreachable!("`jacobians` is composed, not rendered"),
         };
         let ret = sigs.returns(method.returns);
@@ -352,6 +372,50 @@ impl Derived {
             pub fn #fname(&self, #params) -> #ret {
                 #stmts
                 #value
+            }
+        }
+    }
+}
+
+impl Derived {
+    /// With constraints: the constants `CONSTRAINTS` (each constraint as
+    /// text) and `HOLONOMIC`, and `impl Constrained<N, K, C>` forwarding to
+    /// the inherent constraint methods; nothing without constraints.
+    fn constrained_impl(&self, sigs: &Signatures) -> TokenStream {
+        let Some(c) = &self.constraints else {
+            return TokenStream::new();
+        };
+        let name = &self.model.name;
+        let Signatures {
+            krate, nl, kl, cl, ..
+        } = sigs;
+        let texts = self.constraint_texts();
+        let h = lit(c.holonomic);
+        let methods = METHODS.iter().filter(|m| m.only_with_constraints).map(|m| {
+            let fname = format_ident!("{}", m.name);
+            let params = sigs.params(m.args, Side::Trait, true, Ident::clone);
+            let ret = sigs.returns(m.returns);
+            let call = sigs.call(Some(quote!(self)), m.args);
+            quote! {
+                #[inline]
+                fn #fname(&self, #params) -> #ret {
+                    #name::#fname(#call)
+                }
+            }
+        });
+        quote! {
+            impl #name {
+                /// Each constraint as text, holonomic ones (`phi[i] = 0`) first, then
+                /// velocity ones (`psi[i] = A q̇ + b = 0`), in the notation of `EQUATIONS`.
+                pub const CONSTRAINTS: [&'static str; #cl] = [#(#texts),*];
+                /// How many of the constraints (the first rows) are holonomic.
+                pub const HOLONOMIC: usize = #h;
+            }
+            #[automatically_derived]
+            impl #krate::__private::Constrained<#nl, #kl, #cl> for #name {
+                const CONSTRAINTS: [&'static str; #cl] = #name::CONSTRAINTS;
+                const HOLONOMIC: usize = #h;
+                #(#methods)*
             }
         }
     }

@@ -13,6 +13,7 @@ use super::fallback::stub;
 use super::messages::{Which, derive_error_message, unused_inputs};
 use super::methods::{Body, Cut, METHODS};
 use super::model::{Elem, Errors, Model};
+use crate::constraint::{self, ConstraintDecl, ConstraintEquations, ConstraintError};
 use crate::diff::Differentiator;
 use crate::emit::Program;
 use crate::expr::{Graph, Id, Node, Sym};
@@ -42,6 +43,8 @@ pub struct Derived {
     /// ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization, when the
     /// attribute asks for them (`jacobians`).
     pub jacobians: Option<Jacobians>,
+    /// φ, J, c and γ of the declared constraints, when there are any.
+    pub constraints: Option<ConstraintEquations>,
 }
 
 impl Derived {
@@ -173,6 +176,30 @@ impl Derived {
                 }
             },
         };
+        let mut list = |decl: &Option<Decl>, key: &str| -> Vec<Id> {
+            let Some(decl) = decl else {
+                return Vec::new();
+            };
+            match low.lower(&decl.expr) {
+                Ok(Value::Vector(v)) => v,
+                Ok(Value::Scalar(s)) => vec![s],
+                Ok(Value::Array(_) | Value::Matrix(_)) => {
+                    errors.push(syn::Error::new_spanned(
+                        &decl.expr,
+                        format!("`{key}` must be a list of scalars `[c1, c2, ...]`"),
+                    ));
+                    Vec::new()
+                }
+                Err(e) => {
+                    errors.push(e);
+                    Vec::new()
+                }
+            }
+        };
+        let constraint_decl = ConstraintDecl {
+            holonomic: list(&attr.constraints, "constraints"),
+            velocity: list(&attr.velocity_constraints, "velocity_constraints"),
+        };
         if let Some(e) = errors.0.take() {
             return Err(Failure {
                 error: e,
@@ -220,6 +247,17 @@ impl Derived {
                 stub: stub_of(&model),
             });
         }
+        let constraints = if attr.constraints.is_none() && attr.velocity_constraints.is_none() {
+            None
+        } else {
+            let n = model.coords.len();
+            let c = constraint::derive(&mut graph, &mut d, n, &constraint_decl)
+                .map_err(|e| Failure {
+                    error: constraint_error(&attr, coordinates_span, &e),
+                    stub: stub_of(&model),
+                })?;
+            Some(c)
+        };
         let jacobians = attr.jacobians.map(|_| {
             let j = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
             if graph.over_budget() {
@@ -248,6 +286,7 @@ impl Derived {
             graph,
             equations,
             jacobians,
+            constraints,
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {
@@ -300,9 +339,11 @@ impl Derived {
     pub fn programs(&self) -> Vec<(&'static str, Program)> {
         let mf = self.mass_and_forcing_programs();
         let derived = self.jacobians.is_some();
+        let constrained = self.constraints.is_some();
         METHODS
             .iter()
             .filter(|m| derived || !m.only_with_jacobians)
+            .filter(|m| constrained || !m.only_with_constraints)
             .filter_map(|m| match m.body {
                 Body::Program(cut) => Some((m.name, mf.cut(self, cut))),
                 Body::Accelerations => Some(("accelerations (M and f)", mf.cut(self, Cut::Solve))),
@@ -336,6 +377,21 @@ impl Derived {
                 jac.mass_q.iter().flat_map(|m| col_major(m, n)).collect()
             }
             (Cut::ForcingJacobians | Cut::MassDerivatives, None) => Vec::new(),
+            (
+                Cut::ConstraintResidual
+                | Cut::ConstraintJacobian
+                | Cut::ConstraintBias
+                | Cut::ConstraintGamma,
+                _,
+            ) => match &self.constraints {
+                None => Vec::new(),
+                Some(c) => match cut {
+                    Cut::ConstraintResidual => c.residual.clone(),
+                    Cut::ConstraintBias => c.bias.clone(),
+                    Cut::ConstraintGamma => c.gamma.clone(),
+                    _ => col_major(&c.jacobian, n),
+                },
+            },
             (Cut::Mass | Cut::Forcing | Cut::MassAndForcing | Cut::Solve, _) => {
                 let mut roots = self.mass_roots();
                 roots.extend(&eq.forcing);
@@ -373,7 +429,110 @@ impl MassForcingPrograms {
             | Cut::Forces
             | Cut::Momenta
             | Cut::ForcingJacobians
-            | Cut::MassDerivatives => Program::optimized(&d.graph, &d.roots(cut)),
+            | Cut::MassDerivatives
+            | Cut::ConstraintResidual
+            | Cut::ConstraintJacobian
+            | Cut::ConstraintBias
+            | Cut::ConstraintGamma => Program::optimized(&d.graph, &d.roots(cut)),
+        }
+    }
+}
+
+/// The element `row` of a list declaration, or the whole declaration when
+/// it is not written as `[...]`.
+fn element(decl: &Decl, row: usize) -> &syn::Expr {
+    match &decl.expr {
+        syn::Expr::Array(a) => a.elems.iter().nth(row).unwrap_or(&decl.expr),
+        e => e,
+    }
+}
+
+/// A constraint error at the constraint it is about.
+fn constraint_error(attr: &Attr, coordinates: Span, e: &ConstraintError) -> syn::Error {
+    let at = |holonomic: bool, row: usize, msg: String| {
+        let decl = if holonomic {
+            &attr.constraints
+        } else {
+            &attr.velocity_constraints
+        };
+        match decl {
+            Some(d) => syn::Error::new_spanned(element(d, row), msg),
+            None => syn::Error::new(Span::call_site(), msg),
+        }
+    };
+    let list = |holonomic: bool| {
+        if holonomic {
+            "constraints"
+        } else {
+            "velocity_constraints"
+        }
+    };
+    match *e {
+        ConstraintError::HolonomicDependsOn { row, what } => at(
+            true,
+            row,
+            format!(
+                "a holonomic constraint φ(t, q) = 0 cannot depend on {what}; a constraint on the \
+                 velocities, linear in them, belongs in `velocity_constraints = [...]`"
+            ),
+        ),
+        ConstraintError::VelocityNotLinear { row, coordinate } => at(
+            false,
+            row,
+            format!(
+                "a velocity constraint must be linear in the velocities, A(t, q) q̇ + b(t, q) = 0, \
+                 but its derivative by the velocity of coordinate {coordinate} still depends on \
+                 the velocities"
+            ),
+        ),
+        ConstraintError::VelocityDependsOnInput { row } => at(
+            false,
+            row,
+            "a velocity constraint cannot depend on an input".into(),
+        ),
+        ConstraintError::Empty { holonomic, row } => at(
+            holonomic,
+            row,
+            format!(
+                "this constraint does not depend on the {}, so it constrains nothing",
+                if holonomic { "coordinates" } else { "velocities" }
+            ),
+        ),
+        ConstraintError::Duplicate {
+            holonomic,
+            first,
+            row,
+        } => at(
+            holonomic,
+            row,
+            format!(
+                "this constraint has the same Jacobian as an earlier one (row {first} of `{}`): \
+                 the two are not independent",
+                list(holonomic)
+            ),
+        ),
+        ConstraintError::NoConstraints => {
+            let decl = attr.constraints.as_ref().or(attr.velocity_constraints.as_ref());
+            let msg = "the constraint list is empty: declare at least one constraint, or none \
+                       of `constraints` and `velocity_constraints`";
+            match decl {
+                Some(d) => syn::Error::new_spanned(&d.expr, msg),
+                None => syn::Error::new(coordinates, msg),
+            }
+        }
+        ConstraintError::TooMany {
+            constraints,
+            coordinates: n,
+        } => {
+            let decl = attr.velocity_constraints.as_ref().or(attr.constraints.as_ref());
+            let msg = format!(
+                "{constraints} constraints on {n} coordinates: at most {n} independent \
+                 constraints can hold"
+            );
+            match decl {
+                Some(d) => syn::Error::new_spanned(&d.expr, msg),
+                None => syn::Error::new(coordinates, msg),
+            }
         }
     }
 }

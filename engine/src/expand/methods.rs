@@ -35,6 +35,10 @@ pub(super) enum Returns {
     MatrixArray,
     /// The runtime's `Jacobians<N, K>`.
     Jacobians,
+    /// `SVector<f64, C>`, one entry per constraint.
+    ConstraintVector,
+    /// `SMatrix<f64, C, N>`, one row per constraint.
+    ConstraintMatrix,
 }
 
 /// Which straight-line program a method is cut from.
@@ -61,6 +65,14 @@ pub(super) enum Cut {
     ForcingJacobians,
     /// ∂M/∂q_k, each column by column (with `jacobians`).
     MassDerivatives,
+    /// φ, 0 in the velocity rows (with constraints).
+    ConstraintResidual,
+    /// J = [Φ_q; A], column by column (with constraints).
+    ConstraintJacobian,
+    /// c = [φ_t; b] (with constraints).
+    ConstraintBias,
+    /// γ with J q̈ = γ (with constraints).
+    ConstraintGamma,
 }
 
 /// How a method's body is produced.
@@ -109,6 +121,9 @@ pub(super) struct Method {
     pub forward: Forward,
     /// Emitted only when the attribute asks for `jacobians`.
     pub only_with_jacobians: bool,
+    /// Emitted only when the attribute declares `constraints` or
+    /// `velocity_constraints` (and forwarded by `impl Constrained`).
+    pub only_with_constraints: bool,
 }
 
 /// Every generated method, in the order they are emitted.
@@ -123,6 +138,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Mass),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "forcing",
@@ -134,6 +150,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Forcing),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "mass_matrix_and_forcing",
@@ -145,6 +162,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::MassAndForcing),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "kinetic_energy",
@@ -156,6 +174,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Kinetic),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "potential_energy",
@@ -167,6 +186,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Potential),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "generalized_forces",
@@ -178,6 +198,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Forces),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "momenta",
@@ -189,6 +210,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::Momenta),
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "accelerations",
@@ -203,6 +225,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Accelerations,
         forward: Forward::Always,
         only_with_jacobians: false,
+        only_with_constraints: false,
     },
     Method {
         name: "forcing_jacobians",
@@ -214,6 +237,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::ForcingJacobians),
         forward: Forward::Never,
         only_with_jacobians: true,
+        only_with_constraints: false,
     },
     Method {
         name: "mass_matrix_derivatives",
@@ -225,6 +249,7 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Program(Cut::MassDerivatives),
         forward: Forward::Never,
         only_with_jacobians: true,
+        only_with_constraints: false,
     },
     Method {
         name: "jacobians",
@@ -238,6 +263,60 @@ pub(super) const METHODS: &[Method] = &[
         body: Body::Jacobians,
         forward: Forward::WhenDerived,
         only_with_jacobians: false,
+        only_with_constraints: false,
+    },
+    Method {
+        name: "constraint_residual",
+        doc: "The constraint residuals: φ(t, q) for the holonomic constraints (the first\n\
+              `HOLONOMIC` rows), 0 for the velocity constraints, which have no position\n\
+              level.",
+        equations: &["phi["],
+        fallback_doc: "",
+        args: Args::Positions,
+        returns: Returns::ConstraintVector,
+        body: Body::Program(Cut::ConstraintResidual),
+        forward: Forward::Never,
+        only_with_jacobians: false,
+        only_with_constraints: true,
+    },
+    Method {
+        name: "constraint_jacobian",
+        doc: "The constraint Jacobian J(t, q) = [Φ_q; A], one row per constraint, so that\n\
+              the velocity-level constraints read J q̇ + c = 0.",
+        equations: &[],
+        fallback_doc: "",
+        args: Args::Positions,
+        returns: Returns::ConstraintMatrix,
+        body: Body::Program(Cut::ConstraintJacobian),
+        forward: Forward::Never,
+        only_with_jacobians: false,
+        only_with_constraints: true,
+    },
+    Method {
+        name: "constraint_bias",
+        doc: "The velocity-level term c(t, q) = [φ_t; b] of J q̇ + c = 0 (zero for\n\
+              scleronomic holonomic constraints).",
+        equations: &[],
+        fallback_doc: "",
+        args: Args::Positions,
+        returns: Returns::ConstraintVector,
+        body: Body::Program(Cut::ConstraintBias),
+        forward: Forward::Never,
+        only_with_jacobians: false,
+        only_with_constraints: true,
+    },
+    Method {
+        name: "constraint_gamma",
+        doc: "The right-hand side γ(t, q, q̇) = −D_{t,q}(J q̇ + c) of the acceleration-level\n\
+              constraints J q̈ = γ, derived symbolically.",
+        equations: &[],
+        fallback_doc: "",
+        args: Args::Velocities,
+        returns: Returns::ConstraintVector,
+        body: Body::Program(Cut::ConstraintGamma),
+        forward: Forward::Never,
+        only_with_jacobians: false,
+        only_with_constraints: true,
     },
 ];
 

@@ -46,6 +46,8 @@ pub(super) struct Signatures {
     pub kl: Literal,
     /// K > 0.
     pub inputs: bool,
+    /// C, the number of constraints (0 without any).
+    pub cl: Literal,
 }
 
 /// Where a method is: in the inherent impl or in `impl System`.
@@ -68,7 +70,14 @@ impl Signatures {
             nl: lit(n),
             kl: lit(k),
             inputs: k > 0,
+            cl: lit(0),
         }
+    }
+
+    /// The same, for a system with `c` constraints.
+    pub(super) fn with_constraints(mut self, c: usize) -> Self {
+        self.cl = lit(c);
+        self
     }
 
     /// The arguments `args` names, in order, as the method takes them on
@@ -141,7 +150,12 @@ impl Signatures {
     /// The return type of a method.
     pub(super) fn returns(&self, r: Returns) -> TokenStream {
         let Signatures {
-            na, krate, nl, kl, ..
+            na,
+            krate,
+            nl,
+            kl,
+            cl,
+            ..
         } = self;
         let vector = quote!(#na::SVector<f64, #nl>);
         let matrix = quote!(#na::SMatrix<f64, #nl, #nl>);
@@ -158,6 +172,8 @@ impl Signatures {
             }
             Returns::MatrixArray => quote!([#matrix; #nl]),
             Returns::Jacobians => quote!(#krate::__private::Jacobians<#nl, #kl>),
+            Returns::ConstraintVector => quote!(#na::SVector<f64, #cl>),
+            Returns::ConstraintMatrix => quote!(#na::SMatrix<f64, #cl, #nl>),
         }
     }
 

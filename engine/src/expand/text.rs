@@ -16,6 +16,10 @@ enum Label {
     Force(usize),
     Mass(usize, usize),
     Forcing(usize),
+    /// A holonomic constraint φᵢ = 0 (row i of the stack).
+    Holonomic(usize),
+    /// A velocity constraint ψᵢ = Aᵢ q̇ + bᵢ = 0 (row i of the stack).
+    Velocity(usize),
 }
 
 impl Label {
@@ -32,6 +36,10 @@ impl Label {
             (Label::Mass(i, j), Style::Latex) if n < 10 => format!("M_{{{}{}}}", i + 1, j + 1),
             (Label::Mass(i, j), Style::Latex) => format!("M_{{{},{}}}", i + 1, j + 1),
             (Label::Forcing(i), Style::Latex) => format!("f_{{{}}}", i + 1),
+            (Label::Holonomic(i), Style::Text) => format!("phi[{i}]"),
+            (Label::Velocity(i), Style::Text) => format!("psi[{i}]"),
+            (Label::Holonomic(i), Style::Latex) => format!("\\phi_{{{}}}", i + 1),
+            (Label::Velocity(i), Style::Latex) => format!("\\psi_{{{}}}", i + 1),
         }
     }
 }
@@ -63,7 +71,8 @@ impl Derived {
     }
 
     /// The lines of `EQUATIONS` in order: T, V, Q, the upper triangle of M,
-    /// and f.
+    /// f, and the constraints (φᵢ for holonomic rows, ψᵢ = Aᵢ q̇ + bᵢ for
+    /// velocity rows, each `= 0`), if any.
     fn labelled(&self) -> Vec<(Label, Id)> {
         let eq = &self.equations;
         let n = eq.forcing.len();
@@ -76,6 +85,15 @@ impl Derived {
             lines.extend((i..n).map(|j| (Label::Mass(i, j), eq.mass[i][j])));
         }
         lines.extend((0..n).map(|i| (Label::Forcing(i), eq.forcing[i])));
+        if let Some(c) = &self.constraints {
+            for (i, &w) in c.velocity_level.iter().enumerate() {
+                lines.push(if i < c.holonomic {
+                    (Label::Holonomic(i), c.residual[i])
+                } else {
+                    (Label::Velocity(i), w)
+                });
+            }
+        }
         lines
     }
 
@@ -102,6 +120,21 @@ impl Derived {
             .map(|row| row.iter().map(|&id| sheet.entry(id)).collect())
             .collect();
         (mass, eq.forcing.iter().map(|&id| sheet.entry(id)).collect())
+    }
+
+    /// Each constraint on its own, as `EQUATIONS` prints it: `phi[0] = …`,
+    /// `psi[2] = …` (each `= 0`), with the shared names it uses defined after it.
+    pub fn constraint_texts(&self) -> Vec<String> {
+        let owned = self.owned_names();
+        let names = owned.names();
+        let shared = self.shared_names();
+        let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
+        let n = self.equations.forcing.len();
+        self.labelled()
+            .into_iter()
+            .filter(|(l, _)| matches!(l, Label::Holonomic(_) | Label::Velocity(_)))
+            .map(|(l, id)| format!("{} = {}", l.write(Style::Text, n), sheet.entry(id)))
+            .collect()
     }
 
     /// The equations as text (`style = Text`) or LaTeX (an `aligned`

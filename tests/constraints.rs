@@ -1,0 +1,404 @@
+//! Constrained systems (`constraints = [...]`): each against an independent
+//! model (the same pendulum in its angle, the slider-crank reduced to one
+//! coordinate by hand, the four-bar by Newton–Euler with pin forces), the
+//! drift-free integration, the energy balance, and the errors (a rank-
+//! deficient J, an unassemblable start, a projection that does not
+//! converge).
+
+mod support;
+
+use lagrangian::nalgebra::{SVector, Vector1, Vector2, Vector3};
+use lagrangian::runtime::MassMatrixError;
+use lagrangian::runtime::constraint::{
+    AssemblyError, Constrained, ConstrainedRunError, ConstrainedSystem, Projection,
+    ProjectionError, RunSettings, assemble, project, solve_projected, write_csv,
+};
+use lagrangian::runtime::input::NoInput;
+use lagrangian::runtime::integrate::{Method, Solver};
+use lagrangian::runtime::System;
+use lagrangian_models::linkages::{
+    AnglePendulum, CartesianPendulum, FourBar, ReducedSliderCrank, SliderCrank,
+    four_bar_newton_euler,
+};
+use support::SplitMix64;
+
+const PENDULUM: CartesianPendulum = CartesianPendulum {
+    m: 0.7,
+    l: 1.3,
+    g: 9.81,
+};
+
+/// γ = −D_{t,q}(J q̇ + c) against central differences of J q̇ + c along the
+/// motion, (w(q + h q̇) − w(q − h q̇)) / 2h = −γ for any state: truncation
+/// O(h²) ≈ 1e-10 and rounding ε/h ≈ 1e-11 at h = 1e-5 with entries of order
+/// 1-10, so 1e-8 relative.
+#[test]
+fn gamma_is_the_time_derivative_of_the_velocity_constraints() {
+    let p = FourBar::default();
+    let mut rng = SplitMix64(16);
+    for _ in 0..20 {
+        let q: Vector3<f64> = rng.vector(-3.0, 3.0);
+        let v: Vector3<f64> = rng.vector(-2.0, 2.0);
+        let h = 1e-5;
+        let w = |q: &Vector3<f64>| p.velocity_residual(0.0, q, &v);
+        let fd = (w(&(q + h * v)) - w(&(q - h * v))) / (2.0 * h);
+        let gamma = p.constraint_gamma(0.0, &q, &v);
+        let scale = 1.0 + gamma.amax();
+        assert!((fd + gamma).amax() < 1e-8 * scale, "{fd} vs −{gamma}");
+    }
+}
+
+/// The constrained q̈ and λ of the four-bar against the Newton–Euler solve
+/// of the three bars with their pin forces, at random assembled states: the
+/// accelerations agree, and λ = −F_D (the loop is closed at D, so
+/// Q_c = Φ_qᵀ F_D = −Φ_qᵀ λ). Both are linear solves of the same physics
+/// (an 11 × 11 LU against the Schur complement): they differ by rounding,
+/// amplified by the condition of the systems (about 1e3 here), so 1e-10
+/// relative.
+#[test]
+fn four_bar_reactions_match_newton_euler() {
+    let p = FourBar::default();
+    let mut rng = SplitMix64(4);
+    for _ in 0..25 {
+        let th1 = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+        let guess = Vector3::new(th1, 0.5, -1.8);
+        let vg = Vector3::new(rng.uniform(-3.0, 3.0), 0.0, 0.0);
+        let (q, v) = assemble(&p, 0.0, &guess, &vg, &[0], 1e-13).unwrap();
+        assert!(p.constraint_residual(0.0, &q).amax() < 1e-13);
+        assert!(p.velocity_residual(0.0, &q, &v).amax() < 1e-12);
+        let torque = rng.uniform(-5.0, 5.0);
+        let m = p
+            .constrained_motion(0.0, &q, &v, &Vector1::new(torque))
+            .unwrap();
+        let (acc, fd) = four_bar_newton_euler(&p, &q, &v, torque).unwrap();
+        let scale = 1.0 + acc.amax();
+        assert!(
+            (m.accelerations - acc).amax() < 1e-10 * scale,
+            "q̈ {} vs Newton–Euler {acc}",
+            m.accelerations
+        );
+        let fscale = 1.0 + fd[0].abs().max(fd[1].abs());
+        for k in 0..2 {
+            assert!(
+                (m.multipliers[k] + fd[k]).abs() < 1e-10 * fscale,
+                "λ {} vs −F_D {fd:?}",
+                m.multipliers
+            );
+        }
+        // The generalized reaction forces are the pin force's.
+        let j = p.constraint_jacobian(0.0, &q);
+        let qc = j.transpose() * Vector2::new(fd[0], fd[1]);
+        assert!((m.reactions - qc).amax() < 1e-10 * fscale * 10.0);
+    }
+}
+
+/// 100 s of the four-bar driven by a speed-regulated crank motor
+/// τ = k (ω₀ − θ̇₁) (k = 50 N·m·s, ω₀ = 3 rad/s): after every projection |φ| < 1e-10 (the issue's
+/// figure; the projection's tolerance is 1e-13), |J q̇ + c| likewise, and the
+/// energy balance E − E₀ − W stays at the integrator's error (the
+/// constraints do no work): below 1e-6 J on energies of order 100 J at
+/// rtol 1e-10.
+#[test]
+fn four_bar_runs_100_s_without_drift() {
+    let p = FourBar::default();
+    let motor = |_t: f64, _q: &Vector3<f64>, v: &Vector3<f64>| Vector1::new(50.0 * (3.0 - v[0]));
+    let (q0, v0) = assemble(
+        &p,
+        0.0,
+        &Vector3::new(0.0, 0.5, -1.8),
+        &Vector3::new(1.0, 0.0, 0.0),
+        &[0],
+        1e-13,
+    )
+    .unwrap();
+    let settings = RunSettings {
+        method: Method::dopri5(1e-10, 1e-12),
+        t0: 0.0,
+        t_end: 100.0,
+        segment: 0.05,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&p, &motor, q0, v0, &settings).unwrap();
+    assert_eq!(run.rows.len(), 2001);
+    let phi = run.max_of(|r| r.position_residual);
+    let vel = run.max_of(|r| r.velocity_residual);
+    let drift = run.max_of(|r| r.drift);
+    let balance = run.max_of(|r| r.energy_balance.abs());
+    assert!(phi < 1e-10, "max |φ| = {phi:e}");
+    assert!(vel < 1e-10, "max |J q̇ + c| = {vel:e}");
+    // The projection is needed: the integrator alone drifts (but only by
+    // its tolerance's order within a segment).
+    assert!(drift > 0.0 && drift < 1e-6, "drift per segment {drift:e}");
+    assert!(balance < 1e-6, "max |E − E0 − W| = {balance:e}");
+    // The motor holds the crank near 3 rad/s, so it turns ~48 times.
+    let last = run.rows.last().unwrap();
+    assert!(last.q[0] > 250.0, "crank at {} rad", last.q[0]);
+    // The rocker rocks: its angle stays in a band (Grashof crank-rocker).
+    let (lo, hi) = run.rows.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| {
+        (lo.min(r.q[2]), hi.max(r.q[2]))
+    });
+    assert!(hi - lo < std::f64::consts::PI, "rocker band {lo}..{hi}");
+}
+
+/// The Cartesian pendulum against the angle pendulum over 10 s from 1.2 rad
+/// at rest: x = l sin θ, y = −l cos θ within 1e-8 m. Both runs are DOPRI5 at
+/// rtol 1e-12; the period is about 2.5 s, so 4 periods of phase error at
+/// ~1e-11 per step leave well under 1e-8.
+#[test]
+fn cartesian_pendulum_matches_angle_pendulum() {
+    let angle = AnglePendulum {
+        m: PENDULUM.m,
+        l: PENDULUM.l,
+        g: PENDULUM.g,
+    };
+    let th0: f64 = 1.2;
+    let solver = Solver::builder()
+        .method(Method::dopri5(1e-12, 1e-14))
+        .t_span(0.0, 10.0)
+        .output_dt(0.05)
+        .build()
+        .unwrap();
+    let (reference, _) = solver
+        .solve_collect(&angle, &NoInput, Vector1::new(th0), Vector1::new(0.0))
+        .unwrap();
+    let q0 = Vector2::new(PENDULUM.l * th0.sin(), -PENDULUM.l * th0.cos());
+    let settings = RunSettings {
+        method: Method::dopri5(1e-12, 1e-14),
+        t0: 0.0,
+        t_end: 10.0,
+        segment: 0.05,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&PENDULUM, &NoInput, q0, Vector2::zeros(), &settings).unwrap();
+    assert_eq!(run.rows.len(), reference.len());
+    let mut worst: f64 = 0.0;
+    for (r, s) in run.rows.iter().zip(&reference) {
+        assert_eq!(r.t, s.t);
+        let (x, y) = (PENDULUM.l * s.q[0].sin(), -PENDULUM.l * s.q[0].cos());
+        worst = worst.max((r.q[0] - x).abs()).max((r.q[1] - y).abs());
+        // λ is the rod tension over 2l: T = 2 l λ... with the sign of
+        // φ = x² + y² − l², Q_c = −2λ (x, y) points inwards when λ > 0.
+        assert!(r.multipliers[0] > 0.0);
+    }
+    assert!(worst < 1e-8, "max position difference {worst:e} m");
+    // The rod tension, from λ: |Q_c| = 2 λ l = m (v²/l − g·(r/l)) with the
+    // bob's speed v² = 2 g l (cos θ − cos θ₀) (energy conservation): at
+    // each row, within 1e-8 N.
+    for r in &run.rows {
+        let cos = -r.q[1] / PENDULUM.l;
+        let v2 = 2.0 * PENDULUM.g * PENDULUM.l * (cos - th0.cos());
+        let tension = PENDULUM.m * (v2 / PENDULUM.l + PENDULUM.g * cos);
+        let got = 2.0 * r.multipliers[0] * PENDULUM.l;
+        assert!((got - tension).abs() < 1e-8, "tension {got} vs {tension}");
+    }
+}
+
+/// The slider-crank pushed by a piston force against the one-coordinate
+/// model written out by hand: the crank angle within 1e-9 rad over 10 s
+/// (the issue's figure). The difference is the integrators' error, not the
+/// models': it scales with the tolerance (9e-9 rad at rtol 1e-12, 1.2e-9 at
+/// 1e-13, 4e-10 at 1e-14, measured), so both run at DOPRI5 rtol 1e-14.
+#[test]
+fn slider_crank_matches_the_reduced_model() {
+    const RTOL: f64 = 1e-14;
+    let p = SliderCrank::default();
+    let th0 = 0.3;
+    let (phi0, s0) = p.closed(th0);
+    // The piston pushes while the slider moves out, and gravity loads the
+    // crank and rod.
+    let force = |t: f64| Vector1::new(-20.0 * (2.0 * t).sin());
+    let (q0, v0) = assemble(
+        &p,
+        0.0,
+        &Vector3::new(th0, phi0 + 0.05, s0 - 0.01),
+        &Vector3::new(4.0, 0.0, 0.0),
+        &[0],
+        1e-14,
+    )
+    .unwrap();
+    assert!((q0[1] - phi0).abs() < 1e-13 && (q0[2] - s0).abs() < 1e-13);
+    let reduced = ReducedSliderCrank(p);
+    let solver = Solver::builder()
+        .method(Method::dopri5(RTOL, 1e-15))
+        .t_span(0.0, 10.0)
+        .output_dt(0.02)
+        .build()
+        .unwrap();
+    let input3 = |t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| force(t);
+    let input1 = |t: f64, _q: &Vector1<f64>, _v: &Vector1<f64>| force(t);
+    let (reference, _) = solver
+        .solve_collect(&reduced, &input1, Vector1::new(th0), Vector1::new(v0[0]))
+        .unwrap();
+    let settings = RunSettings {
+        method: Method::dopri5(RTOL, 1e-15),
+        t0: 0.0,
+        t_end: 10.0,
+        segment: 0.02,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&p, &input3, q0, v0, &settings).unwrap();
+    let mut worst: f64 = 0.0;
+    for (r, s) in run.rows.iter().zip(&reference) {
+        worst = worst.max((r.q[0] - s.q[0]).abs());
+    }
+    assert!(worst < 1e-9, "crank angle differs by {worst:e} rad");
+    // It is not a trivial motion: the crank turns.
+    let last = run.rows.last().unwrap();
+    assert!((last.q[0] - th0).abs() > 1.0, "crank at {}", last.q[0]);
+    // The work of the piston force balances the energy (ideal constraints).
+    let balance = run.max_of(|r| r.energy_balance.abs());
+    assert!(balance < 1e-8, "max |E − E0 − W| = {balance:e}");
+}
+
+/// A linkage stretched straight (all three bars along the ground line) has
+/// a Jacobian of rank 1 (its x row, ∂/∂θᵢ of Σ Lᵢ cos θᵢ, vanishes): the
+/// constrained accelerations are an error naming the dependent row, never NaN, and an integration starting there fails
+/// with the time and state.
+#[test]
+fn rank_deficient_jacobian_is_an_error() {
+    let p = FourBar {
+        a: 1.0,
+        b: 2.0,
+        c: 1.5,
+        d: 4.5,
+        ..FourBar::default()
+    };
+    let q = Vector3::zeros();
+    assert!(p.constraint_residual(0.0, &q).amax() < 1e-15);
+    let e = p
+        .constrained_motion(0.0, &q, &Vector3::zeros(), &Vector1::new(1.0))
+        .unwrap_err();
+    assert!(
+        matches!(e, MassMatrixError::ConstraintRankDeficient { row: 0, .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("lost rank"), "{e}");
+    let adapter = ConstrainedSystem::<_, 2>::new(&p);
+    let solver = Solver::builder().rk4(0.01).t_span(0.0, 1.0).build().unwrap();
+    let torque = |_t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| Vector1::new(1.0);
+    let err = solver
+        .solve_collect(&adapter, &torque, q, Vector3::zeros())
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("lost rank") && text.contains("t = 0"), "{text}");
+    // The Cartesian pendulum at the pivot (x = y = 0) likewise, at row 0.
+    let e = PENDULUM
+        .constrained_motion(0.0, &Vector2::zeros(), &Vector2::zeros(), &SVector::zeros())
+        .unwrap_err();
+    assert!(matches!(e, MassMatrixError::ConstraintRankDeficient { row: 0, .. }));
+}
+
+/// A four-bar whose coupler and rocker (b + c = 2) cannot reach from the
+/// crank tip at θ₁ = π, (−1, 0), to D = (2.9, 0), 3.9 away: assembly fails
+/// and says by how much the loop stays open (3.9 − 2 = 1.9 m at best, along
+/// x).
+#[test]
+fn unassemblable_start_says_by_how_much() {
+    let p = FourBar {
+        a: 1.0,
+        b: 1.0,
+        c: 1.0,
+        d: 2.9,
+        ..FourBar::default()
+    };
+    let e = assemble(
+        &p,
+        0.0,
+        &Vector3::new(std::f64::consts::PI, 0.3, -0.3),
+        &Vector3::zeros(),
+        &[0],
+        1e-12,
+    )
+    .unwrap_err();
+    match &e {
+        AssemblyError::NotClosed { residual, worst, .. } => {
+            // Gauss–Newton reaches the least-squares point, the chain
+            // stretched towards D, to 1e-6 m.
+            assert!((residual - 1.9).abs() < 1e-6, "{e}");
+            assert_eq!(*worst, 0);
+        }
+        other => panic!("{other}"),
+    }
+    assert!(e.to_string().contains("do not close"), "{e}");
+    // A fixed index out of range is an error too.
+    let e = assemble(&p, 0.0, &Vector3::zeros(), &Vector3::zeros(), &[3], 1e-12).unwrap_err();
+    assert!(matches!(e, AssemblyError::BadIndex { index: 3, n: 3 }));
+}
+
+/// A projection allowed no iteration from a state off the constraints does
+/// not converge: an error with the time, the residual and the state.
+#[test]
+fn projection_that_does_not_converge_is_an_error() {
+    let settings = Projection {
+        position_tolerance: 1e-13,
+        max_iterations: 0,
+    };
+    let q = Vector2::new(0.5, -1.0);
+    let e = project(&PENDULUM, 2.5, &q, &Vector2::zeros(), &settings).unwrap_err();
+    match &e {
+        ProjectionError::NotConverged { t, residual, .. } => {
+            assert_eq!(*t, 2.5);
+            assert!((residual - (1.25 - 1.69f64).abs()).abs() < 1e-12);
+        }
+        other => panic!("{other}"),
+    }
+    assert!(e.to_string().contains("t = 2.5"), "{e}");
+    // With iterations, Newton converges quadratically: a handful.
+    let p = project(&PENDULUM, 0.0, &q, &Vector2::new(1.0, 1.0), &Projection::default()).unwrap();
+    assert!(p.iterations <= 6, "{} iterations", p.iterations);
+    assert!(PENDULUM.constraint_residual(0.0, &p.q).amax() < 1e-13);
+    assert!(PENDULUM.velocity_residual(0.0, &p.q, &p.v).amax() < 1e-13);
+    // And a run whose projection cannot converge stops with that error.
+    let run = solve_projected(
+        &PENDULUM,
+        &NoInput,
+        q,
+        Vector2::zeros(),
+        &RunSettings {
+            method: Method::Rk4 { dt: 0.01 },
+            t0: 0.0,
+            t_end: 1.0,
+            segment: 0.1,
+            projection: settings,
+        },
+    );
+    assert!(matches!(run, Err(ConstrainedRunError::Projection(_))));
+}
+
+/// The CSV of a constrained run: the header names the residuals, the
+/// multipliers and the reactions, and a row per output.
+#[test]
+fn csv_has_the_diagnostics() {
+    let path = support::temp_path("constraints", "csv");
+    let _cleanup = support::Cleanup(vec![path.clone()]);
+    let q0 = Vector2::new(PENDULUM.l * 0.5f64.sin(), -PENDULUM.l * 0.5f64.cos());
+    let settings = RunSettings {
+        method: Method::dopri5(1e-10, 1e-12),
+        t0: 0.0,
+        t_end: 1.0,
+        segment: 0.1,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&PENDULUM, &NoInput, q0, Vector2::zeros(), &settings).unwrap();
+    write_csv::<CartesianPendulum, 2, 0, 1>(&path, &run.rows).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,x,y,x_dot,y_dot,work,energy,energy_balance,position_residual,velocity_residual,\
+         drift,lambda[0],reaction_x,reaction_y"
+    );
+    assert_eq!(lines.count(), 11);
+}
+
+/// The generated constants: the constraints as text, the holonomic count.
+#[test]
+fn constants_describe_the_constraints() {
+    assert_eq!(FourBar::HOLONOMIC, 2);
+    assert_eq!(<FourBar as Constrained<3, 1, 2>>::CONSTRAINTS.len(), 2);
+    assert!(FourBar::CONSTRAINTS[0].starts_with("phi[0] = "));
+    assert!(CartesianPendulum::EQUATIONS.contains("phi[0] = "), "{}", CartesianPendulum::EQUATIONS);
+    // System is still implemented, unconstrained.
+    let m = <FourBar as System<3, 1>>::mass_matrix(&FourBar::default(), 0.0, &Vector3::zeros());
+    assert!(m[(0, 0)] > 0.0);
+}
