@@ -469,7 +469,8 @@ fn unknown_attribute_key() {
     assert_error(
         quote!(coordinates(x), kinetc = 0.5 * m * dt(x).powi(2)),
         "expected one of: `let`, `const`, `coordinates`, `inputs`, `kinetic`, `potential`, \
-         `power`, `forces`, `dissipation`, `crate`, `node_budget`",
+         `power`, `forces`, `dissipation`, `constraints`, `velocity_constraints`, `crate`, \
+         `node_budget`",
     );
 }
 

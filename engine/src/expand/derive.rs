@@ -253,7 +253,7 @@ impl Derived {
             let n = model.coords.len();
             let c = constraint::derive(&mut graph, &mut d, n, &constraint_decl)
                 .map_err(|e| Failure {
-                    error: constraint_error(&attr, coordinates_span, &e),
+                    error: constraint_error(&attr, coordinates_span, &Model::strings(&model.coords), &e),
                     stub: stub_of(&model),
                 })?;
             Some(c)
@@ -448,7 +448,12 @@ fn element(decl: &Decl, row: usize) -> &syn::Expr {
 }
 
 /// A constraint error at the constraint it is about.
-fn constraint_error(attr: &Attr, coordinates: Span, e: &ConstraintError) -> syn::Error {
+fn constraint_error(
+    attr: &Attr,
+    coordinates: Span,
+    names: &[String],
+    e: &ConstraintError,
+) -> syn::Error {
     let at = |holonomic: bool, row: usize, msg: String| {
         let decl = if holonomic {
             &attr.constraints
@@ -481,8 +486,8 @@ fn constraint_error(attr: &Attr, coordinates: Span, e: &ConstraintError) -> syn:
             row,
             format!(
                 "a velocity constraint must be linear in the velocities, A(t, q) q̇ + b(t, q) = 0, \
-                 but its derivative by the velocity of coordinate {coordinate} still depends on \
-                 the velocities"
+                 but its derivative by `dt({})` still depends on the velocities",
+                names.get(coordinate).map_or("?", String::as_str)
             ),
         ),
         ConstraintError::VelocityDependsOnInput { row } => at(
