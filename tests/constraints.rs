@@ -17,7 +17,7 @@ use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{Method, Solver};
 use lagrangian::runtime::System;
 use lagrangian_models::linkages::{
-    AnglePendulum, CartesianPendulum, FourBar, ReducedSliderCrank, SliderCrank,
+    AnglePendulum, CartesianPendulum, FourBar, ReducedSliderCrank, RollingDisk, SliderCrank,
     four_bar_newton_euler,
 };
 use support::SplitMix64;
@@ -401,4 +401,59 @@ fn constants_describe_the_constraints() {
     // System is still implemented, unconstrained.
     let m = <FourBar as System<3, 1>>::mass_matrix(&FourBar::default(), 0.0, &Vector3::zeros());
     assert!(m[(0, 0)] > 0.0);
+}
+
+/// The rolling disk (two nonholonomic constraints) in steady rolling on a
+/// circle of radius ρ = 0.5 m at lean −0.25 rad, with the turn rate from
+/// the closed-form Newton–Euler balance ([`RollingDisk::steady_turn`]):
+/// the constrained accelerations of lean, heading and spin vanish (to
+/// rounding: 1e-12 on accelerations whose terms are of order 10 m/s²), the
+/// contact point's is the centripetal ρ Ω², and a 10 s run keeps the lean,
+/// the turn rate and the circle within 1e-10 (measured: 2e-14 at rtol
+/// 1e-12; the margin is for the growth of errors along a motion that is
+/// only neutrally stable).
+#[test]
+fn rolling_disk_turns_steadily_at_the_closed_form_rate() {
+    let disk = RollingDisk {
+        m: 0.3,
+        r: 0.1,
+        g: 9.81,
+    };
+    let (rho, theta0) = (0.5, -0.25);
+    let (omega, spin) = disk.steady_turn(rho, theta0).unwrap();
+    let q0 = SVector::<f64, 5>::from([0.0, -rho, 0.0, theta0, 0.0]);
+    let v0 = SVector::<f64, 5>::from([rho * omega, 0.0, omega, 0.0, spin]);
+    assert!(disk.velocity_residual(0.0, &q0, &v0).amax() < 1e-15);
+    assert_eq!(RollingDisk::HOLONOMIC, 0);
+    let m = disk
+        .constrained_motion(0.0, &q0, &v0, &SVector::zeros())
+        .unwrap();
+    let a = m.accelerations;
+    assert!(a[2].abs() < 1e-12 && a[3].abs() < 1e-12 && a[4].abs() < 1e-12, "{a}");
+    assert!(a[0].abs() < 1e-12 && (a[1] - rho * omega * omega).abs() < 1e-12, "{a}");
+    // A slightly different lean is not steady at this rate: the check can
+    // fail.
+    let q1 = SVector::<f64, 5>::from([0.0, -rho, 0.0, theta0 + 0.01, 0.0]);
+    let m1 = disk
+        .constrained_motion(0.0, &q1, &v0, &SVector::zeros())
+        .unwrap();
+    assert!(m1.accelerations[3].abs() > 1e-3);
+    let settings = RunSettings {
+        method: Method::dopri5(1e-12, 1e-14),
+        t0: 0.0,
+        t_end: 10.0,
+        segment: 0.05,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&disk, &NoInput, q0, v0, &settings).unwrap();
+    for r in &run.rows {
+        let radius = (r.q[0] * r.q[0] + r.q[1] * r.q[1]).sqrt();
+        assert!((r.q[3] - theta0).abs() < 1e-10, "lean {} at t = {}", r.q[3], r.t);
+        assert!((r.v[2] - omega).abs() < 1e-10, "turn rate {} at t = {}", r.v[2], r.t);
+        assert!((radius - rho).abs() < 1e-10, "radius {radius} at t = {}", r.t);
+        assert!(r.velocity_residual < 1e-12);
+        assert!(r.energy_balance.abs() < 1e-9);
+    }
+    // It went around: Ω·10 s of heading.
+    assert!((run.rows.last().unwrap().q[2] - 10.0 * omega).abs() < 1e-6);
 }

@@ -8,7 +8,10 @@
 //!   constraints) driven by a piston force, against [`ReducedSliderCrank`],
 //!   the one-coordinate model written out by hand;
 //! - [`FourBar`] (crank-rocker, Grashof) driven by a crank torque, against
-//!   [`four_bar_newton_euler`], the pin forces solved body by body.
+//!   [`four_bar_newton_euler`], the pin forces solved body by body;
+//! - [`RollingDisk`], a coin rolling on a plane (two nonholonomic velocity
+//!   constraints), against the steady turn worked out by hand
+//!   ([`RollingDisk::steady_turn`]).
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SMatrix, SVector, Vector1, Vector3};
@@ -354,4 +357,65 @@ pub fn four_bar_newton_euler(
     }
     let x = a.lu().solve(&rhs)?;
     Some((Vector3::new(x[0], x[1], x[2]), [x[fd], x[fd + 1]]))
+}
+
+/// A thin uniform disk (a coin) of radius `r` rolling without slipping on
+/// the plane z = 0: the contact point (x, y), the heading ψ (the rolling
+/// direction t̂ = (cos ψ, sin ψ, 0)), the lean θ (a rotation about t̂; the
+/// centre is at P + r û with û = cos θ ẑ − sin θ n̂, n̂ = (−sin ψ, cos ψ, 0))
+/// and the spin about the axle â = cos θ n̂ + sin θ ẑ. The angular velocity
+/// is ω = ψ̇ ẑ + θ̇ t̂ + spiṅ â, the inertia I_a = m r²/2 about the axle and
+/// I_d = m r²/4 about a diameter. Rolling: the contact point of the disk is
+/// at rest, v_C + ω × (P − C) = 0, which reduces to Ṗ = r spiṅ t̂, two
+/// nonholonomic velocity constraints.
+#[lagrangian(
+    coordinates(x, y, psi, theta, spin),
+    let up = [0.0, 0.0, 1.0],
+    let tangent = [psi.cos(), psi.sin(), 0.0],
+    let normal = [-psi.sin(), psi.cos(), 0.0],
+    let u = theta.cos() * up - theta.sin() * normal,
+    let axle = theta.cos() * normal + theta.sin() * up,
+    let centre = [x, y, 0.0] + r * u,
+    let w = dt(psi) * up + dt(theta) * tangent + dt(spin) * axle,
+    kinetic = 0.5 * m * dt(centre).norm_squared()
+        + 0.5 * (0.25 * m * r * r * w.norm_squared() + 0.25 * m * r * r * w.dot(axle).powi(2)),
+    potential = m * g * centre[2],
+    velocity_constraints = [dt(x) - r * dt(spin) * psi.cos(), dt(y) - r * dt(spin) * psi.sin()],
+)]
+#[derive(Debug, Clone, Copy)]
+pub struct RollingDisk {
+    /// Mass (kg).
+    pub m: f64,
+    /// Radius (m).
+    pub r: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+}
+
+impl RollingDisk {
+    /// Steady rolling with the contact point on a circle of radius ρ about
+    /// the origin at lean θ (negative: leaning towards the circle's centre,
+    /// which is on the n̂ side): the turn rate Ω = ψ̇ from the Newton–Euler
+    /// balance of the disk, worked by hand. With the contact force
+    /// F = m Ω² ρ_c n̂ + m g ẑ (ρ_c = ρ + r sin θ, the centre's circle) and
+    /// the angular momentum H = I_d Ω ẑ + h_a â, h_a = I_a (spiṅ + Ω sin θ)
+    /// − I_d Ω sin θ, steady precession dH/dt = Ω ẑ × H equals the
+    /// torque −r û × F about the centre; with spiṅ = ρ Ω / r (rolling),
+    ///
+    /// ```text
+    /// Ω² = −m r g sin θ / (cos θ [I_a (ρ/r + sin θ) − I_d sin θ + m r (ρ + r sin θ)])
+    /// ```
+    ///
+    /// Returns (Ω, spiṅ), or `None` when no steady rolling exists (Ω² ≤ 0).
+    pub fn steady_turn(&self, rho: f64, theta: f64) -> Option<(f64, f64)> {
+        let RollingDisk { m, r, g } = *self;
+        let (ia, id) = (0.5 * m * r * r, 0.25 * m * r * r);
+        let (s, c) = theta.sin_cos();
+        let den = c * (ia * (rho / r + s) - id * s + m * r * (rho + r * s));
+        let omega2 = -m * r * g * s / den;
+        (omega2 > 0.0).then(|| {
+            let omega = omega2.sqrt();
+            (omega, rho * omega / r)
+        })
+    }
 }
