@@ -17,7 +17,8 @@ use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{Method, Solver};
 use lagrangian::runtime::System;
 use lagrangian_models::linkages::{
-    AnglePendulum, CartesianPendulum, FourBar, ReducedSliderCrank, RollingDisk, SliderCrank,
+    AnglePendulum, CartesianPendulum, FourBar, ParallelBrickRods, ReducedSliderCrank, RollingDisk,
+    SliderCrank,
     four_bar_newton_euler,
 };
 use support::SplitMix64;
@@ -456,4 +457,57 @@ fn rolling_disk_turns_steadily_at_the_closed_form_rate() {
     }
     // It went around: Ω·10 s of heading.
     assert!((run.rows.last().unwrap().q[2] - 10.0 * omega).abs() < 1e-6);
+}
+
+/// The brick-rod with its rods' lower ends joined by a bar (a
+/// parallelogram) from an asymmetric guess (θ₁ = 2e-3, θ₂ = 0 rad): assembly
+/// makes it symmetric, and the motion is the symmetric mode alone, whose
+/// period, measured between zero crossings of θ₁ (linear interpolation
+/// across a crossing errs by O(h³) there, since θ̈ = 0 at θ = 0), is the
+/// rigid-body closed form within 1e-6 relative; the amplitude's
+/// nonlinear correction, θ₀²/16 ≈ 6e-8, is below it. The antisymmetric mode
+/// of the free rods has a period over 1 % away, so a run that kept any of it
+/// would fail.
+#[test]
+fn parallelogram_brick_rod_keeps_only_the_symmetric_mode() {
+    let p = ParallelBrickRods::from(lagrangian_models::brick_rod::BrickRodParams::default());
+    let (q0, v0) = assemble(
+        &p,
+        0.0,
+        &Vector3::new(0.0, 2e-3, 0.0),
+        &Vector3::zeros(),
+        &[0, 1],
+        1e-15,
+    )
+    .unwrap();
+    assert!((q0[2] - q0[1]).abs() < 1e-15 && q0[1] == 2e-3);
+    let settings = RunSettings {
+        method: Method::dopri5(1e-12, 1e-15),
+        t0: 0.0,
+        t_end: 20.0,
+        segment: 0.002,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&p, &NoInput, q0, v0, &settings).unwrap();
+    let mut crossings = Vec::new();
+    for w in run.rows.windows(2) {
+        let (a, b) = (w[0].q[1], w[1].q[1]);
+        if a > 0.0 && b <= 0.0 || a < 0.0 && b >= 0.0 {
+            crossings.push(w[0].t + (w[1].t - w[0].t) * a / (a - b));
+        }
+        assert!((w[1].q[1] - w[1].q[2]).abs() < 1e-14);
+    }
+    let half_periods = crossings.len() - 1;
+    let period = 2.0 * (crossings[half_periods] - crossings[0]) / half_periods as f64;
+    let expected = p.symmetric_period();
+    assert!(
+        ((period - expected) / expected).abs() < 1e-6,
+        "period {period} s vs closed form {expected} s"
+    );
+    let anti = p.antisymmetric_period();
+    assert!(((anti - expected) / expected).abs() > 0.01, "{anti} vs {expected}");
+    // The symmetric mode moves the brick (its momentum balances the rods).
+    let swing = run.max_of(|r| r.q[0].abs());
+    assert!(swing > 1e-4, "brick swing {swing}");
+    assert!(run.max_of(|r| r.energy_balance.abs()) < 1e-12);
 }

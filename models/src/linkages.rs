@@ -11,7 +11,9 @@
 //!   [`four_bar_newton_euler`], the pin forces solved body by body;
 //! - [`RollingDisk`], a coin rolling on a plane (two nonholonomic velocity
 //!   constraints), against the steady turn worked out by hand
-//!   ([`RollingDisk::steady_turn`]).
+//!   ([`RollingDisk::steady_turn`]);
+//! - [`ParallelBrickRods`], the brick-rod with its rods' lower ends joined
+//!   by a bar, against the rigid-body period of its one surviving mode.
 
 use lagrangian::lagrangian;
 use lagrangian::nalgebra::{SMatrix, SVector, Vector1, Vector3};
@@ -417,5 +419,77 @@ impl RollingDisk {
             let omega = omega2.sqrt();
             (omega, rho * omega / r)
         })
+    }
+}
+
+/// The brick-rod of [`crate::brick_rod::BrickRods`] (a brick on a rail, two
+/// rods hanging from it side by side, pivots at the same x) with the rods'
+/// lower ends joined by a rigid bar: a parallelogram, in which the ends
+/// move together along x, l sin θ₁ = l sin θ₂, one holonomic constraint.
+/// Only the symmetric mode θ₁ = θ₂ survives, a compound pendulum of both
+/// rods on a free cart ([`ParallelBrickRods::symmetric_period`]).
+#[lagrangian(
+    coordinates(x, theta1, theta2),
+    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 4.0 * l],
+    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 4.0 * l],
+    let j = mr * (3.0 * r * r + l * l) / 12.0,
+    kinetic = 0.5 * mb * dt(x).powi(2)
+        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
+        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
+    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
+    constraints = [l * (theta1.sin() - theta2.sin())],
+)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParallelBrickRods {
+    /// Brick mass (kg).
+    pub mb: f64,
+    /// Brick width (m).
+    pub w: f64,
+    /// Rod length (m).
+    pub l: f64,
+    /// Rod radius (m).
+    pub r: f64,
+    /// Mass of one rod (kg).
+    pub mr: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+}
+
+impl From<crate::brick_rod::BrickRodParams> for ParallelBrickRods {
+    fn from(p: crate::brick_rod::BrickRodParams) -> Self {
+        ParallelBrickRods {
+            mb: p.mb,
+            w: p.w,
+            l: p.l,
+            r: p.r,
+            mr: p.mr,
+            g: p.g,
+        }
+    }
+}
+
+impl ParallelBrickRods {
+    /// The small-oscillation period of the symmetric mode, from the rigid
+    /// body: both rods (mass 2 mᵣ, centre at l/2, inertia 2 j about their
+    /// centres, j = mᵣ (3 r² + l²)/12) swing as one on the free brick, whose
+    /// momentum (m_b + 2 mᵣ) ẋ + mᵣ l θ̇ = 0 is conserved, so
+    ///
+    /// ```text
+    /// ω² = mᵣ g l / (mᵣ l²/2 + 2 j − (mᵣ l)² / (m_b + 2 mᵣ))
+    /// ```
+    pub fn symmetric_period(&self) -> f64 {
+        let ParallelBrickRods { mb, l, r, mr, g, .. } = *self;
+        let j = mr * (3.0 * r * r + l * l) / 12.0;
+        let inertia = mr * l * l / 2.0 + 2.0 * j - (mr * l).powi(2) / (mb + 2.0 * mr);
+        2.0 * std::f64::consts::PI / (mr * g * l / inertia).sqrt()
+    }
+
+    /// The period of the antisymmetric mode θ₁ = −θ₂ of the brick-rod
+    /// without the bar (the brick does not move): each rod a compound
+    /// pendulum, ω² = (mᵣ g l/2) / (mᵣ l²/4 + j). The bar suppresses it.
+    pub fn antisymmetric_period(&self) -> f64 {
+        let ParallelBrickRods { l, r, mr, g, .. } = *self;
+        let j = mr * (3.0 * r * r + l * l) / 12.0;
+        2.0 * std::f64::consts::PI / (mr * g * l / 2.0 / (mr * l * l / 4.0 + j)).sqrt()
     }
 }
