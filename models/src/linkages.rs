@@ -493,3 +493,90 @@ impl ParallelBrickRods {
         2.0 * std::f64::consts::PI / (mr * g * l / 2.0 / (mr * l * l / 4.0 + j)).sqrt()
     }
 }
+
+/// The four-bar as today's macro alone can declare it: the open chain of
+/// [`FourBar`] with the loop closed by a stiff spring of stiffness `k` at D
+/// (V += ½ k |φ|²), the penalty workaround that `constraints = [...]`
+/// replaces. Its error is the spring's stretch, about |λ|/k.
+#[lagrangian(
+    coordinates(th1, th2, th3),
+    inputs(torque),
+    let e1 = [th1.cos(), th1.sin()],
+    let e2 = [th2.cos(), th2.sin()],
+    let e3 = [th3.cos(), th3.sin()],
+    let a_tip = a * e1,
+    let b_tip = a_tip + b * e2,
+    let g1 = 0.5 * a_tip,
+    let g2 = a_tip + 0.5 * b * e2,
+    let g3 = b_tip + 0.5 * c * e3,
+    let gap = b_tip + c * e3 - [d, 0.0],
+    kinetic = 0.5 * m1 * dt(g1).norm_squared() + 0.5 * m2 * dt(g2).norm_squared()
+        + 0.5 * m3 * dt(g3).norm_squared()
+        + (m1 * a * a * dt(th1).powi(2) + m2 * b * b * dt(th2).powi(2)
+            + m3 * c * c * dt(th3).powi(2)) / 24.0,
+    potential = g * (m1 * g1[1] + m2 * g2[1] + m3 * g3[1]) + 0.5 * k * gap.norm_squared(),
+    forces = [torque, 0.0, 0.0],
+)]
+#[derive(Debug, Clone, Copy)]
+pub struct FourBarPenalty {
+    /// Crank length (m).
+    pub a: f64,
+    /// Coupler length (m).
+    pub b: f64,
+    /// Rocker length (m).
+    pub c: f64,
+    /// Ground length (m).
+    pub d: f64,
+    /// Crank mass (kg).
+    pub m1: f64,
+    /// Coupler mass (kg).
+    pub m2: f64,
+    /// Rocker mass (kg).
+    pub m3: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Penalty stiffness (N/m).
+    pub k: f64,
+}
+
+impl FourBarPenalty {
+    /// The four-bar `p` closed by a spring of stiffness `k`.
+    pub fn new(p: &FourBar, k: f64) -> Self {
+        FourBarPenalty {
+            a: p.a,
+            b: p.b,
+            c: p.c,
+            d: p.d,
+            m1: p.m1,
+            m2: p.m2,
+            m3: p.m3,
+            g: p.g,
+            k,
+        }
+    }
+}
+
+/// The crank motor of the four-bar runs: τ = 50 N·m·s (3 rad/s − θ̇₁), a
+/// speed-regulated drive.
+pub fn four_bar_motor<const N: usize>(
+    _t: f64,
+    _q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+) -> Vector1<f64> {
+    Vector1::new(50.0 * (3.0 - v[0]))
+}
+
+/// The four-bar's start: assembled at crank angle 0 with the crank turning
+/// at 1 rad/s (the coupler and rocker from the guess (0.5, −1.8) rad).
+pub fn four_bar_start(
+    p: &FourBar,
+) -> Result<(Vector3<f64>, Vector3<f64>), lagrangian::runtime::constraint::AssemblyError> {
+    lagrangian::runtime::constraint::assemble(
+        p,
+        0.0,
+        &Vector3::new(0.0, 0.5, -1.8),
+        &Vector3::new(1.0, 0.0, 0.0),
+        &[0],
+        1e-13,
+    )
+}
