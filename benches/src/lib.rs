@@ -20,5 +20,6 @@ pub fn brick_rod_states(n: usize) -> Vec<(Vector3<f64>, Vector3<f64>, Vector2<f6
         .collect()
 }
 
+pub mod four_bar_closed;
 pub mod npendulum_closed;
 pub mod npendulum_systems;
