@@ -9,17 +9,16 @@ mod support;
 
 use lagrangian::nalgebra::{SVector, Vector1, Vector2, Vector3};
 use lagrangian::runtime::MassMatrixError;
+use lagrangian::runtime::System;
 use lagrangian::runtime::constraint::{
     AssemblyError, Constrained, ConstrainedRunError, ConstrainedSystem, Projection,
     ProjectionError, RunSettings, assemble, project, solve_projected, write_csv,
 };
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{Method, Solver};
-use lagrangian::runtime::System;
 use lagrangian_models::linkages::{
     AnglePendulum, CartesianPendulum, FourBar, ParallelBrickRods, ReducedSliderCrank, RollingDisk,
-    SliderCrank,
-    four_bar_newton_euler,
+    SliderCrank, four_bar_newton_euler,
 };
 use support::SplitMix64;
 
@@ -275,18 +274,28 @@ fn rank_deficient_jacobian_is_an_error() {
     );
     assert!(e.to_string().contains("lost rank"), "{e}");
     let adapter = ConstrainedSystem::<_, 2>::new(&p);
-    let solver = Solver::builder().rk4(0.01).t_span(0.0, 1.0).build().unwrap();
+    let solver = Solver::builder()
+        .rk4(0.01)
+        .t_span(0.0, 1.0)
+        .build()
+        .unwrap();
     let torque = |_t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| Vector1::new(1.0);
     let err = solver
         .solve_collect(&adapter, &torque, q, Vector3::zeros())
         .unwrap_err();
     let text = err.to_string();
-    assert!(text.contains("lost rank") && text.contains("t = 0"), "{text}");
+    assert!(
+        text.contains("lost rank") && text.contains("t = 0"),
+        "{text}"
+    );
     // The Cartesian pendulum at the pivot (x = y = 0) likewise, at row 0.
     let e = PENDULUM
         .constrained_motion(0.0, &Vector2::zeros(), &Vector2::zeros(), &SVector::zeros())
         .unwrap_err();
-    assert!(matches!(e, MassMatrixError::ConstraintRankDeficient { row: 0, .. }));
+    assert!(matches!(
+        e,
+        MassMatrixError::ConstraintRankDeficient { row: 0, .. }
+    ));
 }
 
 /// A four-bar whose coupler and rocker (b + c = 2) cannot reach from the
@@ -312,7 +321,9 @@ fn unassemblable_start_says_by_how_much() {
     )
     .unwrap_err();
     match &e {
-        AssemblyError::NotClosed { residual, worst, .. } => {
+        AssemblyError::NotClosed {
+            residual, worst, ..
+        } => {
             // Gauss–Newton reaches the least-squares point, the chain
             // stretched towards D, to 1e-6 m.
             assert!((residual - 1.9).abs() < 1e-6, "{e}");
@@ -345,7 +356,14 @@ fn projection_that_does_not_converge_is_an_error() {
     }
     assert!(e.to_string().contains("t = 2.5"), "{e}");
     // With iterations, Newton converges quadratically: a handful.
-    let p = project(&PENDULUM, 0.0, &q, &Vector2::new(1.0, 1.0), &Projection::default()).unwrap();
+    let p = project(
+        &PENDULUM,
+        0.0,
+        &q,
+        &Vector2::new(1.0, 1.0),
+        &Projection::default(),
+    )
+    .unwrap();
     assert!(p.iterations <= 6, "{} iterations", p.iterations);
     assert!(PENDULUM.constraint_residual(0.0, &p.q).amax() < 1e-13);
     assert!(PENDULUM.velocity_residual(0.0, &p.q, &p.v).amax() < 1e-13);
@@ -398,7 +416,11 @@ fn constants_describe_the_constraints() {
     assert_eq!(FourBar::HOLONOMIC, 2);
     assert_eq!(<FourBar as Constrained<3, 1, 2>>::CONSTRAINTS.len(), 2);
     assert!(FourBar::CONSTRAINTS[0].starts_with("phi[0] = "));
-    assert!(CartesianPendulum::EQUATIONS.contains("phi[0] = "), "{}", CartesianPendulum::EQUATIONS);
+    assert!(
+        CartesianPendulum::EQUATIONS.contains("phi[0] = "),
+        "{}",
+        CartesianPendulum::EQUATIONS
+    );
     // System is still implemented, unconstrained.
     let m = <FourBar as System<3, 1>>::mass_matrix(&FourBar::default(), 0.0, &Vector3::zeros());
     assert!(m[(0, 0)] > 0.0);
@@ -430,8 +452,14 @@ fn rolling_disk_turns_steadily_at_the_closed_form_rate() {
         .constrained_motion(0.0, &q0, &v0, &SVector::zeros())
         .unwrap();
     let a = m.accelerations;
-    assert!(a[2].abs() < 1e-12 && a[3].abs() < 1e-12 && a[4].abs() < 1e-12, "{a}");
-    assert!(a[0].abs() < 1e-12 && (a[1] - rho * omega * omega).abs() < 1e-12, "{a}");
+    assert!(
+        a[2].abs() < 1e-12 && a[3].abs() < 1e-12 && a[4].abs() < 1e-12,
+        "{a}"
+    );
+    assert!(
+        a[0].abs() < 1e-12 && (a[1] - rho * omega * omega).abs() < 1e-12,
+        "{a}"
+    );
     // A slightly different lean is not steady at this rate: the check can
     // fail.
     let q1 = SVector::<f64, 5>::from([0.0, -rho, 0.0, theta0 + 0.01, 0.0]);
@@ -449,9 +477,23 @@ fn rolling_disk_turns_steadily_at_the_closed_form_rate() {
     let run = solve_projected(&disk, &NoInput, q0, v0, &settings).unwrap();
     for r in &run.rows {
         let radius = (r.q[0] * r.q[0] + r.q[1] * r.q[1]).sqrt();
-        assert!((r.q[3] - theta0).abs() < 1e-10, "lean {} at t = {}", r.q[3], r.t);
-        assert!((r.v[2] - omega).abs() < 1e-10, "turn rate {} at t = {}", r.v[2], r.t);
-        assert!((radius - rho).abs() < 1e-10, "radius {radius} at t = {}", r.t);
+        assert!(
+            (r.q[3] - theta0).abs() < 1e-10,
+            "lean {} at t = {}",
+            r.q[3],
+            r.t
+        );
+        assert!(
+            (r.v[2] - omega).abs() < 1e-10,
+            "turn rate {} at t = {}",
+            r.v[2],
+            r.t
+        );
+        assert!(
+            (radius - rho).abs() < 1e-10,
+            "radius {radius} at t = {}",
+            r.t
+        );
         assert!(r.velocity_residual < 1e-12);
         assert!(r.energy_balance.abs() < 1e-9);
     }
@@ -505,7 +547,10 @@ fn parallelogram_brick_rod_keeps_only_the_symmetric_mode() {
         "period {period} s vs closed form {expected} s"
     );
     let anti = p.antisymmetric_period();
-    assert!(((anti - expected) / expected).abs() > 0.01, "{anti} vs {expected}");
+    assert!(
+        ((anti - expected) / expected).abs() > 0.01,
+        "{anti} vs {expected}"
+    );
     // The symmetric mode moves the brick (its momentum balances the rods).
     let swing = run.max_of(|r| r.q[0].abs());
     assert!(swing > 1e-4, "brick swing {swing}");

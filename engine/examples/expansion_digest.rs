@@ -37,10 +37,17 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
     let dirs = if args.is_empty() {
-        ["models/src", "tests", "examples", "jobs/src", "benches", "src"]
-            .iter()
-            .map(|d| root.join(d))
-            .collect()
+        [
+            "models/src",
+            "tests",
+            "examples",
+            "jobs/src",
+            "benches",
+            "src",
+        ]
+        .iter()
+        .map(|d| root.join(d))
+        .collect()
     } else {
         args
     };
@@ -68,8 +75,17 @@ fn main() {
                 _ => proc_macro2::TokenStream::new(),
             };
             let out = lagrangian_engine::expand::expand(args, s.to_token_stream()).to_string();
-            let rel = path.strip_prefix(&root).unwrap_or(&path).display().to_string();
-            println!("{rel} {} {:016x} {}", s.ident, fnv1a(out.as_bytes()), out.len());
+            let rel = path
+                .strip_prefix(&root)
+                .unwrap_or(&path)
+                .display()
+                .to_string();
+            println!(
+                "{rel} {} {:016x} {}",
+                s.ident,
+                fnv1a(out.as_bytes()),
+                out.len()
+            );
         }
     }
 }

@@ -200,7 +200,9 @@ impl System<1, 1> for ReducedSliderCrank {
     }
 
     fn potential_energy(&self, _t: f64, q: &SVector<f64, 1>) -> f64 {
-        let SliderCrank { r, l, m1, m2, g, .. } = self.0;
+        let SliderCrank {
+            r, l, m1, m2, g, ..
+        } = self.0;
         let (phi, _) = self.0.closed(q[0]);
         g * (m1 * 0.5 * r * q[0].sin() + m2 * (r * q[0].sin() + 0.5 * l * phi.sin()))
     }
@@ -478,7 +480,9 @@ impl ParallelBrickRods {
     /// ω² = mᵣ g l / (mᵣ l²/2 + 2 j − (mᵣ l)² / (m_b + 2 mᵣ))
     /// ```
     pub fn symmetric_period(&self) -> f64 {
-        let ParallelBrickRods { mb, l, r, mr, g, .. } = *self;
+        let ParallelBrickRods {
+            mb, l, r, mr, g, ..
+        } = *self;
         let j = mr * (3.0 * r * r + l * l) / 12.0;
         let inertia = mr * l * l / 2.0 + 2.0 * j - (mr * l).powi(2) / (mb + 2.0 * mr);
         2.0 * std::f64::consts::PI / (mr * g * l / inertia).sqrt()

@@ -18,6 +18,7 @@
 //!   loop (`FourBarPenalty`, several stiffnesses and tolerances): the error
 //!   of the crank angle against a reference run (projected, rtol 1e-13)
 //!   over the 200 samples, and the right-hand-side evaluations.
+//! - `point`: q̈ and λ at the check state of `benches/constraints_sympy.py`.
 //! - `generated N`, `closed N`, `newton-euler N`: N evaluations of one, for
 //!   `valgrind --tool=callgrind` (instruction counts, repeatable under load).
 
@@ -117,7 +118,10 @@ fn eval() {
     }
     let med: Vec<f64> = times.into_iter().map(median).collect();
     for (name, m) in names.iter().zip(&med) {
-        println!("{name:<14} {m:8.1} ns per q̈ and λ ({:.2}× generated)", m / med[0]);
+        println!(
+            "{name:<14} {m:8.1} ns per q̈ and λ ({:.2}× generated)",
+            m / med[0]
+        );
     }
 }
 
@@ -190,12 +194,32 @@ fn main() {
     match args.get(1).map(String::as_str) {
         Some("eval") => eval(),
         Some("runs") => runs(),
+        Some("point") => {
+            // The check state of benches/constraints_sympy.py (not assembled:
+            // q̈ and λ are defined at any state where J has full rank).
+            let p = FourBar::default();
+            let m = p
+                .constrained_motion(
+                    0.0,
+                    &Vector3::new(0.3, 0.5, -1.8),
+                    &Vector3::new(1.0, -0.5, 0.2),
+                    &Vector1::new(1.5),
+                )
+                .unwrap();
+            let (a, l) = (m.accelerations, m.multipliers);
+            println!(
+                "check q''= {:.15e} {:.15e} {:.15e} lam= {:.15e} {:.15e}",
+                a[0], a[1], a[2], l[0], l[1]
+            );
+        }
         Some(which @ ("generated" | "closed" | "newton-euler")) => {
             let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100_000);
             let p = FourBar::default();
             let states = states(&p);
             black_box(run(which, &p, &states, n));
         }
-        _ => eprintln!("usage: constraints eval | runs | generated N | closed N | newton-euler N"),
+        _ => eprintln!(
+            "usage: constraints eval | runs | point | generated N | closed N | newton-euler N"
+        ),
     }
 }

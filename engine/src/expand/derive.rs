@@ -251,11 +251,17 @@ impl Derived {
             None
         } else {
             let n = model.coords.len();
-            let c = constraint::derive(&mut graph, &mut d, n, &constraint_decl)
-                .map_err(|e| Failure {
-                    error: constraint_error(&attr, coordinates_span, &Model::strings(&model.coords), &e),
+            let c = constraint::derive(&mut graph, &mut d, n, &constraint_decl).map_err(|e| {
+                Failure {
+                    error: constraint_error(
+                        &attr,
+                        coordinates_span,
+                        &Model::strings(&model.coords),
+                        &e,
+                    ),
                     stub: stub_of(&model),
-                })?;
+                }
+            })?;
             Some(c)
         };
         let jacobians = attr.jacobians.map(|_| {
@@ -500,7 +506,11 @@ fn constraint_error(
             row,
             format!(
                 "this constraint does not depend on the {}, so it constrains nothing",
-                if holonomic { "coordinates" } else { "velocities" }
+                if holonomic {
+                    "coordinates"
+                } else {
+                    "velocities"
+                }
             ),
         ),
         ConstraintError::Duplicate {
@@ -517,7 +527,10 @@ fn constraint_error(
             ),
         ),
         ConstraintError::NoConstraints => {
-            let decl = attr.constraints.as_ref().or(attr.velocity_constraints.as_ref());
+            let decl = attr
+                .constraints
+                .as_ref()
+                .or(attr.velocity_constraints.as_ref());
             let msg = "the constraint list is empty: declare at least one constraint, or none \
                        of `constraints` and `velocity_constraints`";
             match decl {
@@ -529,7 +542,10 @@ fn constraint_error(
             constraints,
             coordinates: n,
         } => {
-            let decl = attr.velocity_constraints.as_ref().or(attr.constraints.as_ref());
+            let decl = attr
+                .velocity_constraints
+                .as_ref()
+                .or(attr.constraints.as_ref());
             let msg = format!(
                 "{constraints} constraints on {n} coordinates: at most {n} independent \
                  constraints can hold"

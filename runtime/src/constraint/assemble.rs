@@ -101,7 +101,9 @@ where
         for k in h..C {
             r[k] = 0.0;
         }
-        let step = min_norm(&j, &r, mu * scale).ok().filter(|d| d.iter().all(|x| x.is_finite()));
+        let step = min_norm(&j, &r, mu * scale)
+            .ok()
+            .filter(|d| d.iter().all(|x| x.is_finite()));
         let trial = step.map(|d| (q + d, d));
         match trial {
             Some((qt, d)) => {
@@ -125,7 +127,7 @@ where
     }
     let best = (max_abs(&phi, h), q);
     let (residual, q) = best;
-    if !(residual <= tolerance) {
+    if residual > tolerance || residual.is_nan() {
         let phi = system.constraint_residual(t, &q);
         let worst = (0..h)
             .max_by(|&a, &b| phi[a].abs().total_cmp(&phi[b].abs()))

@@ -133,12 +133,16 @@ pub fn solve_kkt<const N: usize, const C: usize>(
     if !(j.iter().all(|x| x.is_finite()) && gamma.iter().all(|x| x.is_finite())) {
         return Err(MassMatrixError::NonFinite);
     }
-    let chol = nalgebra::Cholesky::new(m).ok_or_else(|| crate::solve_failure((m, f)))?;
     if !f.iter().all(|x| x.is_finite()) {
         return Err(MassMatrixError::NonFinite);
     }
-    let free = chol.solve(&f);
-    let x: SMatrix<f64, N, C> = chol.solve(&j.transpose());
+    let l = cholesky(&m).ok_or_else(|| crate::solve_failure((m, f)))?;
+    let mut free = f;
+    forward_back(&l, free.as_mut_slice());
+    let mut x: SMatrix<f64, N, C> = j.transpose();
+    for mut col in x.column_iter_mut() {
+        forward_back(&l, col.as_mut_slice());
+    }
     let s: SMatrix<f64, C, C> = j * x;
     let rhs = j * free - gamma;
     let lambda = solve_schur(s, rhs)?;
@@ -152,6 +156,48 @@ pub fn solve_kkt<const N: usize, const C: usize>(
         multipliers: lambda,
         reactions,
     })
+}
+
+/// The lower Cholesky factor L of M = L Lᵀ, with 1/Lᵢᵢ on its diagonal (so
+/// the solves multiply instead of dividing), or `None` when a pivot is not
+/// positive (M not positive definite, or NaN).
+fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    let mut l = SMatrix::<f64, N, N>::zeros();
+    for k in 0..N {
+        let mut d = m[(k, k)];
+        for p in 0..k {
+            d -= l[(k, p)] * l[(k, p)];
+        }
+        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let inv = 1.0 / d.sqrt();
+        l[(k, k)] = inv;
+        for i in k + 1..N {
+            let mut x = m[(i, k)];
+            for p in 0..k {
+                x -= l[(i, p)] * l[(k, p)];
+            }
+            l[(i, k)] = x * inv;
+        }
+    }
+    Some(l)
+}
+
+/// Overwrites b with (L Lᵀ)⁻¹ b, for L from [`cholesky`].
+fn forward_back<const N: usize>(l: &SMatrix<f64, N, N>, b: &mut [f64]) {
+    for i in 0..N {
+        for p in 0..i {
+            b[i] -= l[(i, p)] * b[p];
+        }
+        b[i] *= l[(i, i)];
+    }
+    for i in (0..N).rev() {
+        for p in i + 1..N {
+            b[i] -= l[(p, i)] * b[p];
+        }
+        b[i] *= l[(i, i)];
+    }
 }
 
 /// S λ = r for the Schur complement S = J M⁻¹ Jᵀ, with the rank check.

@@ -111,7 +111,7 @@ where
     let drift = max_abs(&phi, h);
     let mut residual = drift;
     let mut iterations = 0;
-    while !(residual <= settings.position_tolerance) {
+    while residual > settings.position_tolerance || residual.is_nan() {
         if iterations == settings.max_iterations || !residual.is_finite() {
             return Err(ProjectionError::NotConverged {
                 t,

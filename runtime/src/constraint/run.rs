@@ -123,13 +123,14 @@ where
     I: Input<N, M> + ?Sized,
 {
     let u = input.input(t, &q, &v);
-    let motion = system
-        .constrained_motion(t, &q, &v, &u)
-        .map_err(|source| ConstrainedRunError::Motion {
-            t,
-            state: q.iter().chain(v.iter()).copied().collect(),
-            source,
-        })?;
+    let motion =
+        system
+            .constrained_motion(t, &q, &v, &u)
+            .map_err(|source| ConstrainedRunError::Motion {
+                t,
+                state: q.iter().chain(v.iter()).copied().collect(),
+                source,
+            })?;
     let energy = system.kinetic_energy(t, &q, &v) + system.potential_energy(t, &q);
     Ok(ConstrainedRow {
         t,
@@ -181,7 +182,13 @@ where
     let intervals = intervals as u64;
     let adapter = ConstrainedSystem::<S, C>::new(system);
     let start = project(system, t0, &q0, &v0, &projection)?;
-    let first = row(system, input, (t0, start.q, start.v, 0.0), start.drift, None)?;
+    let first = row(
+        system,
+        input,
+        (t0, start.q, start.v, 0.0),
+        start.drift,
+        None,
+    )?;
     let e0 = first.energy;
     let mut rows = vec![first];
     let mut stats = Stats::default();
