@@ -39,7 +39,9 @@ fn main() {
         let ops: Vec<String> = d
             .programs()
             .iter()
-            .filter(|(name, _)| name.starts_with("constraint") || name.starts_with("mass_matrix_and"))
+            .filter(|(name, _)| {
+                name.starts_with("constraint") || name.starts_with("mass_matrix_and")
+            })
             .map(|(name, p)| format!("{name} {}", p.op_count()))
             .collect();
         println!(
