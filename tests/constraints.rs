@@ -17,8 +17,8 @@ use lagrangian::runtime::constraint::{
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{Method, Solver};
 use lagrangian_models::linkages::{
-    AnglePendulum, CartesianPendulum, FourBar, ParallelBrickRods, ReducedSliderCrank, RollingDisk,
-    SliderCrank, four_bar_newton_euler,
+    AnglePendulum, CartesianPendulum, DrivenPendulum, FourBar, ParallelBrickRods,
+    ReducedSliderCrank, RollingDisk, SliderCrank, four_bar_newton_euler,
 };
 use support::SplitMix64;
 
@@ -555,4 +555,90 @@ fn parallelogram_brick_rod_keeps_only_the_symmetric_mode() {
     let swing = run.max_of(|r| r.q[0].abs());
     assert!(swing > 1e-4, "brick swing {swing}");
     assert!(run.max_of(|r| r.energy_balance.abs()) < 1e-12);
+}
+
+/// A rheonomic constraint (the pendulum's pivot driven along x): c = φ_t
+/// against a central difference of φ in t, and γ against central
+/// differences of J q̇ + c along (1, q̇) in (t, q), both within 1e-8
+/// relative (h = 1e-5: truncation ~1e-10, rounding ~1e-11). Then the run
+/// against the same pendulum in its angle, written out by hand: with the
+/// pivot at x_p(t), l θ̈ = −g sin θ − ẍ_p cos θ; θ = atan2(x − x_p, −y)
+/// within 1e-8 rad over 10 s (DOPRI5 rtol 1e-12 both).
+#[test]
+fn driven_pivot_is_a_rheonomic_constraint() {
+    let p = DrivenPendulum {
+        m: 0.4,
+        l: 0.8,
+        g: 9.81,
+        amp: 0.1,
+        omega: 5.0,
+    };
+    let mut rng = SplitMix64(7);
+    let h = 1e-5;
+    for _ in 0..20 {
+        let t = rng.uniform(0.0, 3.0);
+        let q: Vector2<f64> = rng.vector(-1.0, 1.0);
+        let v: Vector2<f64> = rng.vector(-2.0, 2.0);
+        let dphi =
+            (p.constraint_residual(t + h, &q) - p.constraint_residual(t - h, &q)) / (2.0 * h);
+        let c = p.constraint_bias(t, &q);
+        assert!((dphi - c).amax() < 1e-8 * (1.0 + c.amax()), "{dphi} vs {c}");
+        let w = |s: f64| p.velocity_residual(t + s, &(q + s * v), &v);
+        let fd = (w(h) - w(-h)) / (2.0 * h);
+        let gamma = p.constraint_gamma(t, &q, &v);
+        assert!(
+            (fd + gamma).amax() < 1e-8 * (1.0 + gamma.amax()),
+            "{fd} vs −{gamma}"
+        );
+    }
+    // The run, from θ = 0.4 rad with the pivot at rest at t = 0 (ẋ_p = aω).
+    let th0: f64 = 0.4;
+    let q0 = Vector2::new(p.l * th0.sin(), -p.l * th0.cos());
+    let v0 = Vector2::new(p.amp * p.omega, 0.0);
+    assert!(p.velocity_residual(0.0, &q0, &v0).amax() < 1e-15);
+    let angle = |t: f64, q: &Vector1<f64>, v: &Vector1<f64>| {
+        let xpp = -p.amp * p.omega * p.omega * (p.omega * t).sin();
+        Vector2::new(v[0], (-p.g * q[0].sin() - xpp * q[0].cos()) / p.l)
+    };
+    // RK4 at 1e-4 s for the angle ODE (error ~ (ωh)⁴ per unit time ≈ 1e-13).
+    let (mut th, mut om, dt) = (Vector1::new(th0), Vector1::new(0.0), 1e-4);
+    let settings = RunSettings {
+        method: Method::dopri5(1e-12, 1e-14),
+        t0: 0.0,
+        t_end: 10.0,
+        segment: 0.01,
+        projection: Projection::default(),
+    };
+    let run = solve_projected(&p, &NoInput, q0, v0, &settings).unwrap();
+    let mut k = 0u64;
+    let mut worst: f64 = 0.0;
+    for r in &run.rows[1..] {
+        while k < (r.t / dt).round() as u64 {
+            let t = k as f64 * dt;
+            let k1 = angle(t, &th, &om);
+            let k2 = angle(
+                t + dt / 2.0,
+                &(th + dt / 2.0 * Vector1::new(k1[0])),
+                &(om + dt / 2.0 * Vector1::new(k1[1])),
+            );
+            let k3 = angle(
+                t + dt / 2.0,
+                &(th + dt / 2.0 * Vector1::new(k2[0])),
+                &(om + dt / 2.0 * Vector1::new(k2[1])),
+            );
+            let k4 = angle(
+                t + dt,
+                &(th + dt * Vector1::new(k3[0])),
+                &(om + dt * Vector1::new(k3[1])),
+            );
+            th[0] += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+            om[0] += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+            k += 1;
+        }
+        let xp = p.amp * (p.omega * r.t).sin();
+        let got = (r.q[0] - xp).atan2(-r.q[1]);
+        worst = worst.max((got - th[0]).abs());
+        assert!(r.position_residual < 1e-12);
+    }
+    assert!(worst < 1e-8, "angle differs by {worst:e} rad");
 }

@@ -584,3 +584,26 @@ pub fn four_bar_start(
         1e-13,
     )
 }
+
+/// A pendulum in Cartesian coordinates whose pivot is driven along x,
+/// x_p = `amp` sin(ω t): a rheonomic constraint (x − x_p)² + y² − l² = 0,
+/// whose φ_t and time terms of γ the derivation must carry.
+#[lagrangian(
+    coordinates(x, y),
+    kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+    potential = m * g * y,
+    constraints = [(x - amp * (omega * t).sin()).powi(2) + y * y - l * l],
+)]
+#[derive(Debug, Clone, Copy)]
+pub struct DrivenPendulum {
+    /// Mass (kg).
+    pub m: f64,
+    /// Rod length (m).
+    pub l: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Pivot amplitude (m).
+    pub amp: f64,
+    /// Pivot angular frequency (rad/s).
+    pub omega: f64,
+}
