@@ -149,7 +149,21 @@ where
 
 /// Integrates `system` from (q0, q̇0), which must satisfy the constraints
 /// (see [`super::assemble`]; a start off them is projected first), with a
-/// projection after every segment; see the [module](self).
+/// projection after every segment.
+///
+/// [`ConstrainedSystem`] (the constrained accelerations) is integrated with
+/// `settings.method` over segments of length [`RunSettings::segment`]; at
+/// the end of each the state is projected onto φ = 0 and J q̇ + c = 0
+/// ([`super::project`]) and the integrator restarts from the projected
+/// state (an adaptive method from the step size it was taking, so a restart
+/// costs one right-hand side more than a first-same-as-last step would).
+/// With a fixed-step method and `segment` equal to its step, the projection
+/// follows every step. The integrator module is untouched: this restart is
+/// the per-step hook.
+///
+/// Each segment end is a [`ConstrainedRow`]: the state, the energy balance
+/// E − E₀ − W, max |φᵢ| and max |(J q̇ + c)ᵢ| after the projection, the
+/// drift it removed, the multipliers λ and the reaction forces Q_c = −Jᵀ λ.
 pub fn solve_projected<S, I, const N: usize, const M: usize, const C: usize>(
     system: &S,
     input: &I,
