@@ -44,7 +44,8 @@ pub(super) fn entry_floor(n: usize, k: usize, jacobians: bool) -> usize {
 impl Derived {
     /// The size of the generated code the emit budget bounds: `entry_floor`
     /// plus, for each method, the DAG nodes it reads (an
-    /// upper bound on its operations before sharing).
+    /// upper bound on its operations before sharing), the constraint
+    /// methods and texts included.
     pub fn emitted_estimate(&self) -> usize {
         let eq = &self.equations;
         let reach = |roots: &[crate::expr::Id]| self.graph.reachable(roots).len();
@@ -66,6 +67,16 @@ impl Derived {
             e = e.saturating_add(reach(&mq));
         }
         let n = self.model.coords.len();
+        if let Some(c) = &self.constraints {
+            // φ, J (C × N entries), c and γ, each its own program, and the
+            // texts of CONSTRAINTS and EQUATIONS.
+            let rows = c.residual.len();
+            let j: Vec<_> = c.jacobian.iter().flatten().copied().collect();
+            for roots in [&c.residual[..], &j, &c.bias, &c.gamma, &c.velocity_level] {
+                e = e.saturating_add(reach(roots));
+            }
+            e = e.saturating_add(rows.saturating_mul(n.saturating_add(5)));
+        }
         e.saturating_add(entry_floor(
             n,
             self.model.inputs.len(),

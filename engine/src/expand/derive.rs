@@ -67,13 +67,14 @@ impl Derived {
             (Some(m), Some(e)) => {
                 // A stub for a generic struct would itself be an error
                 // (missing generics), the very pile-up stubs are there to avoid.
-                let stub =
-                    (!m.coords.is_empty() && item.generics.params.is_empty()).then(|| stub(&m));
+                let stub = (!m.coords.is_empty() && item.generics.params.is_empty())
+                    .then(|| stub(&m, constraint_counts(&attr)));
                 return Err(Failure { error: e, stub });
             }
             (None, e) => return Err(e.expect("an error explains the missing model").into()),
         };
-        let stub_of = |m: &Model| Some(stub(m));
+        let counts = constraint_counts(&attr);
+        let stub_of = |m: &Model| Some(stub(m, counts));
         // The generated code's size is bounded before anything is lowered
         // (the entries its shape alone implies) and again once derived.
         let emit_budget = attr.emit_budget.unwrap_or(DEFAULT_EMIT_BUDGET);
@@ -442,6 +443,25 @@ impl MassForcingPrograms {
             | Cut::ConstraintGamma => Program::optimized(&d.graph, &d.roots(cut)),
         }
     }
+}
+
+/// The numbers of holonomic and velocity constraints as written, when both
+/// lists (those declared) are array literals; `None` without constraints or
+/// when a count cannot be read from the tokens.
+fn constraint_counts(attr: &Attr) -> Option<(usize, usize)> {
+    let count = |d: &Option<Decl>| match d {
+        None => Some(0),
+        Some(Decl {
+            expr: syn::Expr::Array(a),
+            ..
+        }) => Some(a.elems.len()),
+        Some(_) => None,
+    };
+    let (h, v) = (
+        count(&attr.constraints)?,
+        count(&attr.velocity_constraints)?,
+    );
+    (h + v > 0).then_some((h, v))
 }
 
 /// The element `row` of a list declaration, or the whole declaration when

@@ -10,8 +10,10 @@ use super::methods::{Forward, METHODS};
 use super::model::Model;
 use super::signature::{Side, Signatures, lit};
 
-/// The stub items of a model whose declaration has errors.
-pub(super) fn stub(m: &Model) -> TokenStream {
+/// The stub items of a model whose declaration has errors; with
+/// `constraints` (the holonomic and velocity counts as written), the
+/// constraint constants, methods and `impl Constrained` too.
+pub(super) fn stub(m: &Model, constraints: Option<(usize, usize)>) -> TokenStream {
     let name = &m.name;
     let krate = &m.krate;
     let n = m.coords.len();
@@ -48,7 +50,52 @@ pub(super) fn stub(m: &Model) -> TokenStream {
                 }
             }
         });
+    let constrained = constraints.map(|(h, v)| {
+        let sigs = Signatures::new(krate, n, k).with_constraints(h + v);
+        let cl = &sigs.cl;
+        let hl = lit(h);
+        let methods: Vec<_> = METHODS.iter().filter(|m| m.only_with_constraints).collect();
+        let trait_methods = methods.iter().map(|method| {
+            let fname = format_ident!("{}", method.name);
+            let params = sigs.params(method.args, Side::Trait, true, Ident::clone);
+            let ret = sigs.returns(method.returns);
+            let args = sigs.names(method.args, Side::Trait);
+            quote! {
+                fn #fname(&self, #params) -> #ret {
+                    let _ = (self, #(#args),*);
+                    ::core::unreachable!("the #[lagrangian] declaration has errors")
+                }
+            }
+        });
+        let inherent = methods.iter().map(|method| {
+            let fname = format_ident!("{}", method.name);
+            let params = sigs.params(method.args, Side::Inherent, false, Ident::clone);
+            let ret = sigs.returns(method.returns);
+            let args = sigs.call(Some(quote!(self)), method.args);
+            quote! {
+                #[allow(missing_docs)]
+                pub fn #fname(&self, #params) -> #ret {
+                    <Self as #krate::__private::Constrained<#nl, #kl, #cl>>::#fname(#args)
+                }
+            }
+        });
+        quote! {
+            impl #name {
+                #[allow(missing_docs)]
+                pub const CONSTRAINTS: [&'static str; #cl] = [""; #cl];
+                #[allow(missing_docs)]
+                pub const HOLONOMIC: usize = #hl;
+                #(#inherent)*
+            }
+            impl #krate::__private::Constrained<#nl, #kl, #cl> for #name {
+                const CONSTRAINTS: [&'static str; #cl] = [""; #cl];
+                const HOLONOMIC: usize = #hl;
+                #(#trait_methods)*
+            }
+        }
+    });
     quote! {
+        #constrained
         impl #name {
             #[allow(missing_docs)]
             pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
