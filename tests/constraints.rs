@@ -196,8 +196,8 @@ fn cartesian_pendulum_matches_angle_pendulum() {
 /// The slider-crank pushed by a piston force against the one-coordinate
 /// model written out by hand: the crank angle within 1e-9 rad over 10 s
 /// (the figure). The difference is the integrators' error, not the
-/// models': it scales with the tolerance (9e-9 rad at rtol 1e-12, 1.2e-9 at
-/// 1e-13, 4e-10 at 1e-14, measured), so both run at DOPRI5 rtol 1e-14.
+/// models': it scales with the tolerance (1.9e-8 rad at rtol 1e-12, 2.3e-9
+/// at 1e-13, 4.6e-10 at 1e-14, measured), so both run at DOPRI5 rtol 1e-14.
 #[test]
 fn slider_crank_matches_the_reduced_model() {
     const RTOL: f64 = 1e-14;
@@ -218,17 +218,28 @@ fn slider_crank_matches_the_reduced_model() {
     .unwrap();
     assert!((q0[1] - phi0).abs() < 1e-13 && (q0[2] - s0).abs() < 1e-13);
     let reduced = ReducedSliderCrank(p);
-    let solver = Solver::builder()
-        .method(Method::dopri5(RTOL, 1e-15))
-        .t_span(0.0, 10.0)
-        .output_dt(0.02)
-        .build()
-        .unwrap();
     let input3 = |t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| force(t);
     let input1 = |t: f64, _q: &Vector1<f64>, _v: &Vector1<f64>| force(t);
-    let (reference, _) = solver
-        .solve_collect(&reduced, &input1, Vector1::new(th0), Vector1::new(v0[0]))
-        .unwrap();
+    // The reference lands on every sample time as the projected run does
+    // (a solve per 0.02 s segment), so neither side reads DOPRI5's dense
+    // output, whose interpolation error (order 4) would dominate.
+    let mut reference = Vec::new();
+    let (mut th, mut om) = (Vector1::new(th0), Vector1::new(v0[0]));
+    for k in 1..=500 {
+        let (ta, tb) = (
+            (k - 1) as f64 * 0.02,
+            if k == 500 { 10.0 } else { k as f64 * 0.02 },
+        );
+        let solver = Solver::builder()
+            .method(Method::dopri5(RTOL, 1e-15))
+            .t_span(ta, tb)
+            .output_times(vec![tb])
+            .build()
+            .unwrap();
+        let (samples, _) = solver.solve_collect(&reduced, &input1, th, om).unwrap();
+        (th, om) = (samples[0].q, samples[0].v);
+        reference.push(samples[0]);
+    }
     let settings = RunSettings {
         method: Method::dopri5(RTOL, 1e-15),
         t0: 0.0,
@@ -237,8 +248,10 @@ fn slider_crank_matches_the_reduced_model() {
         projection: Projection::default(),
     };
     let run = solve_projected(&p, &input3, q0, v0, &settings).unwrap();
+    assert_eq!(run.rows.len(), reference.len() + 1);
     let mut worst: f64 = 0.0;
-    for (r, s) in run.rows.iter().zip(&reference) {
+    for (r, s) in run.rows[1..].iter().zip(&reference) {
+        assert_eq!(r.t, s.t);
         worst = worst.max((r.q[0] - s.q[0]).abs());
     }
     assert!(worst < 1e-9, "crank angle differs by {worst:e} rad");
