@@ -7,7 +7,9 @@ complement S = J M^-1 J^T by Cholesky), timed in a C loop over 64 states.
 
   python3 benches/constraints_sympy.py [WORKDIR]
 
-Prints the derivation time, the C time per q'' and lambda, and q'', lambda
+Prints the derivation time, the C time per q'' and lambda (the compiled
+WORKDIR/fourbar takes N and RUNS, so `valgrind --tool=callgrind fourbar
+100000 1` minus `fourbar 0 1` counts its instructions), and q'', lambda
 at the check state of `constraints point` (benches/src/bin/constraints.rs)
 so the two can be compared digit by digit (SymPy's lambda, with its
 mass_matrix [M | lambda coefficients], comes out equal to ours).
@@ -55,6 +57,7 @@ def derive():
 C_MAIN = r"""
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <time.h>
 void eval(const double *q, const double *v, const double *p, double *M, double *L,
           double *f, double *J, double *gam);
@@ -98,9 +101,10 @@ int main(int argc, char **argv) {
     p[8] = 1.5;
     solve(q, v, p, qdd, lam);
     printf("check q''= %.15e %.15e %.15e lam= %.15e %.15e\n", qdd[0], qdd[1], qdd[2], lam[0], lam[1]);
-    long n = 2000000;
-    double acc = 0.0, best[5];
-    for (int r = 0; r < 5; r++) {
+    long n = argc > 1 ? atol(argv[1]) : 2000000;
+    int runs = argc > 2 ? atoi(argv[2]) : 5;
+    double acc = 0.0, best[5] = {0, 0, 0, 0, 0};
+    for (int r = 0; r < runs && r < 5; r++) {
         struct timespec t0, t1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
         for (long k = 0; k < n; k++) {
