@@ -309,6 +309,29 @@ fn rank_deficient_jacobian_is_an_error() {
         e,
         MassMatrixError::ConstraintRankDeficient { row: 0, .. }
     ));
+    // A NaN or an infinity in the state, the input or a parameter is
+    // `NonFinite`, never a NaN result nor a rank error.
+    let q = Vector3::new(0.3, 0.5, -1.8);
+    let four_bar = FourBar::default();
+    let bad = [
+        (Vector3::new(f64::NAN, 0.5, -1.8), Vector3::zeros(), 1.0),
+        (q, Vector3::new(0.0, f64::INFINITY, 0.0), 1.0),
+        (q, Vector3::zeros(), f64::NAN),
+    ];
+    for (q, v, u) in bad {
+        let e = four_bar
+            .constrained_motion(0.0, &q, &v, &Vector1::new(u))
+            .unwrap_err();
+        assert_eq!(e, MassMatrixError::NonFinite, "{q} {v} {u}");
+    }
+    let heavy = FourBar {
+        m2: f64::INFINITY,
+        ..FourBar::default()
+    };
+    let e = heavy
+        .constrained_motion(0.0, &q, &Vector3::zeros(), &Vector1::new(1.0))
+        .unwrap_err();
+    assert_eq!(e, MassMatrixError::NonFinite);
 }
 
 /// A four-bar whose coupler and rocker (b + c = 2) cannot reach from the

@@ -130,12 +130,9 @@ pub fn solve_kkt<const N: usize, const C: usize>(
     j: &SMatrix<f64, C, N>,
     gamma: &SVector<f64, C>,
 ) -> Result<Motion<N, C>, MassMatrixError> {
-    if !(j.iter().all(|x| x.is_finite()) && gamma.iter().all(|x| x.is_finite())) {
-        return Err(MassMatrixError::NonFinite);
-    }
-    if !f.iter().all(|x| x.is_finite()) {
-        return Err(MassMatrixError::NonFinite);
-    }
+    // A NaN or infinity anywhere reaches a pivot (M's, caught by `cholesky`;
+    // S's, by `solve_schur`) or the result (checked last), so no entry is
+    // checked up front.
     let l = cholesky(&m).ok_or_else(|| crate::solve_failure((m, f)))?;
     let mut free = f;
     forward_back(&l, free.as_mut_slice());
@@ -148,7 +145,7 @@ pub fn solve_kkt<const N: usize, const C: usize>(
     let lambda = solve_schur(s, rhs)?;
     let accelerations = free - x * lambda;
     let reactions = -(j.transpose() * lambda);
-    if !accelerations.iter().all(|a| a.is_finite()) {
+    if !(accelerations.iter().all(|a| a.is_finite()) && lambda.iter().all(|x| x.is_finite())) {
         return Err(MassMatrixError::NonFinite);
     }
     Ok(Motion {
@@ -160,7 +157,7 @@ pub fn solve_kkt<const N: usize, const C: usize>(
 
 /// The lower Cholesky factor L of M = L Lᵀ, with 1/Lᵢᵢ on its diagonal (so
 /// the solves multiply instead of dividing), or `None` when a pivot is not
-/// positive (M not positive definite, or NaN).
+/// positive and finite (M not positive definite, NaN or infinite).
 fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
     let mut l = SMatrix::<f64, N, N>::zeros();
     for k in 0..N {
@@ -168,7 +165,7 @@ fn cholesky<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>
         for p in 0..k {
             d -= l[(k, p)] * l[(k, p)];
         }
-        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        if !(d > 0.0 && d < f64::INFINITY) {
             return None;
         }
         let inv = 1.0 / d.sqrt();
@@ -205,9 +202,6 @@ fn solve_schur<const C: usize>(
     s: SMatrix<f64, C, C>,
     r: SVector<f64, C>,
 ) -> Result<SVector<f64, C>, MassMatrixError> {
-    if !s.iter().all(|x| x.is_finite()) {
-        return Err(MassMatrixError::NonFinite);
-    }
     let rank = |row: usize, pivot: f64| MassMatrixError::ConstraintRankDeficient { row, pivot };
     // The rank check reads the pivots, so the factorization is written out
     // (left-looking Cholesky, C is small).
@@ -218,6 +212,9 @@ fn solve_schur<const C: usize>(
             d -= l[(k, p)] * l[(k, p)];
         }
         let diag = s[(k, k)];
+        if !(d.is_finite() && diag.is_finite()) {
+            return Err(MassMatrixError::NonFinite);
+        }
         let relative = if diag > 0.0 { d / diag } else { 0.0 };
         if relative.partial_cmp(&RANK_TOLERANCE) != Some(std::cmp::Ordering::Greater) {
             return Err(rank(k, relative));
