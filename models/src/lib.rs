@@ -9,6 +9,9 @@
 //!   damped and burning variants;
 //! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
 //! - [`robots`]: the UR5 and the Panda arm, declared from their URDF files;
+//! - [`linkages`]: closed chains declared with `constraints = [...]` (a
+//!   Cartesian pendulum, a slider-crank, a four-bar) and the independent
+//!   models they are checked against;
 //! - [`double_pendulum`], [`cart_pole`], [`elastic_pendulum`]: the systems of
 //!   the examples of the same names, with the runs they print;
 //! - [`top`], [`free_body`], [`quadrotor`], [`double_pendulum_3d`]: the 3D
@@ -25,6 +28,7 @@ pub mod double_pendulum;
 pub mod double_pendulum_3d;
 pub mod elastic_pendulum;
 pub mod free_body;
+pub mod linkages;
 pub mod n_pendulum;
 pub mod quadrotor;
 pub mod robots;
