@@ -6,22 +6,12 @@
 //!
 //! Run with `cargo run --release --example lqr_brick_rod -- --out DIR`.
 
-use std::path::PathBuf;
-
 use lagrangian_jobs::brick_rod::{DEFAULT_BANG_BURN, DEFAULT_DISTANCE, DEFAULT_THRUST};
 use lagrangian_jobs::lqr_brick_rod::{Error, SETTLE, T_END, plot, run};
 use lagrangian_models::brick_rod::BrickRodParams;
 
 fn main() -> Result<(), Error> {
-    let mut args = std::env::args().skip(1);
-    let mut out = PathBuf::from("out");
-    while let Some(arg) = args.next() {
-        match (arg.as_str(), args.next()) {
-            ("--out", Some(dir)) => out = dir.into(),
-            _ => return Err(format!("usage: lqr_brick_rod [--out DIR], got `{arg}`").into()),
-        }
-    }
-    std::fs::create_dir_all(&out)?;
+    let out = lagrangian_jobs::out_dir("lqr_brick_rod")?;
     let p = BrickRodParams::default();
     let f = run(&p)?;
     println!(

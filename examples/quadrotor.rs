@@ -11,22 +11,12 @@
 //!
 //! Run with `cargo run --release --example quadrotor -- --out DIR`.
 
-use std::path::PathBuf;
-
 use lagrangian::nalgebra::{SVector, Vector4};
 use lagrangian_jobs::quadrotor::{Error, MOVE_START, MOVE_TIME, T_END, TARGET, plot, run};
 use lagrangian_models::quadrotor::Quadrotor;
 
 fn main() -> Result<(), Error> {
-    let mut args = std::env::args().skip(1);
-    let mut out = PathBuf::from("out");
-    while let Some(arg) = args.next() {
-        match (arg.as_str(), args.next()) {
-            ("--out", Some(dir)) => out = dir.into(),
-            _ => return Err(format!("usage: quadrotor [--out DIR], got `{arg}`").into()),
-        }
-    }
-    std::fs::create_dir_all(&out)?;
+    let out = lagrangian_jobs::out_dir("quadrotor")?;
     let s = Quadrotor::default();
     let hover = Vector4::repeat(s.hover_thrust());
     let z = SVector::<f64, 8>::zeros();

@@ -7,21 +7,11 @@
 //!
 //! Run with `cargo run --release --example ur5_pd -- --out DIR`.
 
-use std::path::PathBuf;
-
 use lagrangian_jobs::ur5_pd::{Error, KD, KP, T_END, TARGET, plot, run};
 use lagrangian_models::robots::Ur5;
 
 fn main() -> Result<(), Error> {
-    let mut args = std::env::args().skip(1);
-    let mut out = PathBuf::from("out");
-    while let Some(arg) = args.next() {
-        match (arg.as_str(), args.next()) {
-            ("--out", Some(dir)) => out = dir.into(),
-            _ => return Err(format!("usage: ur5_pd [--out DIR], got `{arg}`").into()),
-        }
-    }
-    std::fs::create_dir_all(&out)?;
+    let out = lagrangian_jobs::out_dir("ur5_pd")?;
     let f = run(&Ur5 { g: 9.81 })?;
     println!("UR5 from models/robots/ur5_robot.urdf, zero pose to {TARGET:?} rad in {T_END} s");
     println!("  Kp {KP:?} N m/rad, Kd {KD:?} N m s/rad, DOPRI5 rtol 1e-10");

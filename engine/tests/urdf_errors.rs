@@ -43,6 +43,21 @@ fn error(name: &str, text: Option<&str>, extra: &str) -> (String, usize, usize) 
     )
 }
 
+/// The expansion of a declaration over a file holding `text`, as text; an
+/// error fails the test with its message.
+fn expanded(name: &str, text: &str) -> String {
+    let path = dir().join(name);
+    std::fs::write(&path, text).expect("write");
+    let attr: TokenStream = format!("urdf = {:?}", path.to_str().unwrap())
+        .parse()
+        .unwrap();
+    let item: TokenStream = "pub struct R { pub g: f64 }".parse().unwrap();
+    let out = expand_checked(attr, item)
+        .map_err(|f| f.error.to_string())
+        .unwrap();
+    out.to_string()
+}
+
 const LINK: &str = "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" \
                     iyz=\"0\" izz=\"1\"/></inertial>";
 
@@ -134,16 +149,7 @@ fn a_urdf_and_coordinates_at_once() {
 
 #[test]
 fn a_good_file_expands_with_a_dependency_on_it() {
-    let path = dir().join("good.urdf");
-    std::fs::write(&path, arm("revolute", LINK)).expect("write");
-    let attr: TokenStream = format!("urdf = {:?}", path.to_str().unwrap())
-        .parse()
-        .unwrap();
-    let item: TokenStream = "pub struct R { pub g: f64 }".parse().unwrap();
-    let out = expand_checked(attr, item)
-        .map_err(|f| f.error.to_string())
-        .unwrap();
-    let text = out.to_string();
+    let text = expanded("good.urdf", &arm("revolute", LINK));
     assert!(text.contains("include_bytes"), "the file is tracked");
     assert!(
         text.contains("\"shoulder\""),
@@ -186,16 +192,7 @@ fn every_joint_kind_agrees_with_the_lagrangian() {
         inertial(0.3, 0.02),
         inertial(0.2, 0.01),
     ));
-    let path = dir().join("kinds.urdf");
-    std::fs::write(&path, text).expect("write");
-    let attr: TokenStream = format!("urdf = {:?}", path.to_str().unwrap())
-        .parse()
-        .unwrap();
-    let item: TokenStream = "pub struct R { pub g: f64 }".parse().unwrap();
-    let out = expand_checked(attr, item)
-        .map_err(|f| f.error.to_string())
-        .unwrap();
-    let text = out.to_string();
+    let text = expanded("kinds.urdf", &text);
     assert!(
         text.contains("[\"ja\" , \"jb\" , \"jc\"]"),
         "three coordinates: the mimic has none"

@@ -23,3 +23,21 @@ pub mod lqr_cart_pole;
 pub mod quadrotor;
 pub mod thrust_sweep;
 pub mod ur5_pd;
+
+/// The output folder of an example that takes only `--out DIR` (default
+/// `out/`), created if missing; any other argument is a usage error naming
+/// the example.
+pub fn out_dir(
+    example: &str,
+) -> Result<std::path::PathBuf, Box<dyn std::error::Error + Send + Sync>> {
+    let mut args = std::env::args().skip(1);
+    let mut out = std::path::PathBuf::from("out");
+    while let Some(arg) = args.next() {
+        match (arg.as_str(), args.next()) {
+            ("--out", Some(dir)) => out = dir.into(),
+            _ => return Err(format!("usage: {example} [--out DIR], got `{arg}`").into()),
+        }
+    }
+    std::fs::create_dir_all(&out)?;
+    Ok(out)
+}
