@@ -23,7 +23,9 @@
 //! mimic joint's torque is carried to its joint times the multiplier
 //! (virtual work).
 
-use super::{Kind, M3, Tree, V3};
+use super::Tree;
+use super::geometry::{M3, V3, mul_v};
+use super::read::Kind;
 use crate::expr::{Func, Graph, Id, Sym};
 use crate::lagrange::Equations;
 
@@ -153,7 +155,7 @@ pub fn bias(graph: &mut Graph, tree: &Tree, n: usize, g: Id) -> Vec<Id> {
             }
             Kind::Prismatic => {
                 let o = alg.cv(&b.origin.p);
-                let ca = alg.cv(&super::mul_v(&b.origin.r, &b.axis));
+                let ca = alg.cv(&mul_v(&b.origin.r, &b.axis));
                 let slide = alg.scale(&ca, x);
                 (c, alg.add(&o, &slide))
             }
