@@ -64,7 +64,7 @@ pub(super) fn mat_tokens(m: &M3, span: Span) -> TokenStream {
 }
 
 /// The URDF's declaration, as tokens of the attribute language, and its
-/// tree of bodies for the recursive Newton–Euler forcing ([`rnea`]).
+/// tree of bodies for the recursive Newton–Euler forcing ([`super::rnea`]).
 pub(super) struct Declaration {
     pub(super) tokens: TokenStream,
     pub(super) tree: Tree,
