@@ -12,7 +12,7 @@ use lagrangian::runtime::MassMatrixError;
 use lagrangian::runtime::System;
 use lagrangian::runtime::constraint::{
     AssemblyError, Constrained, ConstrainedRunError, ConstrainedSystem, Projection,
-    ProjectionError, RunSettings, assemble, project, solve_projected, write_csv,
+    ProjectionError, RunSettings, assemble, project, solve_kkt, solve_projected, write_csv,
 };
 use lagrangian::runtime::input::NoInput;
 use lagrangian::runtime::integrate::{Method, Solver};
@@ -98,6 +98,61 @@ fn four_bar_reactions_match_newton_euler() {
 /// energy balance E − E₀ − W stays at the integrator's error (the
 /// constraints do no work): below 1e-6 J on energies of order 100 J at
 /// rtol 1e-10.
+/// The generated `constrained_motion` (M's planned LDLᵀ, the Schur
+/// complement and its Cholesky written out at compile time) against the
+/// runtime's `solve_kkt` on the same M, f, J, γ: the same equations solved
+/// by two factorizations of M (LDLᵀ against Cholesky), so they agree to
+/// round-off, 1e-12 relative for entries of order 1–100; and where J loses
+/// rank (the linkage stretched straight) both give the same error value.
+#[test]
+fn written_out_kkt_solve_matches_the_runtime_one() {
+    // The generated code holds the written-out solve (not the trait's
+    // default, which is `solve_kkt` itself).
+    assert!(FourBar::GENERATED_RUST.contains("'kkt_failed"));
+    let p = FourBar::default();
+    let mut rng = SplitMix64(11);
+    for _ in 0..25 {
+        let th1 = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+        let q = Vector3::new(th1, rng.uniform(-1.0, 1.0), rng.uniform(-3.0, 0.0));
+        let v = Vector3::new(
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+        );
+        let u = Vector1::new(rng.uniform(-5.0, 5.0));
+        let written = p.constrained_motion(0.0, &q, &v, &u).unwrap();
+        let (m, f) = p.mass_matrix_and_forcing(0.0, &q, &v, &u);
+        let runtime = solve_kkt(
+            m,
+            f,
+            &p.constraint_jacobian(0.0, &q),
+            &p.constraint_gamma(0.0, &q, &v),
+        )
+        .unwrap();
+        let scale = 1.0 + runtime.accelerations.amax().max(runtime.multipliers.amax());
+        assert!((written.accelerations - runtime.accelerations).amax() < 1e-12 * scale);
+        assert!((written.multipliers - runtime.multipliers).amax() < 1e-12 * scale);
+        assert!((written.reactions - runtime.reactions).amax() < 1e-12 * scale);
+    }
+    // Crank, coupler and rocker in one line: the two rows of J are parallel.
+    let straight = Vector3::new(0.0, 0.0, 0.0);
+    let (z, u) = (Vector3::zeros(), Vector1::new(0.0));
+    let written = p.constrained_motion(0.0, &straight, &z, &u).unwrap_err();
+    let (m, f) = p.mass_matrix_and_forcing(0.0, &straight, &z, &u);
+    let runtime = solve_kkt(
+        m,
+        f,
+        &p.constraint_jacobian(0.0, &straight),
+        &p.constraint_gamma(0.0, &straight, &z),
+    )
+    .unwrap_err();
+    assert_eq!(format!("{written:?}"), format!("{runtime:?}"));
+    assert!(
+        matches!(written, MassMatrixError::ConstraintRankDeficient { .. }),
+        "{written:?}"
+    );
+}
+
 #[test]
 fn four_bar_runs_100_s_without_drift() {
     let p = FourBar::default();
@@ -220,26 +275,19 @@ fn slider_crank_matches_the_reduced_model() {
     let reduced = ReducedSliderCrank(p);
     let input3 = |t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| force(t);
     let input1 = |t: f64, _q: &Vector1<f64>, _v: &Vector1<f64>| force(t);
-    // The reference lands on every sample time as the projected run does
-    // (a solve per 0.02 s segment), so neither side reads DOPRI5's dense
-    // output, whose interpolation error (order 4) would dominate.
-    let mut reference = Vec::new();
-    let (mut th, mut om) = (Vector1::new(th0), Vector1::new(v0[0]));
-    for k in 1..=500 {
-        let (ta, tb) = (
-            (k - 1) as f64 * 0.02,
-            if k == 500 { 10.0 } else { k as f64 * 0.02 },
-        );
-        let solver = Solver::builder()
-            .method(Method::dopri5(RTOL, 1e-15))
-            .t_span(ta, tb)
-            .output_times(vec![tb])
-            .build()
-            .unwrap();
-        let (samples, _) = solver.solve_collect(&reduced, &input1, th, om).unwrap();
-        (th, om) = (samples[0].q, samples[0].v);
-        reference.push(samples[0]);
-    }
+    // Both runs are one DOPRI5 run each, with the samples every 0.02 s read
+    // off the dense output (the projected run interpolates its rows too,
+    // then projects them), so the two see the same kind of error.
+    let solver = Solver::builder()
+        .method(Method::dopri5(RTOL, 1e-15))
+        .t_span(0.0, 10.0)
+        .output_dt(0.02)
+        .build()
+        .unwrap();
+    let (samples, _) = solver
+        .solve_collect(&reduced, &input1, Vector1::new(th0), Vector1::new(v0[0]))
+        .unwrap();
+    let reference: Vec<_> = samples.into_iter().skip(1).collect();
     let settings = RunSettings {
         method: Method::dopri5(RTOL, 1e-15),
         t0: 0.0,
