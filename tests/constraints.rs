@@ -110,6 +110,16 @@ fn written_out_kkt_solve_matches_the_runtime_one() {
     // default, which is `solve_kkt` itself).
     assert!(FourBar::GENERATED_RUST.contains("'kkt_failed"));
     let p = FourBar::default();
+    // The runtime's solve on the generated M, f, J and γ at (q, q̇, u).
+    let runtime_kkt = |q: &Vector3<f64>, v: &Vector3<f64>, u: &Vector1<f64>| {
+        let (m, f) = p.mass_matrix_and_forcing(0.0, q, v, u);
+        solve_kkt(
+            m,
+            f,
+            &p.constraint_jacobian(0.0, q),
+            &p.constraint_gamma(0.0, q, v),
+        )
+    };
     let mut rng = SplitMix64(11);
     for _ in 0..25 {
         let th1 = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
@@ -121,14 +131,7 @@ fn written_out_kkt_solve_matches_the_runtime_one() {
         );
         let u = Vector1::new(rng.uniform(-5.0, 5.0));
         let written = p.constrained_motion(0.0, &q, &v, &u).unwrap();
-        let (m, f) = p.mass_matrix_and_forcing(0.0, &q, &v, &u);
-        let runtime = solve_kkt(
-            m,
-            f,
-            &p.constraint_jacobian(0.0, &q),
-            &p.constraint_gamma(0.0, &q, &v),
-        )
-        .unwrap();
+        let runtime = runtime_kkt(&q, &v, &u).unwrap();
         let scale = 1.0 + runtime.accelerations.amax().max(runtime.multipliers.amax());
         assert!((written.accelerations - runtime.accelerations).amax() < 1e-12 * scale);
         assert!((written.multipliers - runtime.multipliers).amax() < 1e-12 * scale);
@@ -138,14 +141,7 @@ fn written_out_kkt_solve_matches_the_runtime_one() {
     let straight = Vector3::new(0.0, 0.0, 0.0);
     let (z, u) = (Vector3::zeros(), Vector1::new(0.0));
     let written = p.constrained_motion(0.0, &straight, &z, &u).unwrap_err();
-    let (m, f) = p.mass_matrix_and_forcing(0.0, &straight, &z, &u);
-    let runtime = solve_kkt(
-        m,
-        f,
-        &p.constraint_jacobian(0.0, &straight),
-        &p.constraint_gamma(0.0, &straight, &z),
-    )
-    .unwrap_err();
+    let runtime = runtime_kkt(&straight, &z, &u).unwrap_err();
     assert_eq!(format!("{written:?}"), format!("{runtime:?}"));
     assert!(
         matches!(written, MassMatrixError::ConstraintRankDeficient { .. }),
