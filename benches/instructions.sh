@@ -27,11 +27,14 @@ row() {
 }
 printf "%-38s %s\n" evaluator "instructions/call"
 for e in generated hand generated-combined hand-combined generated-accelerations hand-accelerations \
+    generated-accelerations-and-forces generated-accelerations-equal hand-closed-rhs \
     generated-call hand-call generated-combined-call hand-combined-call; do
     row "$e" "$N"
 done
 # The 20 s DOPRI5 brick-rod run of benches/integrator.rs, per run (RUNS runs).
 row integrator-dopri5-20s "${RUNS:-4}"
+row hand-loop-dopri5-20s "${RUNS:-4}"
+row runtime-closed-rhs-dopri5-20s "${RUNS:-4}"
 pendulum="generated-combined generated-separate generated-accelerations closed closed-accelerations"
 for e in $pendulum; do
     row "npendulum10-$e" "$N10"

@@ -281,3 +281,112 @@ fn failed_integration_names_the_time_and_leaves_no_file() {
     assert!(message.contains("t = "), "{message}");
     assert_eq!(listing(&out), vec!["keep.txt".to_string()]);
 }
+
+/// A scenario with a `[flexible]` table: the flexible rods' CSVs (modal
+/// amplitudes, tip deflections) and figure appear with the rigid files, and
+/// the summary names the rod mass.
+#[test]
+fn flexible_scenario_writes_the_flexible_files() {
+    let (dir, file) = scenario_file(
+        "flex.toml",
+        "[profile]\nkind = \"bang-coast-bang\"\nthrust = 5.0\nburn = 0.7\ncoast = 0.4\nstart = 0.2\n\
+         [simulation]\nt_end = 3.0\nrtol = 1e-9\natol = 1e-11\n\
+         [flexible]\nmodes = 2\nmaterial = \"aluminium\"\n",
+    );
+    let out = temp_path("flex");
+    let _cleanup = Cleanup(vec![dir, out.clone()]);
+    let summary = brick_rod::run(&Options {
+        scenario: Some(file),
+        out: out.clone(),
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let names = listing(&out);
+    for name in [
+        "flex.csv",
+        "flex-flexible-bang-coast-bang.csv",
+        "flex-flexible-swing-free.csv",
+        "flex-flexible-tip-deflection.png",
+        "flex-flexible-tip-deflection.svg",
+        "flex-summary.txt",
+        "flex-manifest.toml",
+    ] {
+        assert!(names.contains(&name.to_owned()), "{name} not in {names:?}");
+    }
+    let flexible = summary.flexible.as_ref().expect("the flexible part");
+    assert_eq!(flexible.modes, 2);
+    assert_eq!(flexible.runs.len(), 2);
+    assert_eq!(flexible.runs[0].kind, "bang-coast-bang");
+    assert_eq!(flexible.runs[1].kind, "swing-free");
+    // Every model ran with the material's rod mass.
+    let mass = 2700.0 * std::f64::consts::PI * 0.025 * 0.025 * 1.0;
+    assert!((flexible.rod_mass - mass).abs() < 1e-12 * mass);
+    let text = std::fs::read_to_string(out.join("flex-summary.txt")).unwrap();
+    assert!(
+        text.contains("rod mass rho pi r^2 l = 5.301438 kg"),
+        "{text}"
+    );
+
+    let (header, rows) = read_csv(&out.join("flex-flexible-bang-coast-bang.csv"));
+    assert_eq!(
+        header,
+        "t,x,theta1,theta2,a[0],a[1],b[0],b[1],x_dot,theta1_dot,theta2_dot,a[0]_dot,a[1]_dot,\
+         b[0]_dot,b[1]_dot,f1,f2,kinetic,potential,bending,energy,input_power,energy_balance,\
+         tip1,tip2,theta1_rigid,theta2_rigid"
+    );
+    assert_eq!(rows.len(), 301);
+    let mut peak = 0.0_f64;
+    for row in &rows {
+        assert_eq!(row.len(), 27);
+        // w(l) = Σ aₖ, φₖ(l) = 1.
+        assert_eq!(row[23], row[4] + row[5]);
+        assert_eq!(row[24], row[6] + row[7]);
+        peak = peak.max(row[23].abs()).max(row[24].abs());
+    }
+    assert!(peak > 0.0, "the thrust bends the rods");
+    assert_eq!(peak, flexible.runs[0].peak_tip_deflection);
+    assert!(listing(&out).iter().all(|n| !n.starts_with('.')));
+}
+
+#[test]
+fn negative_youngs_modulus_is_refused() {
+    assert_refused(
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n\
+         [flexible]\nmodes = 3\nyoungs_modulus = -1e9\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be positive",
+    );
+}
+
+#[test]
+fn zero_density_is_refused() {
+    assert_refused(
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n\
+         [flexible]\nmodes = 3\nyoungs_modulus = 69e9\ndensity = 0.0\n",
+        "flexible.density",
+        "must be positive",
+    );
+}
+
+#[test]
+fn non_finite_youngs_modulus_is_refused() {
+    assert_refused(
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n\
+         [flexible]\nmodes = 3\nyoungs_modulus = inf\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be finite",
+    );
+}
+
+#[test]
+fn modes_outside_one_to_six_are_refused() {
+    for modes in ["0", "7"] {
+        assert_refused(
+            &format!(
+                "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n\
+                 [flexible]\nmodes = {modes}\nmaterial = \"steel\"\n"
+            ),
+            "flexible.modes",
+            "whole number from 1 to 6",
+        );
+    }
+}

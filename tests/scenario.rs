@@ -10,12 +10,14 @@ use lagrangian_jobs::brick_rod::scenario::{
 };
 use lagrangian_models::brick_rod::BrickRodParams;
 
-const SHIPPED: [&str; 5] = [
+const SHIPPED: [&str; 7] = [
     "default.toml",
     "bang-coast-bang.toml",
     "swing-free-distance.toml",
     "large-thrust.toml",
     "off-rest-start.toml",
+    "flexible-aluminium.toml",
+    "flexible-steel.toml",
 ];
 
 fn shipped(name: &str) -> Scenario {
@@ -335,6 +337,96 @@ const BAD: &[(&str, &str, &str)] = &[
         "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[simulation]\nintegrator = \"rk4\"\ndt = 0.01\nrtol = 1e-8\n",
         "simulation.rtol",
         "only applies to the adaptive integrators",
+    ), // The [flexible] table: a non-physical material or discretization.
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 0\nmaterial = \"steel\"\n",
+        "flexible.modes",
+        "whole number from 1 to 6, got 0",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 7\nmaterial = \"steel\"\n",
+        "flexible.modes",
+        "whole number from 1 to 6, got 7",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = -2\nmaterial = \"steel\"\n",
+        "flexible.modes",
+        "got -2",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 2.5\nmaterial = \"steel\"\n",
+        "flexible.modes",
+        "invalid type",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmaterial = \"steel\"\n",
+        "flexible.modes",
+        "missing field `modes`",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nmaterial = \"wood\"\n",
+        "flexible.material",
+        "must be one of \"aluminium\", \"steel\", got \"wood\"",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = -69e9\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be positive, got -69000000000",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = 0.0\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be positive, got 0",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = inf\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be finite",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = nan\ndensity = 2700.0\n",
+        "flexible.youngs_modulus",
+        "must be finite",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = 69e9\ndensity = -1.0\n",
+        "flexible.density",
+        "must be positive, got -1",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = 69e9\ndensity = 0.0\n",
+        "flexible.density",
+        "must be positive, got 0",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = 69e9\ndensity = inf\n",
+        "flexible.density",
+        "must be finite",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nyoungs_modulus = 69e9\n",
+        "flexible.density",
+        "is required",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\n",
+        "flexible.youngs_modulus",
+        "or `flexible.material` is required",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nmaterial = \"steel\"\ndensity = 7850.0\n",
+        "flexible.density",
+        "beside `flexible.material`",
+    ),
+    (
+        "[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nmaterial = \"steel\"\nlength = 1.0\n",
+        "flexible.length",
+        "unknown field",
+    ),
+    (
+        "[parameters]\nmr = 0.5\n[profile]\nkind = \"swing-free\"\nthrust = 1.0\ncoast = 1.0\n[flexible]\nmodes = 3\nmaterial = \"steel\"\n",
+        "parameters.mr",
+        "not a setting beside a [flexible] table",
     ),
 ];
 
@@ -447,4 +539,40 @@ fn numbers_in_messages_are_short() {
     )
     .unwrap_err();
     assert_eq!(e.field(), Some("simulation.max_output_rows"), "{e}");
+}
+
+#[test]
+fn a_flexible_table_sets_the_rod_mass_from_the_material() {
+    use lagrangian_models::flexible::Material;
+    for (name, material) in [
+        ("flexible-aluminium.toml", Material::Aluminium),
+        ("flexible-steel.toml", Material::Steel),
+    ] {
+        let s = shipped(name);
+        let f = s.flexible.expect("a [flexible] table");
+        assert_eq!(f.material, Some(material));
+        assert_eq!(f.modes, 3);
+        assert_eq!(f.youngs_modulus, material.youngs_modulus());
+        assert_eq!(f.density, material.density());
+        let p = s.parameters;
+        let mass = material.density() * std::f64::consts::PI * p.r * p.r * p.l;
+        assert!(
+            (p.mr - mass).abs() <= 1e-15 * mass,
+            "{} against {mass}",
+            p.mr
+        );
+    }
+    // Explicit modulus and density.
+    let s = Scenario::from_toml_str(
+        &format!("{MINIMAL}[flexible]\nmodes = 6\nyoungs_modulus = 1e9\ndensity = 1000.0\n"),
+        "explicit",
+    )
+    .unwrap();
+    let f = s.flexible.unwrap();
+    assert_eq!(
+        (f.modes, f.material, f.youngs_modulus, f.density),
+        (6, None, 1e9, 1000.0)
+    );
+    // Without the table nothing changes.
+    assert_eq!(shipped("default.toml").flexible, None);
 }

@@ -2,7 +2,9 @@
 //! each system (`lagrangian_engine::solve`), against the runtime's
 //! `solve_spd` of the same M and f: the same solutions to rounding, and the
 //! same error for a singular, indefinite or non-finite M or f. Also that
-//! `mass_matrix` and `forcing` give the bits of `mass_matrix_and_forcing`.
+//! `mass_matrix` and `forcing` give the bits of `mass_matrix_and_forcing`,
+//! and `accelerations_and_forces` those of `accelerations` and
+//! `generalized_forces` (and their errors).
 
 mod support;
 
@@ -26,6 +28,22 @@ use support::SplitMix64;
 struct Polar {
     m: f64,
     k: f64,
+}
+
+/// Twelve forced oscillators: M = diag(m) is laid out sparse (only its
+/// diagonal is written, `expand/mass.rs`), so the merged program of
+/// `accelerations_and_forces` holds M's 12 entries, then f, then Q.
+#[lagrangian(
+    const N = 12,
+    coordinates(th[N]),
+    inputs(push[N]),
+    kinetic = sum(0..N, |i| 0.5 * m[i] * dt(th[i]).powi(2)),
+    potential = sum(0..N, |i| 0.5 * k[i] * th[i].powi(2)),
+    forces = push,
+)]
+struct Forced {
+    m: [f64; 12],
+    k: [f64; 12],
 }
 
 /// The residual of a backward-stable solve: |M a − f| within 1e-13 of
@@ -73,6 +91,16 @@ fn check<const N: usize, const K: usize, S: System<N, K>>(
             bits(f.as_slice()),
             "f at q = {q:?}"
         );
+        // q̈ and Q from the one merged program: the bits of the two calls.
+        let (a2, forces) = s
+            .accelerations_and_forces(t, &q, &v, &u)
+            .expect("positive definite");
+        assert_eq!(bits(a2.as_slice()), bits(a.as_slice()), "q̈ at q = {q:?}");
+        assert_eq!(
+            bits(forces.as_slice()),
+            bits(s.generalized_forces(t, &q, &v, &u).as_slice()),
+            "Q at q = {q:?}"
+        );
     }
 }
 
@@ -95,6 +123,11 @@ fn the_written_out_solve_and_the_m_f_functions_agree_at_random_states() {
         g: 9.81,
     };
     check(&p20, &mut rng, 50);
+    let forced = Forced {
+        m: std::array::from_fn(|i| 0.5 + 0.25 * i as f64),
+        k: std::array::from_fn(|i| 2.0 + i as f64),
+    };
+    check(&forced, &mut rng, 100);
 }
 
 /// The error of the generated `accelerations` is the one `solve_spd` gives
@@ -107,6 +140,11 @@ fn same_error(s: &Polar, q: [f64; 2], v: [f64; 2], push: f64) -> MassMatrixError
         .accelerations(0.0, &q, &v, &u)
         .expect_err("solve_spd failed");
     assert_eq!(got, expected, "q = {q:?}, push = {push}, m = {}", s.m);
+    assert_eq!(
+        s.accelerations_and_forces(0.0, &q, &v, &u),
+        Err(expected),
+        "accelerations_and_forces at q = {q:?}"
+    );
     got
 }
 

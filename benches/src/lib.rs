@@ -21,6 +21,7 @@ pub fn brick_rod_states(n: usize) -> Vec<(Vector3<f64>, Vector3<f64>, Vector2<f6
 }
 
 pub mod four_bar_closed;
+pub mod hand_dopri5;
 pub mod npendulum_closed;
 pub mod npendulum_systems;
 pub mod three_d;

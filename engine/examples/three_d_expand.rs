@@ -29,7 +29,7 @@ fn main() {
     for (name, path) in MODELS {
         let (attr, item) = declaration_in(path);
         let mut times = Vec::new();
-        let (mut mf, mut qdd, mut bytes) = (0, None, 0);
+        let (mut mf, mut qdd, mut bytes, mut split) = (0, None, 0, (0, 0));
         for _ in 0..5 {
             let t = Instant::now();
             let d = lagrangian_engine::Derived::new(attr.clone(), item.clone())
@@ -38,6 +38,7 @@ fn main() {
             let toks = d.generate();
             times.push(t.elapsed().as_secs_f64());
             mf = ops(&d, "mass_matrix_and_forcing");
+            split = (ops(&d, "mass_matrix"), ops(&d, "forcing"));
             qdd = d
                 .solve_plan()
                 .map(|plan| ops(&d, "accelerations (M and f)") + plan.op_count());
@@ -45,10 +46,12 @@ fn main() {
         }
         times.sort_by(f64::total_cmp);
         println!(
-            "{name}: expansion median {:.4} s (min {:.4} s), M+f ops {mf}, accelerations ops {}, \
-             emitted {bytes} bytes",
+            "{name}: expansion median {:.4} s (min {:.4} s), M+f ops {mf} (M alone {}, f alone {}), \
+             accelerations ops {}, emitted {bytes} bytes",
             times[2],
             times[0],
+            split.0,
+            split.1,
             qdd.map_or("(runtime solve)".to_string(), |n| n.to_string())
         );
     }

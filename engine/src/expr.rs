@@ -17,12 +17,17 @@
 //! Ids are handed out in creation order, so the same input gives the same
 //! graph and the same output on every build: nothing iterates a hash map.
 
+mod poly;
 mod pythagoras;
+mod walk;
+
+pub use walk::CheckStates;
 
 use std::collections::BTreeMap;
 
 use rustc_hash::FxHashMap;
 
+pub use poly::NotPolynomial;
 use pythagoras::MulInfos;
 
 /// Index of a node in a [`Graph`].
@@ -48,6 +53,9 @@ pub enum Sym {
     Vel(u32),
     /// The `i`th input uᵢ.
     Input(u32),
+    /// The variable of the `i`th enclosing `integral(..)` while its body is
+    /// lowered; never in a derived expression (the integral removes it).
+    Var(u32),
 }
 
 impl Sym {
@@ -58,6 +66,7 @@ impl Sym {
             Sym::Coord(_) => Kinds::COORD,
             Sym::Vel(_) => Kinds::VEL,
             Sym::Input(_) => Kinds::INPUT,
+            Sym::Var(_) => Kinds::VAR,
         }
     }
 }
@@ -77,6 +86,8 @@ impl Kinds {
     pub const VEL: u8 = 8;
     /// Depends on an input.
     pub const INPUT: u8 = 16;
+    /// Depends on an integration variable.
+    pub const VAR: u8 = 32;
 
     /// True if any of the kinds in `bits` is present.
     pub fn has(self, bits: u8) -> bool {
@@ -209,6 +220,10 @@ fn powi_wide(x: f64, e: i64) -> f64 {
     }
 }
 
+/// The coordinate span of an expression free of coordinates and velocities
+/// (an empty interval: `lo > hi`).
+const NO_INDEX: (u32, u32) = (u32::MAX, 0);
+
 /// Largest integer exponent kept in a product; beyond it `powi` becomes `Pow`.
 const MAX_INT_EXPONENT: i64 = 64;
 
@@ -217,6 +232,8 @@ const MAX_INT_EXPONENT: i64 = 64;
 pub struct Graph {
     nodes: Vec<Node>,
     kinds: Vec<Kinds>,
+    /// Per node, see [`Graph::coordinate_span`].
+    spans: Vec<(u32, u32)>,
     memo: FxHashMap<Node, Id>,
     /// The hashes of every product, for [`Graph::pythagoras`].
     mul_infos: MulInfos,
@@ -240,6 +257,7 @@ impl Graph {
         Graph {
             nodes: Vec::new(),
             kinds: Vec::new(),
+            spans: Vec::new(),
             memo: FxHashMap::default(),
             mul_infos: MulInfos::default(),
             node_budget: Self::DEFAULT_NODE_BUDGET,
@@ -278,6 +296,26 @@ impl Graph {
         self.kinds[id.index()]
     }
 
+    /// For an expression built from sums and products only (a polynomial
+    /// in the symbols): the smallest and largest index i of the coordinates
+    /// qᵢ and velocities q̇ᵢ it depends on; for one holding a function, a
+    /// power or an `atan2` of them: every index, `(0, u32::MAX)`; `None` if
+    /// it depends on no coordinate or velocity. Outside the span the
+    /// derivative ∂/∂qⱼ or ∂/∂q̇ⱼ is zero, and differentiating the
+    /// expression would make no node (a function's derivative makes its
+    /// outer derivative even when the inner one is zero, which is why
+    /// functions span every index: skipping them would change which nodes
+    /// exist, so their ids, so the emitted code).
+    pub fn coordinate_span(&self, id: Id) -> Option<(u32, u32)> {
+        let s = self.spans[id.index()];
+        (s != NO_INDEX).then_some(s)
+    }
+
+    /// The id of the constant `x`, if the graph has it.
+    pub fn lookup_constant(&self, x: f64) -> Option<Id> {
+        self.lookup(&Node::Const(Num::new(x)))
+    }
+
     /// The value of a constant node.
     pub fn as_const(&self, id: Id) -> Option<f64> {
         match self.node(id) {
@@ -308,6 +346,35 @@ impl Graph {
             Node::Pow(a, b) | Node::Atan2(a, b) => Kinds(self.kinds(*a).0 | self.kinds(*b).0),
             Node::Func(_, a) => self.kinds(*a),
         };
+        let span = match &node {
+            Node::Const(_) => NO_INDEX,
+            Node::Sym(Sym::Coord(i) | Sym::Vel(i)) => (*i, *i),
+            Node::Sym(_) => NO_INDEX,
+            _ => {
+                let mut span = NO_INDEX;
+                let spans = &self.spans;
+                let mut widen = |c: Id| {
+                    let (lo, hi) = spans[c.index()];
+                    span = (span.0.min(lo), span.1.max(hi));
+                };
+                match &node {
+                    Node::Add(_, terms) => terms.iter().for_each(|(t, _)| widen(*t)),
+                    Node::Mul(factors) => factors.iter().for_each(|(f, _)| widen(*f)),
+                    Node::Pow(a, b) | Node::Atan2(a, b) => {
+                        widen(*a);
+                        widen(*b);
+                    }
+                    Node::Func(_, a) => widen(*a),
+                    Node::Const(_) | Node::Sym(_) => {}
+                }
+                match &node {
+                    Node::Pow(..) | Node::Atan2(..) | Node::Func(..) if span != NO_INDEX => {
+                        (0, u32::MAX)
+                    }
+                    _ => span,
+                }
+            }
+        };
         let id = Id(u32::try_from(self.nodes.len()).expect("graph exceeds u32::MAX nodes"));
         if self.nodes.len() >= self.node_budget {
             self.over_budget = true;
@@ -319,6 +386,7 @@ impl Graph {
         self.mul_infos.push(info);
         self.nodes.push(node.clone());
         self.kinds.push(kinds);
+        self.spans.push(span);
         self.memo.insert(node, id);
         id
     }
@@ -547,117 +615,6 @@ impl Graph {
             base
         } else {
             self.sum(&[(base, coef)])
-        }
-    }
-
-    /// Replaces symbols by expressions, everywhere below `root`.
-    pub fn substitute(&mut self, root: Id, map: &dyn Fn(Sym) -> Option<Id>) -> Id {
-        let mut memo: FxHashMap<Id, Id> = FxHashMap::default();
-        self.substitute_rec(root, map, &mut memo)
-    }
-
-    fn substitute_rec(
-        &mut self,
-        id: Id,
-        map: &dyn Fn(Sym) -> Option<Id>,
-        memo: &mut FxHashMap<Id, Id>,
-    ) -> Id {
-        if let Some(&r) = memo.get(&id) {
-            return r;
-        }
-        let r = match self.node(id).clone() {
-            Node::Const(_) => id,
-            Node::Sym(s) => map(s).unwrap_or(id),
-            Node::Add(c, terms) => {
-                let mut items: Vec<(Id, f64)> = Vec::with_capacity(terms.len() + 1);
-                for &(t, k) in terms.iter() {
-                    items.push((self.substitute_rec(t, map, memo), k.get()));
-                }
-                let c = self.constant(c.get());
-                items.push((c, 1.0));
-                self.sum(&items)
-            }
-            Node::Mul(factors) => {
-                let items: Vec<(Id, i32)> = factors
-                    .iter()
-                    .map(|&(f, e)| (self.substitute_rec(f, map, memo), e))
-                    .collect();
-                self.product(&items)
-            }
-            Node::Pow(a, b) => {
-                let a = self.substitute_rec(a, map, memo);
-                let b = self.substitute_rec(b, map, memo);
-                self.pow(a, b)
-            }
-            Node::Func(f, a) => {
-                let a = self.substitute_rec(a, map, memo);
-                self.func(f, a)
-            }
-            Node::Atan2(a, b) => {
-                let a = self.substitute_rec(a, map, memo);
-                let b = self.substitute_rec(b, map, memo);
-                self.atan2(a, b)
-            }
-        };
-        memo.insert(id, r);
-        r
-    }
-
-    /// Evaluates every node up to the largest root, in id order.
-    pub fn eval_all(&self, roots: &[Id], env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
-        let last = roots.iter().map(|r| r.index()).max().map_or(0, |m| m + 1);
-        let mut v = vec![0.0; last];
-        for i in 0..last {
-            v[i] = match &self.nodes[i] {
-                Node::Const(c) => c.get(),
-                Node::Sym(s) => env(*s),
-                Node::Add(c, terms) => terms
-                    .iter()
-                    .fold(c.get(), |acc, (t, k)| acc + k.get() * v[t.index()]),
-                Node::Mul(factors) => factors
-                    .iter()
-                    .fold(1.0, |acc, (f, e)| acc * v[f.index()].powi(*e)),
-                Node::Pow(a, b) => v[a.index()].powf(v[b.index()]),
-                Node::Func(f, a) => f.apply(v[a.index()]),
-                Node::Atan2(a, b) => v[a.index()].atan2(v[b.index()]),
-            };
-        }
-        v
-    }
-
-    /// Evaluates one expression.
-    pub fn eval(&self, root: Id, env: &dyn Fn(Sym) -> f64) -> f64 {
-        self.eval_all(&[root], env)[root.index()]
-    }
-
-    /// Ids of every node reachable from `roots`, ascending (children first).
-    pub fn reachable(&self, roots: &[Id]) -> Vec<Id> {
-        let mut seen = vec![false; self.nodes.len()];
-        let mut stack: Vec<Id> = roots.to_vec();
-        while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut seen[id.index()], true) {
-                continue;
-            }
-            self.for_each_child(id, |c| stack.push(c));
-        }
-        seen.iter()
-            .enumerate()
-            .filter(|(_, s)| **s)
-            .map(|(i, _)| Id(i as u32))
-            .collect()
-    }
-
-    /// Calls `f` on each child of `id`.
-    pub fn for_each_child(&self, id: Id, mut f: impl FnMut(Id)) {
-        match self.node(id) {
-            Node::Const(_) | Node::Sym(_) => {}
-            Node::Add(_, terms) => terms.iter().for_each(|(t, _)| f(*t)),
-            Node::Mul(factors) => factors.iter().for_each(|(t, _)| f(*t)),
-            Node::Pow(a, b) | Node::Atan2(a, b) => {
-                f(*a);
-                f(*b);
-            }
-            Node::Func(_, a) => f(*a),
         }
     }
 }

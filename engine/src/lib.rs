@@ -20,6 +20,7 @@ pub mod emit;
 pub mod expand;
 pub mod expr;
 pub mod factor;
+pub mod kane;
 pub mod lagrange;
 pub mod lower;
 pub mod parse;

@@ -1,9 +1,14 @@
 //! Lowering declaration expressions (Rust syntax) into the expression DAG,
 //! with every error at the offending token.
 //!
-//! This file resolves names and lowers arithmetic, vectors, blocks and
-//! indexing; beside it:
+//! This file holds the lowering state, resolves names and lowers literals,
+//! paths and vectors; beside it:
 //!
+//! - `compound.rs`: `{ let ..; .. }` blocks, the binary operators and
+//!   indexing;
+//! - `matrix.rs` and `rotated.rs`: matrices, rotations and rotated vectors;
+//! - `integral.rs` and `functions.rs`: `integral(..)`, `diff(..)` and user
+//!   functions;
 //! - `builtins.rs`: the one table of functions and constants ([`BUILTINS`],
 //!   [`CONSTANTS`]), from which calls are lowered and the "supported
 //!   functions" message is written;
@@ -13,14 +18,21 @@
 //!   velocity written `x_dot` for `dt(x)`).
 
 mod builtins;
+mod compound;
+mod functions;
+mod integral;
+mod kane;
 mod loops;
 mod matrix;
 mod names;
+mod rotated;
+
+use std::rc::Rc;
 
 use std::collections::HashMap;
 
 use proc_macro2::Span;
-use syn::{BinOp, Expr, Lit, Pat, Stmt, UnOp};
+use syn::{Expr, Lit, UnOp};
 
 use crate::diff::{Differentiator, Tangent};
 use crate::expr::{Graph, Id, Sym};
@@ -28,6 +40,9 @@ use crate::parse::{MAX_DEPTH, too_deep};
 
 pub use builtins::{BUILTINS, Builtin, CONSTANTS, Constant, Kind, Lowering, VARIADIC};
 use builtins::{constant, supported};
+pub use functions::UserFn;
+pub use integral::{MAX_POINTS, MAX_POLYNOMIAL_DEGREE, gauss_legendre_rule};
+pub use kane::Body;
 pub use matrix::{Frame, Matrix};
 
 /// A lowered value: a scalar or a vector of scalars.
@@ -43,6 +58,8 @@ pub enum Value {
     /// A matrix of a fixed shape; a rotation also carries its angular
     /// velocities.
     Matrix(Matrix),
+    /// A user function `|k, s| body`, expanded at each call.
+    Function(Rc<UserFn>),
 }
 
 impl Value {
@@ -54,6 +71,11 @@ impl Value {
             Value::Array(a) => format!("list of {} vectors", a.len()),
             Value::Matrix(m) if m.frame.is_some() => format!("{} rotation matrix", m.shape()),
             Value::Matrix(m) => format!("{} matrix", m.shape()),
+            Value::Function(f) => format!(
+                "user function of {} argument{}",
+                f.params.len(),
+                if f.params.len() == 1 { "" } else { "s" }
+            ),
         }
     }
 }
@@ -90,6 +112,21 @@ pub struct Lowerer<'a> {
     /// Whether the expression being lowered used a stand-in: its errors
     /// are then follow-ons of one already reported, and are dropped.
     poisoned: bool,
+    /// The variables of the `integral`s being lowered, innermost last.
+    integrating: Vec<String>,
+    /// Every name used as an integration variable so far, for the error
+    /// when one is used outside its integral.
+    integrated: Vec<String>,
+    /// The user functions being expanded, innermost last.
+    calling: Vec<String>,
+    /// Rotated vectors' structure (`rotated.rs`).
+    rotated: rotated::RotatedVectors,
+    /// The number of coordinates.
+    coordinates: usize,
+    /// The rigid bodies lowered so far, with their bias forces (`kane.rs`).
+    bodies: Vec<kane::Body>,
+    /// Whether bodies are recorded.
+    record_bodies: bool,
 }
 
 impl<'a> Lowerer<'a> {
@@ -101,13 +138,7 @@ impl<'a> Lowerer<'a> {
         globals: HashMap<String, Value>,
         coordinates: usize,
     ) -> Self {
-        let one = g.constant(1.0);
-        let mut seeds = vec![(Sym::Time, one)];
-        for i in 0..coordinates {
-            let v = g.sym(Sym::Vel(i as u32));
-            seeds.push((Sym::Coord(i as u32), v));
-        }
-        let time_derivative = d.tangent(seeds);
+        let time_derivative = d.along_motion(g, coordinates);
         Lowerer {
             g,
             d,
@@ -122,6 +153,13 @@ impl<'a> Lowerer<'a> {
             node_budget: Graph::DEFAULT_NODE_BUDGET,
             poison: None,
             poisoned: false,
+            integrating: Vec::new(),
+            integrated: Vec::new(),
+            calling: Vec::new(),
+            rotated: rotated::RotatedVectors::default(),
+            coordinates,
+            bodies: Vec::new(),
+            record_bodies: true,
         }
     }
 
@@ -157,6 +195,7 @@ impl<'a> Lowerer<'a> {
     /// Binds a top-level `let`, shared by the declarations after it.
     pub fn bind_global(&mut self, name: &syn::Ident, value: Value) -> syn::Result<()> {
         self.check_fresh(name)?;
+        let value = named(value, name);
         self.globals.insert(name.to_string(), value);
         Ok(())
     }
@@ -272,6 +311,7 @@ impl<'a> Lowerer<'a> {
                     m.kind()
                 ),
             )),
+            f @ Value::Function(_) => Err(not_called(e, &f)),
         }
     }
 
@@ -294,6 +334,7 @@ impl<'a> Lowerer<'a> {
                     m.kind()
                 ),
             )),
+            f @ Value::Function(_) => Err(not_called(e, &f)),
         }
     }
 
@@ -354,13 +395,16 @@ impl<'a> Lowerer<'a> {
                 UnOp::Neg(_) => match self.value(&u.expr)? {
                     Value::Scalar(x) => Ok(Value::Scalar(self.g.neg(x))),
                     Value::Vector(v) => {
-                        Ok(Value::Vector(v.iter().map(|&x| self.g.neg(x)).collect()))
+                        let n: Vec<Id> = v.iter().map(|&x| self.g.neg(x)).collect();
+                        self.note_rotated_neg(&v, &n);
+                        Ok(Value::Vector(n))
                     }
                     a @ Value::Array(_) => Err(syn::Error::new_spanned(
                         &u.expr,
                         format!("cannot negate a {}; index it first: `p[i]`", a.kind()),
                     )),
                     Value::Matrix(m) => Ok(self.matrix_neg(&m)),
+                    f @ Value::Function(_) => Err(not_called(&u.expr, &f)),
                 },
                 _ => {
                     let op = &u.op;
@@ -394,11 +438,13 @@ impl<'a> Lowerer<'a> {
                 self.call(name, &args, e)
             }
             Expr::Index(ix) => self.index(ix),
+            Expr::Closure(c) => self.closure_value(c),
             other => Err(syn::Error::new_spanned(
                 other,
                 "unsupported expression; declarations are arithmetic on numbers, names, \
                  vectors `[a, b, c]`, function calls, `sum(0..N, |i| ...)`, \
-                 `scan(0..N, init, |prev, i| ...)` and `{ let ...; ... }` blocks",
+                 `scan(0..N, init, |prev, i| ...)`, `integral(a..b, |s| ...)`, user \
+                 functions `|k, s| ...` and `{ let ...; ... }` blocks",
             )),
         }
     }
@@ -466,227 +512,25 @@ impl<'a> Lowerer<'a> {
         // Go on with a stand-in, so the other unknown names are reported too.
         Ok(self.unknown(ident))
     }
+}
 
-    fn block(&mut self, b: &syn::Block) -> syn::Result<Value> {
-        self.scopes.push(HashMap::new());
-        let r = self.block_inner(b);
-        self.scopes.pop();
-        r
-    }
+/// The error for a user function used as a value.
+fn not_called(e: &Expr, f: &Value) -> syn::Error {
+    syn::Error::new_spanned(
+        e,
+        format!(
+            "this is a {}; call it with its arguments, `f(..)`",
+            f.kind()
+        ),
+    )
+}
 
-    fn block_inner(&mut self, b: &syn::Block) -> syn::Result<Value> {
-        let Some((last, init)) = b.stmts.split_last() else {
-            return Err(syn::Error::new(
-                b.brace_token.span.join(),
-                "empty block has no value",
-            ));
-        };
-        for s in init {
-            match s {
-                Stmt::Local(local) => {
-                    let ident = match &local.pat {
-                        Pat::Ident(pi)
-                            if pi.by_ref.is_none()
-                                && pi.mutability.is_none()
-                                && pi.subpat.is_none() =>
-                        {
-                            &pi.ident
-                        }
-                        Pat::Type(pt) => match &*pt.pat {
-                            Pat::Ident(pi) => &pi.ident,
-                            other => {
-                                return Err(syn::Error::new_spanned(
-                                    other,
-                                    "expected `let name = ...`",
-                                ));
-                            }
-                        },
-                        other => {
-                            return Err(syn::Error::new_spanned(
-                                other,
-                                "expected `let name = ...`",
-                            ));
-                        }
-                    };
-                    let Some(init) = &local.init else {
-                        return Err(syn::Error::new_spanned(local, "a `let` needs a value"));
-                    };
-                    if let Some((_, diverge)) = &init.diverge {
-                        return Err(syn::Error::new_spanned(
-                            diverge,
-                            "`let ... else` is not supported",
-                        ));
-                    }
-                    let v = self.value(&init.expr)?;
-                    self.check_fresh(ident)?;
-                    self.scopes
-                        .last_mut()
-                        .expect("block scope")
-                        .insert(ident.to_string(), v);
-                }
-                Stmt::Expr(e, _) => {
-                    return Err(syn::Error::new_spanned(
-                        e,
-                        "only `let` statements may come before a block's final expression",
-                    ));
-                }
-                other => {
-                    return Err(syn::Error::new_spanned(
-                        other,
-                        "unsupported statement in a declaration",
-                    ));
-                }
-            }
-        }
-        match last {
-            Stmt::Expr(e, None) => self.value(e),
-            Stmt::Expr(e, Some(semi)) => Err(syn::Error::new_spanned(
-                semi,
-                format!(
-                    "remove this `;`: the block's value is its last expression `{}`",
-                    quote::quote!(#e)
-                ),
-            )),
-            other => Err(syn::Error::new_spanned(
-                other,
-                "a block must end with an expression",
-            )),
-        }
-    }
-
-    /// A chain `a + b - c * d ...` along its left spine, without recursion
-    /// on the spine, so a long sum is not "deep".
-    fn binary(&mut self, b: &syn::ExprBinary) -> syn::Result<Value> {
-        let mut spine = vec![b];
-        while let Expr::Binary(l) = &*spine.last().expect("nonempty").left {
-            spine.push(l);
-        }
-        let first = spine.last().expect("nonempty");
-        let mut acc = self.value(&first.left)?;
-        for b in spine.into_iter().rev() {
-            acc = self.binary_step(b, acc)?;
-        }
-        Ok(acc)
-    }
-
-    /// `l op b.right`, with `l` already lowered.
-    fn binary_step(&mut self, b: &syn::ExprBinary, l: Value) -> syn::Result<Value> {
-        let op_name = match b.op {
-            BinOp::Add(_) => "+",
-            BinOp::Sub(_) => "-",
-            BinOp::Mul(_) => "*",
-            BinOp::Div(_) => "/",
-            _ => {
-                let op = &b.op;
-                return Err(syn::Error::new_spanned(
-                    op,
-                    format!(
-                        "unsupported operator `{}`; expressions use + - * / and unary minus",
-                        quote::quote!(#op)
-                    ),
-                ));
-            }
-        };
-        let r = self.value(&b.right)?;
-        if matches!(l, Value::Matrix(_)) || matches!(r, Value::Matrix(_)) {
-            return self.matrix_binary(b, op_name, l, r);
-        }
-        let g = &mut *self.g;
-        let v = match (op_name, l, r) {
-            ("+", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.add(a, c)),
-            ("-", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.sub(a, c)),
-            ("*", Value::Scalar(a), Value::Scalar(c)) => Value::Scalar(g.mul(a, c)),
-            ("/", Value::Scalar(a), Value::Scalar(c)) => {
-                if g.is_zero(c) {
-                    return Err(syn::Error::new_spanned(&b.right, "division by zero"));
-                }
-                Value::Scalar(g.div(a, c))
-            }
-            (op @ ("+" | "-"), Value::Vector(a), Value::Vector(c)) => {
-                if a.len() != c.len() {
-                    return Err(syn::Error::new_spanned(
-                        b,
-                        format!(
-                            "cannot {} a {}-vector and a {}-vector",
-                            if op == "+" { "add" } else { "subtract" },
-                            a.len(),
-                            c.len()
-                        ),
-                    ));
-                }
-                let k = if op == "+" { 1.0 } else { -1.0 };
-                Value::Vector(
-                    a.iter()
-                        .zip(&c)
-                        .map(|(&x, &y)| g.sum(&[(x, 1.0), (y, k)]))
-                        .collect(),
-                )
-            }
-            ("*", Value::Scalar(k), Value::Vector(v))
-            | ("*", Value::Vector(v), Value::Scalar(k)) => {
-                Value::Vector(v.iter().map(|&x| g.mul(k, x)).collect())
-            }
-            ("/", Value::Vector(v), Value::Scalar(k)) => {
-                if g.is_zero(k) {
-                    return Err(syn::Error::new_spanned(&b.right, "division by zero"));
-                }
-                Value::Vector(v.iter().map(|&x| g.div(x, k)).collect())
-            }
-            (op, l, r) => {
-                return Err(syn::Error::new_spanned(
-                    b,
-                    format!(
-                        "cannot apply `{op}` to a {} and a {} (use `.dot(...)` for a dot product)",
-                        l.kind(),
-                        r.kind()
-                    ),
-                ));
-            }
-        };
-        if let Value::Scalar(id) = v {
-            self.finite(id, b)?;
-        }
-        Ok(v)
-    }
-
-    /// `v[i]`: an element of a vector (a scalar) or of a list (a vector),
-    /// at an integer index.
-    fn index(&mut self, ix: &syn::ExprIndex) -> syn::Result<Value> {
-        if let Some(v) = self.indexed_velocity(&ix.expr, &ix.index) {
-            return Ok(v);
-        }
-        let base = self.value(&ix.expr)?;
-        if self.poison.is_some_and(|p| base == Value::Scalar(p)) {
-            // An unknown name, already reported.
-            return Ok(base);
-        }
-        let len = match &base {
-            Value::Scalar(_) => {
-                return Err(syn::Error::new_spanned(
-                    &ix.expr,
-                    "expected a vector `[a, b, c]`, found a scalar",
-                ));
-            }
-            Value::Vector(v) => v.len(),
-            Value::Array(a) => a.len(),
-            Value::Matrix(m) => m.rows,
-        };
-        let i = self.int_expr(&ix.index)?;
-        let Some(k) = usize::try_from(i).ok().filter(|&k| k < len) else {
-            let mut msg = format!("index {i} is out of bounds for a {}", base.kind());
-            if let Expr::Path(p) = &*ix.expr
-                && let Some(name) = p.path.get_ident()
-            {
-                msg.push_str(&format!(": `{name}` has indices 0 to {}", len - 1));
-            }
-            return Err(syn::Error::new_spanned(&ix.index, msg));
-        };
-        Ok(match base {
-            Value::Vector(v) => Value::Scalar(v[k]),
-            Value::Array(mut a) => a.swap_remove(k),
-            Value::Matrix(m) => Value::Vector(m.row(k)),
-            Value::Scalar(_) => unreachable!("rejected above"),
-        })
+/// A user function bound by a `let` learns its name, for the error when it
+/// calls itself; any other value is as it was.
+fn named(v: Value, name: &syn::Ident) -> Value {
+    match v {
+        Value::Function(f) => Value::Function(Rc::new(f.named(&name.to_string()))),
+        v => v,
     }
 }
 

@@ -141,6 +141,11 @@ mod tests {
         assert_eq!(fraction(1.0 / 12.0), Some((1, 12)));
         assert_eq!(fraction(-0.5), Some((-1, 2)));
         assert_eq!(fraction(std::f64::consts::PI), None);
+        // Round-off of a product of fractions, within a few ulps of 1/6 and
+        // 1/15; a number written with a dozen digits stays a decimal.
+        assert_eq!(fraction(0.16666666666666669), Some((1, 6)));
+        assert_eq!(fraction((1.0 / 3.0) * (1.0 / 5.0)), Some((1, 15)));
+        assert_eq!(fraction(0.333333333333), None);
     }
 
     #[test]

@@ -13,7 +13,8 @@
 //! 2. finds the fill of L symbolically and writes a step only for entries that
 //!    can be nonzero;
 //! 3. uses LDLᵀ: the one division per column 1/dⱼ replaces Cholesky's square
-//!    root and division on the critical path. With M symmetric positive
+//!    root and division on the critical path (and where 1/dⱼ would be read
+//!    once, as the last pivot's is, that product is a quotient instead). With M symmetric positive
 //!    definite the pivots dⱼ are the squares of Cholesky's, so the same test,
 //!    dⱼ finite and positive, decides whether M is positive definite.
 //!
@@ -29,7 +30,9 @@
 //! some component of q̈ non-finite, since every pivot and multiplier it meets
 //! is finite.
 
-use proc_macro2::{Ident, Span, TokenStream};
+use std::collections::BTreeSet;
+
+use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 
 /// A value a step reads.
@@ -74,6 +77,21 @@ pub enum Step {
         /// Slot of the pivot dⱼ.
         pivot: usize,
     },
+    /// The check of [`Step::Pivot`] alone, for a pivot whose reciprocal
+    /// would be read once: that product is a [`Step::Div`] instead.
+    Check {
+        /// Slot of the pivot dⱼ.
+        pivot: usize,
+    },
+    /// `dst = a / pivot` (after its [`Step::Check`]).
+    Div {
+        /// Slot defined.
+        dst: usize,
+        /// Dividend.
+        a: usize,
+        /// Slot of the pivot dⱼ.
+        pivot: usize,
+    },
 }
 
 /// A straight-line solve of M a = f for one sparsity pattern.
@@ -102,67 +120,146 @@ pub enum SolveFailure {
 impl SpdSolve {
     /// Plans the solve for an `n × n` M whose entry (i, j) may be nonzero when
     /// `nonzero(i, j)` (asked for i > j only; the diagonal is taken nonzero).
+    /// Asks for all n(n − 1)/2 entries: for tests and small systems;
+    /// [`SpdSolve::plan_sparse`] takes the pattern as a list.
     pub fn plan(n: usize, nonzero: &dyn Fn(usize, usize) -> bool) -> SpdSolve {
-        // Pattern in declaration order, symmetric, without the diagonal.
-        let adj: Vec<Vec<bool>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| i != j && nonzero(i.max(j), i.min(j)))
-                    .collect()
-            })
+        let lower: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .filter(|&(i, j)| nonzero(i, j))
             .collect();
+        Self::plan_sparse(n, &lower)
+    }
+
+    /// [`SpdSolve::plan`] for the pattern given as the entries (i, j),
+    /// i > j, of M's strict lower triangle that may be nonzero (in any
+    /// order, repeats allowed): O(nnz + fill + operations) steps of
+    /// bookkeeping, times a logarithm, never N².
+    pub fn plan_sparse(n: usize, lower: &[(usize, usize)]) -> SpdSolve {
+        Self::plan_bounded(n, lower, usize::MAX).expect("no bound")
+    }
+
+    /// [`SpdSolve::plan_sparse`], or `None` as soon as the plan is sure to
+    /// take more than `max_ops` operations ([`SpdSolve::op_count`]): the
+    /// elimination stops there, so a dense M of many coordinates costs
+    /// about `max_ops` steps to refuse, not N³.
+    pub fn plan_bounded(n: usize, lower: &[(usize, usize)], max_ops: usize) -> Option<SpdSolve> {
+        // Pattern in declaration order, symmetric, without the diagonal:
+        // each node's neighbours, ascending.
+        let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(i, j) in lower {
+            if i != j {
+                adj[i].push(j);
+                adj[j].push(i);
+            }
+        }
+        for a in &mut adj {
+            a.sort_unstable();
+            a.dedup();
+        }
+        let coupled = |a: usize, b: usize| adj[a].binary_search(&b).is_ok();
         // Greedy minimum degree on the elimination graph: eliminating a node
         // joins its remaining neighbours into a clique (that is the fill).
+        // Ties go to the node with fewer couplings in M itself (a hub goes
+        // after all its tips, whose pivots are then independent), then to
+        // declaration order. `elim[v]` holds v's remaining neighbours.
+        let mut elim: Vec<BTreeSet<usize>> =
+            adj.iter().map(|a| a.iter().copied().collect()).collect();
+        let key = |elim: &[BTreeSet<usize>], v: usize| (elim[v].len(), adj[v].len(), v);
+        let mut queue: BTreeSet<(usize, usize, usize)> = (0..n).map(|v| key(&elim, v)).collect();
         let mut order = Vec::with_capacity(n);
-        let mut gone = vec![false; n];
-        let mut elim = adj.clone();
-        for _ in 0..n {
-            let degree = |v: usize| (0..n).filter(|&w| !gone[w] && elim[v][w]).count();
-            // Ties go to the node with fewer couplings in M itself: a hub
-            // goes after all its tips, whose pivots are then independent.
-            let v = (0..n)
-                .filter(|&v| !gone[v])
-                .min_by_key(|&v| (degree(v), adj[v].iter().filter(|&&x| x).count(), v))
-                .expect("a node is left");
-            let nbrs: Vec<usize> = (0..n).filter(|&w| !gone[w] && elim[v][w]).collect();
+        // Column k of L (position k eliminates order[k]): the nodes that
+        // were v's neighbours when it was eliminated.
+        let mut columns: Vec<Vec<usize>> = Vec::with_capacity(n);
+        // A lower bound on the plan's operations so far (see `op_count`:
+        // each entry of L costs at least 7, each pair of entries of one
+        // column 2, each coordinate 1 net of its quotient).
+        let mut floor = 0usize;
+        while let Some((_, _, v)) = queue.pop_first() {
+            let nbrs: Vec<usize> = std::mem::take(&mut elim[v]).into_iter().collect();
+            let d = nbrs.len();
+            floor = floor
+                .saturating_add(d.saturating_mul(d.saturating_add(6)))
+                .saturating_add(1);
+            if floor > max_ops {
+                return None;
+            }
             for &a in &nbrs {
+                queue.remove(&key(&elim, a));
+                elim[a].remove(&v);
                 for &b in &nbrs {
                     if a != b {
-                        elim[a][b] = true;
+                        elim[a].insert(b);
                     }
                 }
+                queue.insert(key(&elim, a));
             }
-            gone[v] = true;
             order.push(v);
+            columns.push(nbrs);
         }
-        // Symbolic factorization in the permuted order: L(i, j), i > j, can be
-        // nonzero when M(i, j) can or some k < j has L(i, k) and L(j, k).
+        // Symbolic factorization in the permuted order: L(i, j), i > j, can
+        // be nonzero when M(i, j) can or some k < j has L(i, k) and L(j, k),
+        // which is exactly the elimination graph's edges above.
+        let mut position = vec![0; n];
+        for (k, &v) in order.iter().enumerate() {
+            position[v] = k;
+        }
+        for col in &mut columns {
+            for r in col.iter_mut() {
+                *r = position[*r];
+            }
+            col.sort_unstable();
+        }
+        // Entries of L numbered column by column, rows ascending; `start[j]`
+        // is column j's first.
+        let mut start = Vec::with_capacity(n + 1);
+        let mut rows_of: Vec<usize> = Vec::new();
+        let mut col_of: Vec<usize> = Vec::new();
+        for (j, col) in columns.iter().enumerate() {
+            start.push(rows_of.len());
+            rows_of.extend(col);
+            col_of.extend(std::iter::repeat_n(j, col.len()));
+        }
+        start.push(rows_of.len());
+        let entry = |i: usize, j: usize| -> usize {
+            let col = &rows_of[start[j]..start[j + 1]];
+            start[j] + col.binary_search(&i).expect("an entry of L")
+        };
+        // Row i of L: its entries (k, e), k ascending.
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for j in 0..n {
+            for e in start[j]..start[j + 1] {
+                rows[rows_of[e]].push(e);
+            }
+        }
+        // The products of each off-diagonal entry (i, j): for each k < j
+        // with L(i, k) and L(j, k), ascending k, the entries (i, k), (j, k).
+        let mut products: Vec<Vec<(usize, usize)>> = vec![Vec::new(); rows_of.len()];
+        for k in 0..n {
+            let col = start[k]..start[k + 1];
+            for a in col.clone() {
+                for b in col.start..a {
+                    // rows_of[b] < rows_of[a]: entry (rows_of[a], rows_of[b]).
+                    products[entry(rows_of[a], rows_of[b])].push((a, b));
+                }
+            }
+        }
         let mass = |pi: usize, pj: usize| {
             let (a, b) = (order[pi], order[pj]);
             Value::Mass(a.max(b), a.min(b))
         };
-        let mut nz = vec![vec![false; n]; n];
-        for j in 0..n {
-            for i in j + 1..n {
-                nz[i][j] = adj[order[i]][order[j]] || (0..j).any(|k| nz[i][k] && nz[j][k]);
-            }
-        }
         let mut steps = Vec::new();
         let mut slots = 0;
         let mut fresh = || {
             slots += 1;
             slots - 1
         };
-        // w[i][j] = L(i, j)·dⱼ and l[i][j] = L(i, j), for the nonzero ones.
-        let mut w = vec![vec![usize::MAX; n]; n];
-        let mut l = vec![vec![usize::MAX; n]; n];
+        // w[e] = L(i, j)·dⱼ and l[e] = L(i, j), per entry e = (i, j) of L.
+        let mut w = vec![usize::MAX; rows_of.len()];
+        let mut l = vec![usize::MAX; rows_of.len()];
         let mut recip = vec![usize::MAX; n];
         for j in 0..n {
             let d = fresh();
-            let terms = (0..j)
-                .filter(|&k| nz[j][k])
-                .map(|k| (w[j][k], l[j][k]))
-                .collect();
+            let terms = rows[j].iter().map(|&e| (w[e], l[e])).collect();
             steps.push(Step::Reduce {
                 dst: d,
                 base: mass(j, j),
@@ -171,16 +268,11 @@ impl SpdSolve {
             let r = fresh();
             steps.push(Step::Pivot { dst: r, pivot: d });
             recip[j] = r;
-            for i in j + 1..n {
-                if !nz[i][j] {
-                    continue;
-                }
+            for e in start[j]..start[j + 1] {
+                let i = rows_of[e];
                 let wij = fresh();
-                let terms = (0..j)
-                    .filter(|&k| nz[i][k] && nz[j][k])
-                    .map(|k| (w[i][k], l[j][k]))
-                    .collect();
-                let base = if adj[order[i]][order[j]] {
+                let terms = products[e].iter().map(|&(a, b)| (w[a], l[b])).collect();
+                let base = if coupled(order[i], order[j]) {
                     mass(i, j)
                 } else {
                     Value::Zero
@@ -196,17 +288,14 @@ impl SpdSolve {
                     a: wij,
                     b: r,
                 });
-                w[i][j] = wij;
-                l[i][j] = lij;
+                w[e] = wij;
+                l[e] = lij;
             }
         }
         // L y = f (L has a unit diagonal), z = D⁻¹ y, Lᵀ a = z.
         let mut y = vec![usize::MAX; n];
         for i in 0..n {
-            let terms = (0..i)
-                .filter(|&k| nz[i][k])
-                .map(|k| (l[i][k], y[k]))
-                .collect();
+            let terms = rows[i].iter().map(|&e| (l[e], y[col_of[e]])).collect();
             let yi = fresh();
             steps.push(Step::Reduce {
                 dst: yi,
@@ -227,9 +316,8 @@ impl SpdSolve {
         }
         let mut a = vec![usize::MAX; n];
         for i in (0..n).rev() {
-            let terms: Vec<(usize, usize)> = (i + 1..n)
-                .filter(|&k| nz[k][i])
-                .map(|k| (l[k][i], a[k]))
+            let terms: Vec<(usize, usize)> = (start[i]..start[i + 1])
+                .map(|e| (l[e], a[rows_of[e]]))
                 .collect();
             if terms.is_empty() {
                 a[i] = z[i];
@@ -243,17 +331,26 @@ impl SpdSolve {
             });
             a[i] = ai;
         }
+        divide_where_read_once(&mut steps, slots);
         let mut solution = vec![0; n];
         for (k, &c) in order.iter().enumerate() {
             solution[c] = a[k];
         }
-        SpdSolve {
+        let plan = SpdSolve {
             n,
             order,
             steps,
             slots,
             solution,
-        }
+        };
+        (plan.op_count() <= max_ops).then_some(plan)
+    }
+
+    /// True when [`SpdSolve::render`] writes the slots into one array
+    /// rather than a `let` each: a plan of more than 1,024 slots and 200
+    /// coordinates.
+    pub fn writes_array(&self) -> bool {
+        self.n > LET_COORDINATES && self.slots > ARRAY_SLOTS
     }
 
     /// Floating-point operations of the plan (a multiplication and a
@@ -264,7 +361,8 @@ impl SpdSolve {
             .iter()
             .map(|s| match s {
                 Step::Reduce { terms, .. } => 2 * terms.len(),
-                Step::Mul { .. } | Step::Pivot { .. } => 1,
+                Step::Mul { .. } | Step::Pivot { .. } | Step::Div { .. } => 1,
+                Step::Check { .. } => 0,
             })
             .sum()
     }
@@ -296,14 +394,17 @@ impl SpdSolve {
                     s[dst] = x;
                 }
                 Step::Mul { dst, a, b } => s[dst] = s[a] * s[b],
-                Step::Pivot { dst, pivot } => {
+                Step::Pivot { pivot, .. } | Step::Check { pivot } => {
                     let d = s[pivot];
                     if !(d > 0.0 && d < f64::INFINITY) {
                         return Err(SolveFailure::Pivot(pivots));
                     }
                     pivots += 1;
-                    s[dst] = 1.0 / d;
+                    if let Step::Pivot { dst, .. } = *step {
+                        s[dst] = 1.0 / d;
+                    }
                 }
+                Step::Div { dst, a, pivot } => s[dst] = s[a] / s[pivot],
             }
         }
         Ok(self.solution.iter().map(|&k| s[k]).collect())
@@ -322,12 +423,40 @@ impl SpdSolve {
         fail: &TokenStream,
         prefix: &str,
     ) -> (TokenStream, Vec<TokenStream>) {
-        let slot = |k: usize| -> Ident {
-            let mut id = format_ident!("{}{}", prefix, k);
+        // A large plan: one array `prefix[k]` instead of a `let` per slot
+        // (see ARRAY_SLOTS).
+        let array = self.writes_array().then(|| {
+            let mut id = format_ident!("{}", prefix);
             id.set_span(Span::mixed_site());
             id
+        });
+        let slot = |k: usize| -> TokenStream {
+            match &array {
+                Some(a) => {
+                    let k = proc_macro2::Literal::usize_unsuffixed(k);
+                    quote!(#a[#k])
+                }
+                None => {
+                    let mut id = format_ident!("{}{}", prefix, k);
+                    id.set_span(Span::mixed_site());
+                    quote!(#id)
+                }
+            }
+        };
+        let define = |dst: usize, expr: TokenStream| -> TokenStream {
+            let dst = slot(dst);
+            match &array {
+                Some(_) => quote!(#dst = #expr;),
+                None => quote!(let #dst: f64 = #expr;),
+            }
         };
         let mut out = TokenStream::new();
+        if let Some(a) = &array {
+            let n = proc_macro2::Literal::usize_unsuffixed(self.slots);
+            out.extend(quote!(let mut #a = [0.0f64; #n];));
+        }
+        // The pivots, tested together after the last step (see below).
+        let mut pivots = Vec::new();
         for step in &self.steps {
             match *step {
                 Step::Reduce {
@@ -335,7 +464,6 @@ impl SpdSolve {
                     base,
                     ref terms,
                 } => {
-                    let dst = slot(dst);
                     let products = terms.iter().map(|&(a, b)| {
                         let (a, b) = (slot(a), slot(b));
                         quote!(#a * #b)
@@ -344,10 +472,7 @@ impl SpdSolve {
                         Value::Mass(i, j) => Some(mass(i, j)),
                         Value::Forcing(i) => Some(forcing(i)),
                         Value::Zero => None,
-                        Value::Slot(k) => {
-                            let k = slot(k);
-                            Some(quote!(#k))
-                        }
+                        Value::Slot(k) => Some(slot(k)),
                     };
                     let expr = match base {
                         Some(b) => quote!(#b #(- #products)*),
@@ -359,31 +484,145 @@ impl SpdSolve {
                             }
                         }
                     };
-                    out.extend(quote!(let #dst: f64 = #expr;));
+                    out.extend(define(dst, expr));
                 }
                 Step::Mul { dst, a, b } => {
-                    let (dst, a, b) = (slot(dst), slot(a), slot(b));
-                    out.extend(quote!(let #dst: f64 = #a * #b;));
+                    let (a, b) = (slot(a), slot(b));
+                    out.extend(define(dst, quote!(#a * #b)));
                 }
                 Step::Pivot { dst, pivot } => {
-                    let (dst, d) = (slot(dst), slot(pivot));
-                    out.extend(quote! {
-                        if !(#d > 0.0 && #d < f64::INFINITY) {
-                            #fail
-                        }
-                        let #dst: f64 = 1.0 / #d;
-                    });
+                    let d = slot(pivot);
+                    out.extend(define(dst, quote!(1.0 / #d)));
+                    pivots.push(d);
+                }
+                Step::Check { pivot } => pivots.push(slot(pivot)),
+                Step::Div { dst, a, pivot } => {
+                    let (a, d) = (slot(a), slot(pivot));
+                    out.extend(define(dst, quote!(#a / #d)));
                 }
             }
         }
-        let sol = self
-            .solution
-            .iter()
-            .map(|&k| {
-                let k = slot(k);
-                quote!(#k)
+        // Every pivot positive and finite, as one test after the straight
+        // line (a failed pivot only makes the later values wrong, never a
+        // trap): `d > 0` each, and Σ (d − d) = 0, which holds exactly when
+        // no d is infinite or NaN. Written so, and not as `d > 0 && d < ∞`
+        // per pivot, it stays two comparisons and one branch: LLVM turns
+        // that pair into a bit test of the pivot's class, about fifteen
+        // integer instructions each on x86-64.
+        if !pivots.is_empty() {
+            let finite = finite_sum(&pivots);
+            let mut tests: Vec<TokenStream> = pivots.iter().map(|d| quote!((#d > 0.0))).collect();
+            tests.push(quote!((#finite == 0.0)));
+            let all = chain(tests, &quote!(&));
+            out.extend(quote! {
+                if !(#all) {
+                    #fail
+                }
+            });
+        }
+        let sol = self.solution.iter().map(|&k| slot(k)).collect();
+        (out, sol)
+    }
+}
+
+/// Most slots a rendered plan binds as `let`s past [`LET_COORDINATES`]
+/// coordinates; a larger plan writes its slots into one array. A function
+/// of more than about 5,000 live `let`s crashes rustc 1.95 with full debug
+/// info (LLVM's DWARF writer recurses once per nested scope, and each `let`
+/// opens one: 5,000 compile, 6,000 overflow its stack), and the program of
+/// M and f already binds the parameters, coordinates and velocities it
+/// reads, 3N for a diagonal system; such a plan's `accelerations` also
+/// calls its failure path outside the bindings' block, so the inlined
+/// `mass_matrix_and_forcing`'s `let`s do not nest in its own.
+const ARRAY_SLOTS: usize = 1024;
+
+/// Up to this many coordinates a plan is rendered with a `let` per slot
+/// whatever its size: the planner stopped there before it was sparse, so
+/// every plan it made then reads as before, byte for byte.
+const LET_COORDINATES: usize = 200;
+
+/// The longest `&` or `+` chain of the pivot and solution tests written
+/// flat; longer ones are parenthesized in groups of this many (nested as
+/// deep as needed), since syn, prettyplease and rustc recurse once per
+/// operator of a chain. A chain of 256 is as long as the planner wrote
+/// when it stopped at 200 coordinates, so those tests read as before.
+const FLAT_CHAIN: usize = 256;
+
+/// `a op b op c …`, flat up to [`FLAT_CHAIN`] operands, else in
+/// parenthesized groups.
+fn chain(mut items: Vec<TokenStream>, op: &TokenStream) -> TokenStream {
+    while items.len() > FLAT_CHAIN {
+        items = items
+            .chunks(FLAT_CHAIN)
+            .map(|c| {
+                let inner = chain(c.to_vec(), op);
+                quote!((#inner))
             })
             .collect();
-        (out, sol)
+    }
+    let mut it = items.into_iter();
+    let mut out = it.next().unwrap_or_default();
+    for x in it {
+        out.extend(quote!(#op #x));
+    }
+    out
+}
+
+/// `(a₀ − a₀) + (a₁ − a₁) + …`, which is 0 exactly when every aᵢ is finite
+/// (one comparison where `is_finite` on each would be a bit test apiece),
+/// flat up to 256 terms, else in parenthesized groups of 256.
+pub fn finite_sum<T: quote::ToTokens>(values: &[T]) -> TokenStream {
+    chain(
+        values.iter().map(|a| quote!((#a - #a))).collect(),
+        &quote!(+),
+    )
+}
+
+/// A reciprocal 1/dⱼ read by one product only (the last pivot's, or a
+/// pivot with no multipliers below it) becomes that quotient: one division
+/// instead of a division and a product, and one rounding fewer. One pass
+/// to count the reads of each of the `slots` slots and one to rewrite.
+fn divide_where_read_once(steps: &mut [Step], slots: usize) {
+    let mut reads = vec![0usize; slots];
+    for step in steps.iter() {
+        match step {
+            Step::Reduce { base, terms, .. } => {
+                if let Value::Slot(k) = base {
+                    reads[*k] += 1;
+                }
+                for &(a, b) in terms {
+                    reads[a] += 1;
+                    reads[b] += 1;
+                }
+            }
+            Step::Mul { a, b, .. } => {
+                reads[*a] += 1;
+                reads[*b] += 1;
+            }
+            Step::Pivot { .. } | Step::Check { .. } | Step::Div { .. } => {}
+        }
+    }
+    // For each reciprocal read once, its pivot.
+    let mut pivot_of = vec![usize::MAX; slots];
+    for step in steps.iter_mut() {
+        match *step {
+            Step::Pivot { dst, pivot } if reads[dst] == 1 => {
+                pivot_of[dst] = pivot;
+                *step = Step::Check { pivot };
+            }
+            Step::Mul { dst, a, b } if pivot_of[a] != usize::MAX || pivot_of[b] != usize::MAX => {
+                let (x, recip) = if pivot_of[a] != usize::MAX {
+                    (b, a)
+                } else {
+                    (a, b)
+                };
+                *step = Step::Div {
+                    dst,
+                    a: x,
+                    pivot: pivot_of[recip],
+                };
+            }
+            _ => {}
+        }
     }
 }

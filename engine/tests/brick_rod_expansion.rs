@@ -34,8 +34,12 @@ fn structural_zeros_and_no_trivial_products() {
     let d = brick_rod();
     let g = &d.graph;
     let m = &d.equations.mass;
-    assert_eq!(g.as_const(m[1][2]), Some(0.0), "M[1][2] is a literal zero");
-    assert_eq!(m[1][2], m[2][1]);
+    assert_eq!(
+        g.as_const(m[(1, 2)]),
+        Some(0.0),
+        "M[1][2] is a literal zero"
+    );
+    assert_eq!(m[(1, 2)], m[(2, 1)]);
     let src = d.generate().to_string();
     for bad in ["0.0 *", "* 0.0", "1.0 *", "* 1.0"] {
         assert!(!src.contains(bad), "`{bad}` survives into the output");

@@ -190,7 +190,7 @@ fn huge_integer_exponents_become_powf() {
     // Beyond i64 the exponent is no integer literal `powi` can take.
     assert_error(
         with_potential("x.powi(99999999999999999999)"),
-        "`powi` takes an integer literal exponent",
+        "`powi` takes an integer exponent",
     );
     // A constant raised that far overflows, and says so.
     assert_error(

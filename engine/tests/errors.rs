@@ -574,10 +574,7 @@ fn a_failed_let_is_poisoned_whatever_its_uses_expect() {
 #[test]
 fn other_expression_errors() {
     let k = |potential: TokenStream| quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), potential = #potential);
-    assert_error(
-        k(quote!(x.powi(2.5))),
-        "`powi` takes an integer literal exponent",
-    );
+    assert_error(k(quote!(x.powi(2.5))), "`powi` takes an integer exponent");
     assert_error(k(quote!(x.sin(1.0))), "`sin` takes 1 argument, found 2");
     assert_error(
         k(quote!([x, x][2])),

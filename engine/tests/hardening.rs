@@ -155,18 +155,22 @@ fn diagonal(n: usize, extra: TokenStream) -> (TokenStream, TokenStream) {
 
 #[test]
 fn emitted_code_is_bounded_before_it_is_built() {
-    // N = 10000 (the largest indexed name) ran 7 minutes and 24 GB; the
-    // generated code's entries alone are past the default emit budget,
-    // which refuses it before lowering (at `coordinates`: the UI case
-    // `emit_budget`).
-    let (attr, item) = diagonal(10_000, quote!());
+    // N = 10000 (the largest indexed name) ran 7 minutes and 24 GB. Its
+    // diagonal M now costs 10⁴ entries (`engine/tests/sparse.rs`) and, with
+    // `jacobians`, its derivatives only their nonzero entries
+    // (`engine/tests/sparse_jacobians.rs`); what the shape alone implies
+    // (f, Q and p: 10 entries per coordinate, 100,000) is still checked
+    // before lowering, here against a budget below it (at `coordinates`: the
+    // UI case `emit_budget`).
+    let (attr, item) = diagonal(10_000, quote!(jacobians, emit_budget = 50000,));
     let t = Instant::now();
     let got = messages(attr, item);
     let took = t.elapsed();
     assert_eq!(got.len(), 1, "{got:#?}");
     assert!(
-        got[0].contains("more than the emit budget of 1000000")
+        got[0].contains("about 100000 operations and entries, more than the emit budget of 50000")
             && got[0].contains("N = 10000 coordinates")
+            && got[0].contains("`jacobians` adds the entries")
             && got[0].contains("emit_budget = <integer>"),
         "{}",
         got[0]
@@ -178,13 +182,26 @@ fn emitted_code_is_bounded_before_it_is_built() {
 
 #[test]
 fn emit_budget_is_an_attribute_key() {
-    // 60 coordinates emit about 22,000 entries and operations: refused
-    // under a budget of 10,000, accepted by default.
-    let (attr, item) = diagonal(60, quote!(emit_budget = 10000,));
-    let got = messages(attr, item);
-    assert_eq!(got.len(), 1, "{got:#?}");
-    assert!(got[0].contains("emit budget of 10000"), "{}", got[0]);
+    // 60 coordinates (a diagonal M: 60 entries written) emit some
+    // thousands of entries and operations: refused under a budget one
+    // below that, accepted at it and by default.
     let (attr, item) = diagonal(60, quote!());
+    let size = lagrangian_engine::Derived::new(attr.clone(), item.clone())
+        .unwrap_or_else(|f| panic!("{}", f.error))
+        .emitted_estimate();
+    assert!((1000..20_000).contains(&size), "{size}");
+    let below = proc_macro2::Literal::usize_unsuffixed(size - 1);
+    let (attr_below, _) = diagonal(60, quote!(emit_budget = #below,));
+    let got = messages(attr_below, item.clone());
+    assert_eq!(got.len(), 1, "{got:#?}");
+    assert!(
+        got[0].contains(&format!("emit budget of {}", size - 1)),
+        "{}",
+        got[0]
+    );
+    let at = proc_macro2::Literal::usize_unsuffixed(size);
+    let (attr_at, _) = diagonal(60, quote!(emit_budget = #at,));
+    assert!(expand_checked(attr_at, item.clone()).is_ok());
     assert!(expand_checked(attr, item).is_ok());
     // After derivation: a one-coordinate system whose energies are large
     // is measured by its operations, not its shape.

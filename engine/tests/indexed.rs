@@ -49,11 +49,12 @@ fn env(s: Sym) -> f64 {
         Sym::Coord(i) => 0.4 - 0.31 * i as f64,
         Sym::Vel(i) => -0.9 + 0.27 * i as f64,
         Sym::Input(i) => 1.1 + 0.5 * i as f64,
+        Sym::Var(_) => f64::NAN,
     }
 }
 
 fn mass_and_forcing(d: &Derived) -> Vec<f64> {
-    let mut roots: Vec<Id> = d.equations.mass.iter().flatten().copied().collect();
+    let mut roots: Vec<Id> = d.equations.mass.to_dense().concat();
     roots.extend(&d.equations.forcing);
     eval(d, &roots, &env)
 }
@@ -153,7 +154,7 @@ fn nested_sums_over_triangular_ranges() {
             },
             item.clone(),
         );
-        let diag: Vec<Id> = (0..4).map(|i| d.equations.mass[i][i]).collect();
+        let diag: Vec<Id> = (0..4).map(|i| d.equations.mass[(i, i)]).collect();
         let got = eval(&d, &diag, &env);
         for (i, g) in got.iter().enumerate() {
             let want: f64 = (0..4)
@@ -217,7 +218,7 @@ fn mixed_lists_indexed_inputs_and_loop_variables_as_numbers() {
     assert_eq!(d.model.inputs.len(), 3);
     let names: Vec<String> = d.model.coords.iter().map(|e| e.name()).collect();
     assert_eq!(names, ["s", "y[0]", "y[1]"]);
-    let diag: Vec<Id> = (0..3).map(|i| d.equations.mass[i][i]).collect();
+    let diag: Vec<Id> = (0..3).map(|i| d.equations.mass[(i, i)]).collect();
     assert_eq!(eval(&d, &diag, &env), [1.0, 1.0, 2.0]);
     let q = eval(&d, &d.equations.forces, &env);
     assert_eq!(

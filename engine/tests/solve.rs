@@ -169,9 +169,10 @@ fn an_arrow_has_no_fill() {
 }
 
 #[test]
-fn a_diagonal_matrix_takes_one_division_and_one_product_per_coordinate() {
+fn a_diagonal_matrix_takes_one_division_per_coordinate() {
     let plan = plan_for(&vec![vec![false; 5]; 5]);
-    assert_eq!(plan.op_count(), 10);
+    // fᵢ / dᵢ: each reciprocal would be read once, so none is formed.
+    assert_eq!(plan.op_count(), 5);
     let a = plan
         .eval(&|i, _| (i + 1) as f64, &[1.0, 2.0, 3.0, 4.0, 5.0])
         .unwrap();
@@ -184,10 +185,11 @@ fn dense_operation_counts() {
         let plan = plan_for(&vec![vec![true; n]; n]);
         let ops = plan.op_count();
         // A multiply and a subtract per product: j for pivot j and j for each
-        // of its n−1−j multipliers; a multiply per multiplier; n divisions;
+        // of its n−1−j multipliers; a multiply per multiplier; n divisions
+        // (the last pivot's is a quotient, read once: no product after it);
 
         let pairs: usize = (0..n).map(|j| j + (n - 1 - j) * j).sum();
-        let formula = 2 * pairs + (n - 1) * n / 2 + n + 2 * n * (n - 1) + n;
+        let formula = 2 * pairs + (n - 1) * n / 2 + n + 2 * n * (n - 1) + n - 1;
         assert_eq!(ops, formula, "n = {n}");
         println!("dense n = {n}: {ops} operations");
     }
@@ -257,7 +259,7 @@ mod expansion {
     #[test]
     fn the_dense_pendulum_is_written_out_to_n_20_and_not_at_40() {
         let plan = pendulum(20).solve_plan().expect("written out at N = 20");
-        assert_eq!(plan.op_count(), 3650);
+        assert_eq!(plan.op_count(), 3649);
         assert!(pendulum(40).solve_plan().is_none());
         let text = pendulum(40).generate().to_string();
         assert!(
@@ -269,7 +271,7 @@ mod expansion {
     #[test]
     fn a_long_chain_with_a_diagonal_mass_matrix_is_written_out() {
         // 150 masses on springs in a row: M is diagonal, so the solve is one
-        // division and one product per mass whatever N is.
+        // division per mass whatever N is.
         let d = derived(
             quote! {
                 const N = 150,
@@ -285,7 +287,7 @@ mod expansion {
             ),
         );
         let plan = d.solve_plan().expect("a diagonal M is written out");
-        assert_eq!(plan.op_count(), 2 * 150);
+        assert_eq!(plan.op_count(), 150);
         assert!(!d.generate().to_string().contains("solve_spd"));
     }
 }

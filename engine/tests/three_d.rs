@@ -74,7 +74,7 @@ const TOP_PARAMS: [f64; 5] = [1.3, 9.81, 0.4, 0.7, 0.25];
 #[test]
 fn top_mass_matrix_is_the_closed_form() {
     let d = top();
-    let m = &d.equations.mass;
+    let m = &d.equations.mass.to_dense();
     for (i, row) in m.iter().enumerate() {
         for (j, &x) in row.iter().enumerate() {
             eprintln!("M[{i}][{j}] = {}", show(&d, x));
@@ -359,6 +359,7 @@ fn values(e: TokenStream) -> Vec<f64> {
         Value::Vector(v) => v,
         Value::Matrix(m) => m.entries,
         Value::Array(_) => panic!("a list"),
+        Value::Function(_) => panic!("a user function"),
     };
     let env = |s: Sym| match s {
         Sym::Coord(i) => [0.3, -1.1, 0.7][i as usize],
@@ -598,11 +599,11 @@ fn inertia_tensor_parameters() {
         Sym::Param(k) if (1..10).contains(&k) => i[(k as usize - 1) / 3][(k as usize - 1) % 3],
         _ => 0.0,
     };
-    let roots: Vec<Id> = d.equations.mass.iter().flatten().copied().collect();
+    let roots: Vec<Id> = d.equations.mass.to_dense().concat();
     let all = d.graph.eval_all(&roots, &env);
     for r in 0..3 {
         for c in 0..3 {
-            let got = all[d.equations.mass[r][c].0 as usize];
+            let got = all[d.equations.mass[(r, c)].0 as usize];
             assert!((got - i[r][c]).abs() < 1e-15, "M[{r}][{c}] = {got}");
         }
     }
@@ -621,5 +622,97 @@ fn inertia_tensor_parameters() {
     assert!(
         msg.contains("matrix parameter `inertia` must be `[[f64; 3]; 3]`"),
         "{msg}"
+    );
+}
+
+/// The lowered node of a scalar expression.
+fn node(g: &mut Graph, e: TokenStream) -> Id {
+    match lower(g, e).unwrap_or_else(|e| panic!("{e}")) {
+        lagrangian_engine::lower::Value::Scalar(x) => x,
+        other => panic!("expected a scalar, got {other:?}"),
+    }
+}
+
+/// `r` with its entries copied into a literal: the same matrix without the
+/// rotation's structure, so products with it are formed entry by entry.
+fn plain(r: &TokenStream) -> TokenStream {
+    quote!({
+        let r = #r;
+        [[r[0][0], r[0][1], r[0][2]], [r[1][0], r[1][1], r[1][2]], [r[2][0], r[2][1], r[2][2]]]
+    })
+}
+
+#[test]
+fn rotated_vectors_reduce_by_orthogonality() {
+    let r1 = quote!((rot_y(a) * rot_x(b)));
+    let r2 = quote!((rot_y(a) * rot_x(b) * rot_z(c) * rot_x(a * b)));
+    let (p1, p2) = (plain(&r1), plain(&r2));
+    let (u, w) = (quote!([k, 0.5, -m]), quote!([a, m * b, 1.0]));
+    // (R u)·(R w) = u·w and |R u|² = |u|², as nodes (no rotation entry is
+    // left), and as values against the products formed entry by entry.
+    let mut g = Graph::new();
+    let reduced = node(&mut g, quote!((#r2 * #u).dot(#r2 * #w)));
+    assert_eq!(reduced, node(&mut g, quote!(#u.dot(#w))));
+    let norm = node(&mut g, quote!((#r2 * #u).norm_squared()));
+    assert_eq!(norm, node(&mut g, quote!(#u.norm_squared())));
+    for (structured, entrywise) in [
+        (
+            quote!((#r2 * #u).dot(#r2 * #w)),
+            quote!((#p2 * #u).dot(#p2 * #w)),
+        ),
+        // A common prefix R₁: (R₁ u)·(R₁ S w) = u·(S w).
+        (
+            quote!((#r1 * #u).dot(#r2 * #w)),
+            quote!((#p1 * #u).dot(#p2 * #w)),
+        ),
+        // Sums of rotated and plain vectors, scaled, negated, divided.
+        (
+            quote!((k * (#r1 * #u) - #w + #r2 * #w / m).norm_squared()),
+            quote!((k * (#p1 * #u) - #w + #p2 * #w / m).norm_squared()),
+        ),
+        (
+            quote!((-(#r1 * #u)).dot(#r1.transpose() * (#r2 * #w))),
+            quote!((-(#p1 * #u)).dot(#p1.transpose() * (#p2 * #w))),
+        ),
+        // A rotation of a rotated sum: R₁ (u + R₂ w).
+        (
+            quote!((#r1 * (#u + #r2 * #w)).dot(#r2 * #u)),
+            quote!((#p1 * (#u + #p2 * #w)).dot(#p2 * #u)),
+        ),
+    ] {
+        close(&values(structured), &values(entrywise));
+    }
+}
+
+#[test]
+fn rotated_vectors_differentiate_in_body_axes() {
+    // ṗ of p = p₀ + R r is ṗ₀ + R (ω_b × r + ṙ): against dt of the entries.
+    let r1 = quote!((rot_y(a) * rot_x(b)));
+    let r2 = quote!((rot_y(a) * rot_x(b) * rot_axis([0.0, 0.6, 0.8], c)));
+    let (p1, p2) = (plain(&r1), plain(&r2));
+    let p = |r1: &TokenStream, r2: &TokenStream| quote!([a * b, 0.0, c] + k * (#r1 * [0.0, 0.0, -1.0]) + #r2 * [m, a, 0.5]);
+    let (structured, entrywise) = (p(&r1, &r2), p(&p1, &p2));
+    close(
+        &values(quote!(dt(#structured))),
+        &values(quote!(dt(#entrywise))),
+    );
+    close(
+        &values(quote!(dt(#structured).norm_squared())),
+        &values(quote!(dt(#entrywise).norm_squared())),
+    );
+    // The rigid body helper through the same route.
+    close(
+        &values(quote!(rigid_body(k, diag(1.0, m, 2.0), #r2, #structured))),
+        &values(quote!({
+            let w = body_angular_velocity(#r2);
+            0.5 * k * dt(#entrywise).norm_squared() + 0.5 * w.dot(diag(1.0, m, 2.0) * w)
+        })),
+    );
+    // A quaternion-turned vector.
+    let q = quote!(rot_quat(cos(a), 0.48 * sin(a), 0.6 * sin(a), 0.64 * sin(a)));
+    let pq = plain(&q);
+    close(
+        &values(quote!(dt(#q * [b, 1.0, c]).norm_squared())),
+        &values(quote!(dt(#pq * [b, 1.0, c]).norm_squared())),
     );
 }

@@ -405,6 +405,18 @@ pub fn run_point(
     distance: f64,
 ) -> Result<Point, PointError> {
     let input = profile(p, kind, thrust, distance)?;
+    fly(p, kind, thrust, distance, &input)
+}
+
+/// Flies the profile `input` (of `kind`, for thrust and distance) from rest
+/// and measures it: [`run_point`] once the profile is made.
+pub fn fly(
+    p: &BrickRodParams,
+    kind: Kind,
+    thrust: f64,
+    distance: f64,
+    input: &BangCoastBang<2>,
+) -> Result<Point, PointError> {
     let end = input.end();
     let solver = Solver::builder()
         .dopri5(RTOL, ATOL)
@@ -421,7 +433,7 @@ pub fn run_point(
     solver
         .solve(
             &system,
-            &input,
+            input,
             Vector3::zeros(),
             Vector3::zeros(),
             |s: &Sample<3>| {

@@ -7,6 +7,8 @@
 //!   ([`HandWritten`](brick_rod::HandWritten), the equations of
 //!   `brick-rod.md`, and [`NewtonEuler`](brick_rod::NewtonEuler)), with the
 //!   damped and burning variants;
+//! - [`flexible`]: the flexible brick-rod, each rod an Euler–Bernoulli beam
+//!   of N = 1 … 6 assumed modes, its energies integrated by hand;
 //! - [`n_pendulum`]: the N-link pendulums (N = 2, 3, 5, 10, 20);
 //! - [`robots`]: the UR5 and the Panda arm, declared from their URDF files;
 //! - [`linkages`]: closed chains declared with `constraints = [...]` (a
@@ -27,6 +29,7 @@ pub mod cart_pole;
 pub mod double_pendulum;
 pub mod double_pendulum_3d;
 pub mod elastic_pendulum;
+pub mod flexible;
 pub mod free_body;
 pub mod linkages;
 pub mod n_pendulum;

@@ -71,7 +71,17 @@ pub enum CsvError {
     },
 }
 
+/// Most bytes of the final name that a temporary name repeats (a hint of
+/// what it is for, cut at a character boundary).
+const TEMP_HINT_BYTES: usize = 16;
+
 /// A temporary file beside `path`, created exclusively; `(file, temp path)`.
+///
+/// Its name is short whatever the final name: `.`, at most
+/// [`TEMP_HINT_BYTES`] bytes of the final name, `.{pid}-{n}.tmp` and
+/// `extension`, at most 62 bytes with a 4-byte extension, so any final name
+/// the file system accepts (up to 255 bytes) has a temporary name it
+/// accepts too, and a long name cannot fail only at the end.
 pub(crate) fn create_temp(path: &Path, extension: &str) -> Result<(File, PathBuf), CsvError> {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let name = path.file_name().ok_or_else(|| CsvError::NotAFile {
@@ -82,9 +92,14 @@ pub(crate) fn create_temp(path: &Path, extension: &str) -> Result<(File, PathBuf
         _ => PathBuf::from("."),
     };
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = name.to_string_lossy();
+    let mut cut = name.len().min(TEMP_HINT_BYTES);
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
     let temp = dir.join(format!(
         ".{}.{}-{n}.tmp{extension}",
-        name.to_string_lossy(),
+        &name[..cut],
         std::process::id()
     ));
     let file = OpenOptions::new()

@@ -36,6 +36,18 @@ pub trait Input<const N: usize, const M: usize> {
     fn switch_times(&self) -> Vec<f64> {
         Vec::new()
     }
+
+    /// Whether u is constant between consecutive switch times: one value on
+    /// each open interval between two of [`Input::switch_times`] (and before
+    /// the first, after the last), whatever t, q and q̇ in it. DOPRI5 then
+    /// evaluates the input once per step, not at each of its stages (a step
+    /// never crosses a switch time, and its stages read the input strictly
+    /// inside one interval), with the same values. The default, `false`, is
+    /// always right; `true` for an input that varies within an interval
+    /// integrates a different input than the one written.
+    fn constant_between_switches(&self) -> bool {
+        false
+    }
 }
 
 impl<F, const N: usize, const M: usize> Input<N, M> for F
@@ -58,6 +70,10 @@ pub struct NoInput;
 impl<const N: usize> Input<N, 0> for NoInput {
     fn input(&self, _t: f64, _q: &SVector<f64, N>, _v: &SVector<f64, N>) -> SVector<f64, 0> {
         SVector::zeros()
+    }
+
+    fn constant_between_switches(&self) -> bool {
+        true
     }
 }
 
@@ -291,6 +307,12 @@ impl<const N: usize, const M: usize> Input<N, M> for BangCoastBang<M> {
     /// [`BangCoastBang::switch_times`].
     fn switch_times(&self) -> Vec<f64> {
         BangCoastBang::switch_times(self)
+    }
+
+    /// `true`: [`BangCoastBang::level`] is `thrust`, 0 or `-thrust` on each
+    /// interval [a, b) between consecutive phase times.
+    fn constant_between_switches(&self) -> bool {
+        true
     }
 }
 
@@ -595,6 +617,11 @@ impl<const N: usize, const M: usize> Input<N, M> for SwingFree<M> {
 
     fn switch_times(&self) -> Vec<f64> {
         self.profile.switch_times()
+    }
+
+    /// `true`, as its [`BangCoastBang`].
+    fn constant_between_switches(&self) -> bool {
+        true
     }
 }
 

@@ -117,6 +117,25 @@ pub trait System<const N: usize, const M: usize> {
         solve_spd(m, f)
     }
 
+    /// The accelerations q̈ and the generalized forces Q together, what an
+    /// integrator needs for the state and the work W = ∫ Q·q̇ dt.
+    ///
+    /// The default calls [`System::accelerations`] then
+    /// [`System::generalized_forces`]; `#[lagrangian]` systems compute both
+    /// from one program (the sines and cosines once), with the same values
+    /// to the bit as the two calls.
+    #[inline]
+    fn accelerations_and_forces(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        u: &SVector<f64, M>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError> {
+        let a = self.accelerations(t, q, v, u)?;
+        Ok((a, self.generalized_forces(t, q, v, u)))
+    }
+
     /// The Jacobians ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k at (t, q, q̇, u).
     ///
     /// The default takes central finite differences

@@ -217,6 +217,10 @@ impl<const N: usize, const M: usize> Input<N, M> for ZeroInput {
     fn input(&self, _t: f64, _q: &SVector<f64, N>, _v: &SVector<f64, N>) -> SVector<f64, M> {
         SVector::zeros()
     }
+
+    fn constant_between_switches(&self) -> bool {
+        true
+    }
 }
 
 /// A piecewise-constant input: `values[0]` before `times[0]`, `values[i]` on
@@ -249,5 +253,10 @@ impl<const N: usize, const M: usize> Input<N, M> for PiecewiseConstant<M> {
 
     fn switch_times(&self) -> Vec<f64> {
         self.times.clone()
+    }
+
+    /// `true`: with `times` ascending, one value on each [tᵢ₋₁, tᵢ).
+    fn constant_between_switches(&self) -> bool {
+        true
     }
 }

@@ -63,6 +63,34 @@ fn brick_rod_figure() -> Figure {
         )
 }
 
+/// PNG and SVG files whose names are 250 bytes long: their temporary
+/// names are short (they were the final name plus about 20 bytes, past the
+/// file system's 255, and failed only once the figure was drawn).
+#[test]
+fn png_and_svg_with_250_byte_names() {
+    let dir = out_dir("long-name");
+    let stem = "x".repeat(246);
+    let (png, svg) = (
+        dir.join(format!("{stem}.png")),
+        dir.join(format!("{stem}.svg")),
+    );
+    assert_eq!(png.file_name().unwrap().len(), 250);
+    let figure = Figure::new("long names").panel(Panel::new("line").series(Series::new(
+        "y",
+        vec![0.0, 1.0, 2.0],
+        vec![0.0, 1.0, 4.0],
+    )));
+    figure.save(&png, &svg).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, [format!("{stem}.png"), format!("{stem}.svg")]);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+}
+
 #[test]
 fn png_and_svg_with_text() {
     let dir = out_dir("brick-rod");

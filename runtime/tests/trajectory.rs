@@ -273,6 +273,30 @@ fn csv_is_only_in_place_after_finish() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// A final name of 250 bytes (the file system takes up to 255) is written:
+/// the temporary name is short, not the final name plus a suffix (which
+/// failed at creation, "File name too long").
+#[test]
+fn csv_with_a_250_byte_name() {
+    let dir = scratch("long-name");
+    let name = format!("{}.csv", "é".repeat(123));
+    assert_eq!(name.len(), 250);
+    let path = dir.join(&name);
+    let csv = CsvWriter::<1, 1>::create(&path, ["y"], ["f"], &[]).unwrap();
+    let during = entries(&dir);
+    assert_eq!(during.len(), 1);
+    assert!(during[0].len() <= 64, "temporary name {:?}", during[0]);
+    assert!(during[0].starts_with(".éééééééé.") && during[0].ends_with(".tmp"));
+    csv.finish().unwrap();
+    assert_eq!(entries(&dir), [name.as_str()]);
+    assert!(
+        std::fs::read_to_string(&path)
+            .unwrap()
+            .starts_with("t,y,y_dot,f,")
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn csv_errors_name_the_path() {
     let dir = scratch("errors");

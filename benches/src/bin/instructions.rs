@@ -9,8 +9,12 @@
 //! ```
 //!
 //! Evaluators: the brick-rod ones (`generated`, `hand`, `generated-combined`,
-//! `hand-combined`, `generated-accelerations`, `hand-accelerations`, over the
-//! 64 states of `brick_rod_states`; `generated-call`, `hand-call`,
+//! `hand-combined`, `generated-accelerations`, `hand-accelerations`,
+//! `generated-accelerations-and-forces`, over the 64 states of
+//! `brick_rod_states`; `hand-closed-rhs`, the closed-form right-hand side of
+//! the hand-written loop, and `generated-accelerations-equal`, the generated
+//! `accelerations` on the same states with both thrusts the first one, as
+//! that closed form assumes; `generated-call`, `hand-call`,
 //! `generated-combined-call` and `hand-combined-call` are the M + f ones
 //! behind a call that is never inlined) and, for the N-link pendulum at N = 10
 //! and 20 (`npendulum10-…`, `npendulum20-…`, over the 8 states of
@@ -21,7 +25,12 @@
 //! Cholesky).
 //!
 //! `integrator-dopri5-20s` runs the whole 20 s DOPRI5 brick-rod simulation of
-//! `benches/integrator.rs` by the runtime's `Solver` (a count per run).
+//! `benches/integrator.rs` by the runtime's `Solver` (a count per run),
+//! `hand-loop-dopri5-20s` the same simulation by the hand-written loop of
+//! `lagrangian_bench::hand_dopri5`, and `runtime-closed-rhs-dopri5-20s` the
+//! runtime's `Solver` on that hand-written closed form (`ClosedFormRod`),
+//! which splits the gap between the other two into the runtime's part and
+//! the generated right-hand side's.
 //!
 //! Every output (whole M, f and q̈) goes through `black_box`, so the optimizer
 //! cannot drop the entries nobody reads once an evaluator is inlined.
@@ -46,7 +55,20 @@ fn brick_rod(which: &str, iterations: usize) {
     let p = BrickRodParams::default();
     let generated = BrickRods::from(p);
     let hand = HandWritten(p);
-    let states = brick_rod_states(64);
+    let rod = lagrangian_bench::hand_dopri5::Rod::new(&p);
+    let states: Vec<_> = brick_rod_states(64)
+        .into_iter()
+        .map(|(q, v, u)| {
+            // Equal thrusts where the hand-written closed form is compared,
+            // which assumes them.
+            let u = if which == "hand-closed-rhs" || which == "generated-accelerations-equal" {
+                V2::new(u[0], u[0])
+            } else {
+                u
+            };
+            (q, v, u)
+        })
+        .collect();
     for i in 0..iterations {
         let (q, v, u) = &states[i % states.len()];
         let (q, v, u) = (black_box(q), black_box(v), black_box(u));
@@ -72,11 +94,25 @@ fn brick_rod(which: &str, iterations: usize) {
                     u,
                 ));
             }
-            "generated-accelerations" => {
+            "generated-accelerations" | "generated-accelerations-equal" => {
                 black_box(black_box(&generated).accelerations(0.0, q, v, u).ok());
             }
             "hand-accelerations" => {
                 black_box(black_box(&hand).accelerations(0.0, q, v, u).ok());
+            }
+            "generated-accelerations-and-forces" => {
+                black_box(
+                    black_box(&generated)
+                        .accelerations_and_forces(0.0, q, v, u)
+                        .ok(),
+                );
+            }
+            // The closed-form right-hand side of the hand-written loop
+            // (`hand_dopri5::Rod::rhs`, both thrusts the state's first input,
+            // as in `benches/integrator.rs`): q̇ and q̈.
+            "hand-closed-rhs" => {
+                let y = [q[0], q[1], q[2], v[0], v[1], v[2]];
+                black_box(black_box(&rod).rhs(u[0], black_box(&y)));
             }
             // The same evaluators behind a call the optimizer cannot inline,
             // so both sides get the same calling code around them.
@@ -158,11 +194,11 @@ fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
 /// `runs` runs of the 20 s brick-rod simulation of `benches/integrator.rs`
 /// (DOPRI5 at rtol 1e-10, atol 1e-12, bang-coast-bang thrust 1 N from
 /// t = 0.5 s, burn 1 s, coast 3 s, from rest, output at `t_end` only), by the
-/// runtime's `Solver` on the generated `BrickRods`.
-fn integrator_runs(runs: usize) {
+/// runtime's `Solver` on `system` (the generated `BrickRods`, or the
+/// hand-written closed form `ClosedFormRod`).
+fn integrator_runs<S: System<3, 2>>(system: S, runs: usize) {
     use lagrangian::runtime::input::BangCoastBang;
     use lagrangian::runtime::integrate::{Output, Solver};
-    let system = BrickRods::from(BrickRodParams::default());
     let input = BangCoastBang::<2>::new(1.0, 1.0, 3.0)
         .and_then(|p| p.starting_at(0.5))
         .expect("valid profile");
@@ -190,6 +226,21 @@ fn integrator_runs(runs: usize) {
     }
 }
 
+/// `runs` runs of the same simulation by the hand-written DOPRI5 loop with
+/// the hand-written closed-form right-hand side (`lagrangian_bench::hand_dopri5`).
+fn hand_loop_runs(runs: usize) {
+    use lagrangian::runtime::input::BangCoastBang;
+    use lagrangian_bench::hand_dopri5::{Rod, hand_loop, phases};
+    let profile = BangCoastBang::<2>::new(1.0, 1.0, 3.0)
+        .and_then(|p| p.starting_at(0.5))
+        .expect("valid profile");
+    let phases = phases(&profile, 20.0);
+    let rod = Rod::new(&BrickRodParams::default());
+    for _ in 0..runs {
+        black_box(hand_loop(black_box(&rod), &phases));
+    }
+}
+
 fn unknown(which: &str) -> ! {
     eprintln!("unknown evaluator `{which}`");
     std::process::exit(2);
@@ -200,7 +251,12 @@ fn main() {
     let which = args.next().unwrap_or_else(|| "generated".into());
     let iterations: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1000);
     if which == "integrator-dopri5-20s" {
-        integrator_runs(iterations);
+        integrator_runs(BrickRods::from(BrickRodParams::default()), iterations);
+    } else if which == "runtime-closed-rhs-dopri5-20s" {
+        let system = lagrangian_bench::hand_dopri5::ClosedFormRod::new(&BrickRodParams::default());
+        integrator_runs(system, iterations);
+    } else if which == "hand-loop-dopri5-20s" {
+        hand_loop_runs(iterations);
     } else if let Some(rest) = which.strip_prefix("npendulum10-") {
         npendulum::<10, Pendulum10>(rest, iterations);
     } else if let Some(rest) = which.strip_prefix("npendulum20-") {

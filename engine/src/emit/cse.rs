@@ -201,10 +201,16 @@ impl Program {
         }
         let mut uses = vec![0usize; self.locals];
         let mut read = vec![false; self.symbols.len()];
+        // A lookup, not a scan per operand: a system of N coordinates reads
+        // 2N symbols from O(N) operands.
+        let mut position: HashMap<Sym, usize> = HashMap::default();
+        for (i, s) in self.symbols.iter().enumerate() {
+            position.entry(*s).or_insert(i);
+        }
         let mut count = |o: &Operand| match o {
             Operand::Local(l) => uses[*l] += 1,
             Operand::Sym(s) => {
-                if let Some(i) = self.symbols.iter().position(|x| x == s) {
+                if let Some(&i) = position.get(s) {
                     read[i] = true;
                 }
             }

@@ -8,6 +8,7 @@
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
+use rustc_hash::FxHashSet;
 
 use super::cse::common_magnitude;
 use super::{Op, Operand, Program};
@@ -139,23 +140,24 @@ impl Renderer<'_> {
                 });
             }
         }
-        let mut early_syms: Vec<Sym> = Vec::new();
+        // Sets for membership only (the order is `p.symbols`'): a system
+        // of N coordinates binds O(N) symbols, so no scan per symbol.
+        let mut early_syms: FxHashSet<Sym> = FxHashSet::default();
         for (i, l) in p.lets.iter().enumerate() {
             if early[i] {
                 l.op.for_each_operand(&mut |o| {
                     if let Operand::Sym(s) = o {
-                        early_syms.push(*s);
+                        early_syms.insert(*s);
                     }
                 });
             }
         }
         let mut stmts = TokenStream::new();
-        let mut bound: Vec<Sym> = Vec::new();
+        let mut bound: FxHashSet<Sym> = FxHashSet::default();
         let mut bind_syms = |stmts: &mut TokenStream, pick: &dyn Fn(Sym) -> bool| {
             if let Some(bind) = bind {
                 for &s in &p.symbols {
-                    if pick(s) && !bound.contains(&s) {
-                        bound.push(s);
+                    if pick(s) && bound.insert(s) {
                         stmts.extend(bind(s));
                     }
                 }

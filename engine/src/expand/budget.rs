@@ -1,44 +1,41 @@
 //! The emit budget: a bound on the size of the generated code, checked
 //! before anything is rendered, as the node budget bounds the DAG.
 //!
-//! The generated code holds, per method, one entry per output (the N×N
-//! mass matrix is written out in `mass_matrix`, `mass_matrix_and_forcing`
-//! and `MASS_MATRIX_TEXT`, its upper triangle in `EQUATIONS`,
-//! `EQUATIONS_LATEX` and the rustdoc of `mass_matrix`; with `jacobians`,
-//! 2N² + NK + N³ more) and at most one operation per DAG node a method
-//! reads. `entry_floor` counts the first from the shape alone, so a
-//! declaration with too many coordinates is refused before it is lowered;
-//! `Derived::emitted_estimate` adds the second once the equations are derived.
+//! The generated code holds, per method, one entry per output and at most
+//! one operation per DAG node a method reads. M's entries are what it
+//! writes out (`expand/mass.rs`): for a dense M all N² in `mass_matrix`,
+//! `mass_matrix_and_forcing` and `MASS_MATRIX_TEXT` and the upper triangle
+//! in `EQUATIONS`, `EQUATIONS_LATEX` and the rustdoc of `mass_matrix`; for
+//! a sparse one only its nonzero entries there, on a zeroed matrix (the
+//! other N² − nnz entries cost nothing to emit, so count nothing). f, Q and
+//! p are N entries each; with `jacobians`, ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k
+//! are laid out the same way (`expand/jacobian.rs`): 2N² + NK + N³
+//! entries written whole, or only their nonzero ones. `entry_floor` counts
+//! what the shape alone implies (the N-entry vectors), before lowering; the
+//! Jacobians take only the derivatives that can be nonzero, counted from
+//! the coordinate spans before any is taken and refused past the budget
+//! ([`crate::lagrange::jacobians_bounded`]); `Derived::emitted_estimate`
+//! counts everything once the equations are derived, M's and the
+//! Jacobians' entries by their layout (and the derivation itself stops
+//! once M's nonzero entries pass the budget,
+//! [`crate::lagrange::derive_bounded`]).
 
 use proc_macro2::Span;
 
 use super::derive::Derived;
 
 /// The default emit budget: operations plus entries of the generated code.
-/// Measured (`engine/examples/limits.rs`): the N = 40 pendulum with
-/// `jacobians` counts 112,410, N = 70 483,405; a diagonal system of 440
-/// coordinates 984,734 (1.8 s and 0.28 GB to expand in release, 22 MB of
-/// tokens) is within it, one of 450 is refused before it is lowered.
+/// Measured (`engine/examples/limits.rs`, BENCHMARKS.md): the N = 40
+/// pendulum with `jacobians` counts 112,410, N = 70 483,405; a diagonal
+/// system of 10⁴ coordinates (the most an indexed name has) about 500,000.
 pub const DEFAULT_EMIT_BUDGET: usize = 1_000_000;
 
-/// Entries of the generated code that depend on the shape alone: N
-/// coordinates, K inputs, with or without the symbolic Jacobians.
-pub(super) fn entry_floor(n: usize, k: usize, jacobians: bool) -> usize {
-    let n2 = n.saturating_mul(n);
-    let upper = n2 / 2 + n;
-    // mass_matrix, mass_matrix_and_forcing and MASS_MATRIX_TEXT: N² each;
-    // accelerations' lower triangle; EQUATIONS, LaTeX, mass_matrix's doc.
-    let mut e = n2.saturating_mul(3).saturating_add(upper.saturating_mul(4));
-    // f, Q and p in their methods and texts.
-    e = e.saturating_add(n.saturating_mul(10));
-    if jacobians {
-        let jac = n2
-            .saturating_mul(2)
-            .saturating_add(n.saturating_mul(k))
-            .saturating_add(n2.saturating_mul(n));
-        e = e.saturating_add(jac);
-    }
-    e
+/// Entries of the generated code that depend on the shape alone: f, Q and
+/// p of N coordinates in their methods and texts. M's N² entries and the
+/// Jacobians' 2N² + NK + N³ are not among them: only their nonzero ones
+/// may be written out, and how many there are is known once derived.
+pub(super) fn entry_floor(n: usize) -> usize {
+    n.saturating_mul(10)
 }
 
 impl Derived {
@@ -49,7 +46,7 @@ impl Derived {
     pub fn emitted_estimate(&self) -> usize {
         let eq = &self.equations;
         let reach = |roots: &[crate::expr::Id]| self.graph.reachable(roots).len();
-        let mut mf: Vec<_> = eq.mass.iter().flatten().copied().collect();
+        let mut mf: Vec<_> = eq.mass.upper().map(|(_, _, id)| id).collect();
         mf.extend(&eq.forcing);
         // mass_matrix, forcing, mass_matrix_and_forcing and accelerations
         // are cut from one program: at most four times its nodes.
@@ -57,16 +54,28 @@ impl Derived {
         for roots in [&[eq.kinetic][..], &[eq.potential], &eq.forces, &eq.momenta] {
             e = e.saturating_add(reach(roots));
         }
-        if let Some(j) = &self.jacobians {
+        let n = self.model.coords.len();
+        let k = self.model.inputs.len();
+        if let (Some(j), Some(layout)) = (&self.jacobians, self.jacobian_layout()) {
+            // A dense layout with zeros among its entries also reads the
+            // constant 0.
+            let zero = self.equations.mass.zero();
+            let (dense, mass_dense) = layout.dense_entries(n, k);
             let mut roots: Vec<_> = Vec::new();
             for m in [&j.forcing_q, &j.forcing_v, &j.forcing_u] {
-                roots.extend(m.iter().flatten());
+                roots.extend(m.entries().map(|(.., id)| id));
+            }
+            if !layout.forcing_sparse && roots.len() < dense {
+                roots.push(zero);
             }
             e = e.saturating_add(reach(&roots));
-            let mq: Vec<_> = j.mass_q.iter().flatten().flatten().copied().collect();
+            let mut mq: Vec<_> = j.mass_q.iter().map(|&(.., id)| id).collect();
+            if !layout.mass_sparse && j.mass_q_written() < mass_dense {
+                mq.push(zero);
+            }
             e = e.saturating_add(reach(&mq));
+            e = e.saturating_add(layout.entries(j, n, k));
         }
-        let n = self.model.coords.len();
         if let Some(c) = &self.constraints {
             // φ, J (C × N entries), c and γ, each its own program, and the
             // texts of CONSTRAINTS and EQUATIONS.
@@ -77,11 +86,26 @@ impl Derived {
             }
             e = e.saturating_add(rows.saturating_mul(n.saturating_add(5)));
         }
-        e.saturating_add(entry_floor(
-            n,
-            self.model.inputs.len(),
-            self.jacobians.is_some(),
-        ))
+        e.saturating_add(self.mass_entries())
+            .saturating_add(entry_floor(n))
+    }
+
+    /// The entries of M the generated code writes out: for a dense layout
+    /// N² in `mass_matrix`, `mass_matrix_and_forcing` and `MASS_MATRIX_TEXT`
+    /// each, and the N(N + 1)/2 of the lower triangle in `accelerations`,
+    /// `EQUATIONS`, `EQUATIONS_LATEX` and `mass_matrix`'s doc (counted as
+    /// N²/2 + N); for a sparse one the same with only the nonzero entries.
+    fn mass_entries(&self) -> usize {
+        let mass = &self.equations.mass;
+        let (all, upper) = if self.mass_layout().is_sparse() {
+            (mass.nonzero_count(), mass.upper_count())
+        } else {
+            let n = mass.dim();
+            let n2 = n.saturating_mul(n);
+            (n2, n2 / 2 + n)
+        };
+        all.saturating_mul(3)
+            .saturating_add(upper.saturating_mul(4))
     }
 }
 
@@ -95,7 +119,8 @@ pub(super) fn over_emit_budget(
     jacobians: bool,
 ) -> syn::Error {
     let jac = if jacobians {
-        ", and `jacobians` adds N³ entries of ∂M/∂q_k (drop it to take finite differences)"
+        ", and `jacobians` adds the entries of ∂f/∂q, ∂f/∂q̇ and ∂M/∂q_k that can be nonzero, \
+         up to 2N² + N³ (drop it to take finite differences)"
     } else {
         ""
     };
@@ -103,8 +128,8 @@ pub(super) fn over_emit_budget(
         span,
         format!(
             "the generated code would hold about {size} operations and entries, more than the \
-             emit budget of {budget}: with N = {n} coordinates the N×N mass matrix is written \
-             out entry by entry in `mass_matrix`, `mass_matrix_and_forcing` and \
+             emit budget of {budget}: with N = {n} coordinates the mass matrix's nonzero entries \
+             are written out one by one in `mass_matrix`, `mass_matrix_and_forcing` and \
              `MASS_MATRIX_TEXT`{jac}; declare fewer coordinates (split the system) or simpler \
              energies, or raise the limit with `emit_budget = <integer>`"
         ),

@@ -14,7 +14,19 @@ use super::signature::{Side, Signatures, doc_attrs, lit};
 use crate::emit::{Program, Renderer};
 use crate::expr::Sym;
 use crate::print::Style;
+
+/// Why code generation never meets an integration variable: `integral(..)`
+/// removes its variable from what it returns, and the derivation refuses a
+/// declaration with one left (`derive.rs`).
+const INTEGRATED_AWAY: &str = "integration variables are integrated away in lowering";
 use crate::solve::SpdSolve;
+
+/// The most operations (M and f's program and the solve) of an
+/// `accelerations_and_forces`, the integrators' right-hand side, that is
+/// always inlined. (`accelerations` is left to LLVM: inlined into a loop of
+/// its own, as in `benches/integrator.rs`, its `sin_cos` pairs came apart
+/// into separate `sin` and `cos` calls, 20 % more instructions.)
+const ALWAYS_INLINE_OPS: usize = 120;
 
 impl Derived {
     /// The generated items (everything but the struct itself).
@@ -34,9 +46,8 @@ impl Derived {
             let n = Literal::i64_unsuffixed(*n);
             quote::quote_spanned!(id.span()=> const _: () = ::core::assert!(#id == #n, #msg);)
         });
-        let (mass_text, forcing_text) = self.entry_texts();
-        let mass_rows = mass_text.iter().map(|row| quote!([#(#row),*]));
         let nl = lit(self.model.coords.len());
+        let (mass_text, forcing_text) = self.entry_text_values(&nl);
         let tracked = self.urdf_file.as_ref().map(|p| {
             let p = p.to_string_lossy();
             quote!(
@@ -57,10 +68,10 @@ impl Derived {
             impl #name {
                 /// The derived expression of each mass-matrix entry `M[i][j]`, as text in
                 /// the notation of `EQUATIONS`.
-                pub const MASS_MATRIX_TEXT: [[&'static str; #nl]; #nl] = [#(#mass_rows),*];
+                pub const MASS_MATRIX_TEXT: [[&'static str; #nl]; #nl] = #mass_text;
                 /// The derived expression of each forcing entry `f[i]`, as text in the
                 /// notation of `EQUATIONS`.
-                pub const FORCING_TEXT: [&'static str; #nl] = [#(#forcing_text),*];
+                pub const FORCING_TEXT: [&'static str; #nl] = #forcing_text;
                 /// The derived equations as text: T, V, Q, the upper triangle of M, and f.
                 pub const EQUATIONS: &'static str = #text;
                 /// The derived equations as LaTeX (an `aligned` environment).
@@ -95,6 +106,9 @@ impl Derived {
         let inputs = Model::strings(&m.inputs);
         let programs = self.mass_and_forcing_programs();
         let plan = self.solve_plan();
+        let always_inline = plan.as_ref().is_some_and(|plan| {
+            programs.cut(self, Cut::Solve).op_count() + plan.op_count() <= ALWAYS_INLINE_OPS
+        });
         let derived = self.jacobians.is_some();
         let constrained = self.constraints.is_some();
         let methods = METHODS
@@ -104,12 +118,12 @@ impl Derived {
             .map(|method| match method.body {
                 Body::Program(cut) => {
                     let doc = self.with_equations(method);
-                    self.function(method, &doc, &programs.cut(self, cut), None, &sigs)
+                    self.function(method, &doc, &programs.cut(self, cut), None, false, &sigs)
                 }
                 Body::Accelerations => match &plan {
                     Some(plan) => {
                         let program = programs.cut(self, Cut::Solve);
-                        self.function(method, method.doc, &program, Some(plan), &sigs)
+                        self.function(method, method.doc, &program, Some(plan), false, &sigs)
                     }
                     None => {
                         let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
@@ -121,6 +135,27 @@ impl Derived {
                             quote! {
                                 let (m, f) = self.mass_matrix_and_forcing(#both);
                                 #krate::__private::solve_spd(m, f)
+                            },
+                        )
+                    }
+                },
+                Body::AccelerationsAndForces => match &plan {
+                    Some(plan) => {
+                        let program = super::merge::merge(
+                            &programs.cut(self, Cut::Solve),
+                            &programs.cut(self, Cut::Forces),
+                        );
+                        self.function(method, method.doc, &program, Some(plan), always_inline, &sigs)
+                    }
+                    None => {
+                        let args = sigs.call(None, method.args);
+                        composed(
+                            method,
+                            method.fallback_doc,
+                            &sigs,
+                            quote! {
+                                let a = self.accelerations(#args)?;
+                                ::core::result::Result::Ok((a, self.generalized_forces(#args)))
                             },
                         )
                     }
@@ -165,6 +200,7 @@ impl Derived {
                 let call = sigs.call(Some(quote!(self)), method.args);
                 quote!(Self::#fname(#call))
             },
+            |method| method.body == Body::AccelerationsAndForces && always_inline,
             entry_text_methods(name),
         );
         let constrained_impl = self.constrained_impl(&sigs);
@@ -183,13 +219,18 @@ impl Derived {
     }
 
     /// A method rendered from its program; with a plan, the written-out
-    /// solve of M q̈ = f over the program's M (i ≥ j) and f.
+    /// solve of M q̈ = f over the program's M (i ≥ j) and f, inlined into
+    /// every caller when `always_inline`: a small right-hand side costs no
+    /// more than the call, its result through memory and the spills around
+    /// it, so the integrator's stages get it inline whatever LLVM's cost
+    /// model says.
     fn function(
         &self,
         method: &Method,
         doc: &str,
         program: &Program,
         plan: Option<&SpdSolve>,
+        always_inline: bool,
         sigs: &Signatures,
     ) -> TokenStream {
         let m = &self.model;
@@ -230,6 +271,7 @@ impl Derived {
                     let il = lit(i as usize);
                     quote!(let #c: f64 = #u[#il];)
                 }
+                Sym::Var(_) => unreachable!("{INTEGRATED_AWAY}"),
             }
         };
         let symbol = |s: Sym| -> TokenStream {
@@ -251,6 +293,7 @@ impl Derived {
                     let c = &m.inputs[i as usize].local;
                     quote!(#c)
                 }
+                Sym::Var(_) => unreachable!("{INTEGRATED_AWAY}"),
             }
         };
         let renderer = Renderer {
@@ -268,6 +311,7 @@ impl Derived {
                     Sym::Coord(_) => id == q,
                     Sym::Vel(_) => id == v,
                     Sym::Input(_) => id == u,
+                    Sym::Var(_) => false,
                 })
         };
         let params = sigs.params(method.args, Side::Inherent, false, |id| {
@@ -285,77 +329,119 @@ impl Derived {
             let cols = outs.chunks(rows).map(|c| quote!([#(#c),*]));
             quote!(#na::ArrayStorage([#(#cols),*]))
         };
+        // What follows the bindings' block, when the value does not end
+        // the function inside it.
+        let mut tail = None;
         let value = match method.returns {
             Returns::Scalar => outs[0].clone(),
             Returns::Vector => {
                 let s = columns(&outs, n);
                 quote!(#na::SVector::<f64, #nl>::from_array_storage(#s))
             }
-            Returns::Matrix => {
+            Returns::Matrix => self.sparse_mass_value(&outs, na, nl).unwrap_or_else(|| {
                 let s = columns(&outs, n);
                 quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
-            }
-            Returns::ForcingJacobians => {
-                let (qo, rest) = outs.split_at(n * n);
-                let (vo, uo) = rest.split_at(n * n);
-                let (qs, vs, us) = (columns(qo, n), columns(vo, n), columns(uo, n));
-                quote!((
-                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#qs),
-                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#vs),
-                    #na::SMatrix::<f64, #nl, #kl>::from_array_storage(#us),
-                ))
-            }
-            Returns::MatrixArray => {
-                let ms = outs.chunks(n * n).map(|c| {
-                    let s = columns(c, n);
-                    quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
-                });
-                quote!([#(#ms),*])
-            }
-            Returns::Accelerations => {
+            }),
+            Returns::ForcingJacobians => self
+                .sparse_forcing_jacobians_value(&outs, na, nl, kl)
+                .unwrap_or_else(|| {
+                    let (qo, rest) = outs.split_at(n * n);
+                    let (vo, uo) = rest.split_at(n * n);
+                    let (qs, vs, us) = (columns(qo, n), columns(vo, n), columns(uo, n));
+                    quote!((
+                        #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#qs),
+                        #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#vs),
+                        #na::SMatrix::<f64, #nl, #kl>::from_array_storage(#us),
+                    ))
+                }),
+            Returns::MatrixArray => self
+                .sparse_mass_derivatives_value(&outs, na, nl)
+                .unwrap_or_else(|| {
+                    let ms = outs.chunks(n * n).map(|c| {
+                        let s = columns(c, n);
+                        quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#s))
+                    });
+                    quote!([#(#ms),*])
+                }),
+            Returns::Accelerations | Returns::AccelerationsAndForces => {
                 let plan = plan.expect("accelerations are rendered with their plan");
-                let tri = |i: usize, j: usize| j * n - j * (j + 1) / 2 + i;
-                let ntri = n * (n + 1) / 2;
+                // M's lower triangle (its nonzero entries for a sparse M),
+                // then f.
+                let layout = self.mass_layout();
+                // With Q, its n outputs follow f's (see `merge`).
+                let forces = if method.returns == Returns::AccelerationsAndForces {
+                    n
+                } else {
+                    0
+                };
+                let ntri = outs.len() - n - forces;
                 // Every failed check leaves the block for one failure path.
                 let label = syn::Lifetime::new("'ldl_failed", Span::mixed_site());
                 let fail = quote!(break #label;);
                 // Each entry is read once by the plan, so inlined expressions
                 // are not duplicated.
                 let (solve, sol) = plan.render(
-                    &|i, j| outs[tri(i, j)].clone(),
+                    &|i, j| {
+                        layout
+                            .lower_index(i, j)
+                            .map_or_else(|| quote!(0.0), |k| outs[k].clone())
+                    },
                     &|i| outs[ntri + i].clone(),
                     &fail,
                     "ldl",
                 );
                 let s = columns(&sol, n);
-                let finite = sol.iter().enumerate().map(|(i, a)| {
-                    if i == 0 {
-                        quote!(#a.is_finite())
-                    } else {
-                        quote!(&& #a.is_finite())
-                    }
-                });
-                let finite: TokenStream = finite.collect();
+                // Σ (a − a) = 0 exactly when every aᵢ is finite: one
+                // comparison (`is_finite` on each is a bit test apiece).
+                let finite = crate::solve::finite_sum(&sol);
+                let finite = quote!(#finite == 0.0);
                 let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
-                quote!({
+                let acc = quote!(#na::SVector::<f64, #nl>::from_array_storage(#s));
+                // With Q: its outputs follow the solve's (see `merge`).
+                let ok = if method.returns == Returns::AccelerationsAndForces {
+                    let forces = columns(&outs[ntri + n..], n);
+                    quote!((#acc, #na::SVector::<f64, #nl>::from_array_storage(#forces)))
+                } else {
+                    acc
+                };
+                let solved = quote! {
                     #label: {
                         #solve
                         if !(#finite) {
                             break #label;
                         }
-                        return ::core::result::Result::Ok(#na::SVector::<f64, #nl>::from_array_storage(#s));
+                        return ::core::result::Result::Ok(#ok);
                     }
+                };
+                let failure = quote! {
                     ::core::result::Result::Err(#krate::__private::solve_failure(
                         self.mass_matrix_and_forcing(#both),
                     ))
-                })
+                };
+                if plan.writes_array() {
+                    // A large system: the failure path goes after the
+                    // bindings' scope, not inside it, so the inlined
+                    // `mass_matrix_and_forcing`'s `let`s do not nest in
+                    // this function's (rustc's DWARF writer recurses once
+                    // per nested scope; see `solve::ARRAY_SLOTS`).
+                    tail = Some(failure);
+                    solved
+                } else {
+                    quote!({
+                        #solved
+                        #failure
+                    })
+                }
             }
             Returns::MatrixVector => {
-                let (mo, fo) = outs.split_at(n * n);
-                let ms = columns(mo, n);
+                let (mo, fo) = outs.split_at(outs.len() - n);
+                let ms = self.sparse_mass_value(mo, na, nl).unwrap_or_else(|| {
+                    let ms = columns(mo, n);
+                    quote!(#na::SMatrix::<f64, #nl, #nl>::from_array_storage(#ms))
+                });
                 let fs = columns(fo, n);
                 quote!((
-                    #na::SMatrix::<f64, #nl, #nl>::from_array_storage(#ms),
+                    #ms,
                     #na::SVector::<f64, #nl>::from_array_storage(#fs),
                 ))
             }
@@ -379,263 +465,21 @@ impl Derived {
         let ret = sigs.returns(method.returns);
         let fname = format_ident!("{}", method.name);
         let doc = doc_attrs(doc, true);
+        let inline = if plan.is_some() && always_inline {
+            quote!(#[inline(always)])
+        } else {
+            quote!(#[inline])
+        };
+        let body = match tail {
+            None => quote!(#stmts #value),
+            Some(tail) => quote!({ #stmts #value } #tail),
+        };
         quote! {
             #doc
-            #[inline]
+            #inline
             #[allow(clippy::all)]
             pub fn #fname(&self, #params) -> #ret {
-                #stmts
-                #value
-            }
-        }
-    }
-}
-
-impl Derived {
-    /// With constraints: the constants `CONSTRAINTS` (each constraint as
-    /// text) and `HOLONOMIC`, and `impl Constrained<N, K, C>` forwarding to
-    /// the inherent constraint methods; nothing without constraints.
-    fn constrained_impl(&self, sigs: &Signatures) -> TokenStream {
-        let Some(c) = &self.constraints else {
-            return TokenStream::new();
-        };
-        let name = &self.model.name;
-        let Signatures {
-            krate, nl, kl, cl, ..
-        } = sigs;
-        let texts = self.constraint_texts();
-        let h = lit(c.holonomic);
-        let methods = METHODS.iter().filter(|m| m.only_with_constraints).map(|m| {
-            let fname = format_ident!("{}", m.name);
-            let params = sigs.params(m.args, Side::Trait, true, Ident::clone);
-            let ret = sigs.returns(m.returns);
-            let call = sigs.call(Some(quote!(self)), m.args);
-            quote! {
-                #[inline]
-                fn #fname(&self, #params) -> #ret {
-                    #name::#fname(#call)
-                }
-            }
-        });
-        let motion = self.written_kkt(sigs, c.residual.len());
-        quote! {
-            impl #name {
-                /// Each constraint as text, holonomic ones (`phi[i] = 0`) first, then
-                /// velocity ones (`psi[i] = A q̇ + b = 0`), in the notation of `EQUATIONS`.
-                pub const CONSTRAINTS: [&'static str; #cl] = [#(#texts),*];
-                /// How many of the constraints (the first rows) are holonomic.
-                pub const HOLONOMIC: usize = #h;
-            }
-            #[automatically_derived]
-            impl #krate::__private::Constrained<#nl, #kl, #cl> for #name {
-                const CONSTRAINTS: [&'static str; #cl] = #name::CONSTRAINTS;
-                const HOLONOMIC: usize = #h;
-                #(#methods)*
-                #motion
-            }
-        }
-    }
-
-    /// `Constrained::constrained_motion` written out: M's planned LDLᵀ solve
-    /// (the plan of `accelerations`) for f and each column of Jᵀ, the
-    /// Schur complement S = J M⁻¹ Jᵀ, its Cholesky with the runtime's rank
-    /// test, λ and q̈, straight-line. Any failed check (a pivot of M or S,
-    /// a non-finite result) leaves for the runtime's `solve_kkt` on the same
-    /// M, f, J and γ, so the error values are the runtime's, word for word.
-    /// Nothing (the trait's default, `solve_kkt`) where M has no plan.
-    fn written_kkt(&self, sigs: &Signatures, nc: usize) -> TokenStream {
-        let Some(plan) = self.solve_plan() else {
-            return TokenStream::new();
-        };
-        let Signatures {
-            krate,
-            na,
-            nl,
-            kl,
-            cl,
-            ..
-        } = sigs;
-        let n = self.model.coords.len();
-        let id = |s: String| Ident::new(&s, Span::mixed_site());
-        let (t, q, v, u) = (
-            id("t".into()),
-            id("q".into()),
-            id("v".into()),
-            id("u".into()),
-        );
-        let (m, f, j, gamma) = (
-            id("m".into()),
-            id("f".into()),
-            id("j".into()),
-            id("gamma".into()),
-        );
-        let label = syn::Lifetime::new("'kkt_failed", Span::mixed_site());
-        let fail = quote!(break #label;);
-        let idx = |i: usize| Literal::usize_unsuffixed(i);
-        let mass = |a: usize, b: usize| {
-            let (a, b) = (idx(a), idx(b));
-            quote!(#m[(#a, #b)])
-        };
-        // x = M⁻¹ f and y_a = M⁻¹ (row a of J)ᵀ.
-        let (solve_f, x) = plan.render(
-            &mass,
-            &|i| {
-                let i = idx(i);
-                quote!(#f[#i])
-            },
-            &fail,
-            "kkt_x",
-        );
-        let mut body = solve_f;
-        let mut ys = Vec::with_capacity(nc);
-        for a in 0..nc {
-            let al = idx(a);
-            let (solve, y) = plan.render(
-                &mass,
-                &|i| {
-                    let i = idx(i);
-                    quote!(#j[(#al, #i)])
-                },
-                &fail,
-                &format!("kkt_y{a}_"),
-            );
-            body.extend(solve);
-            ys.push(y);
-        }
-        let jt = |a: usize, i: usize| {
-            let (a, i) = (idx(a), idx(i));
-            quote!(#j[(#a, #i)])
-        };
-        // S (lower triangle) and r = J x − γ.
-        let s_id = |a: usize, b: usize| id(format!("kkt_s{a}_{b}"));
-        let r_id = |a: usize| id(format!("kkt_r{a}"));
-        for a in 0..nc {
-            for (b, yb) in ys.iter().enumerate().take(a + 1) {
-                let terms = (0..n).map(|i| {
-                    let (ja, ybi) = (jt(a, i), &yb[i]);
-                    quote!(#ja * #ybi)
-                });
-                let sab = s_id(a, b);
-                body.extend(quote!(let #sab: f64 = 0.0 #(+ #terms)*;));
-            }
-            let terms = (0..n).map(|i| {
-                let (ja, xi) = (jt(a, i), &x[i]);
-                quote!(#ja * #xi)
-            });
-            let ra = r_id(a);
-            let al = idx(a);
-            body.extend(quote!(let #ra: f64 = 0.0 #(+ #terms)* - #gamma[#al];));
-        }
-        // Cholesky of S with the runtime's test: the pivot relative to its
-        // diagonal entry must exceed RANK_TOLERANCE.
-        let l_id = |a: usize, b: usize| id(format!("kkt_l{a}_{b}"));
-        for k in 0..nc {
-            let minus = (0..k).map(|p| {
-                let lkp = l_id(k, p);
-                quote!(- #lkp * #lkp)
-            });
-            let (skk, lkk, d) = (s_id(k, k), l_id(k, k), id(format!("kkt_d{k}")));
-            body.extend(quote! {
-                let #d: f64 = #skk #(#minus)*;
-                if !(#d.is_finite() && #skk > 0.0
-                    && #d / #skk > #krate::__private::RANK_TOLERANCE) {
-                    #fail
-                }
-                let #lkk: f64 = #d.sqrt();
-            });
-            for i in k + 1..nc {
-                let minus = (0..k).map(|p| {
-                    let (lip, lkp) = (l_id(i, p), l_id(k, p));
-                    quote!(- #lip * #lkp)
-                });
-                let (sik, lik) = (s_id(i, k), l_id(i, k));
-                body.extend(quote!(let #lik: f64 = (#sik #(#minus)*) / #lkk;));
-            }
-        }
-        // L Lᵀ λ = r.
-        let w_id = |a: usize| id(format!("kkt_w{a}"));
-        for a in 0..nc {
-            let minus = (0..a).map(|p| {
-                let (lap, wp) = (l_id(a, p), w_id(p));
-                quote!(- #lap * #wp)
-            });
-            let (wa, ra, laa) = (w_id(a), r_id(a), l_id(a, a));
-            body.extend(quote!(let #wa: f64 = (#ra #(#minus)*) / #laa;));
-        }
-        let lam_id = |a: usize| id(format!("kkt_lambda{a}"));
-        for a in (0..nc).rev() {
-            let minus = (a + 1..nc).map(|p| {
-                let (lpa, lp) = (l_id(p, a), lam_id(p));
-                quote!(- #lpa * #lp)
-            });
-            let (la, wa, laa) = (lam_id(a), w_id(a), l_id(a, a));
-            body.extend(quote!(let #la: f64 = (#wa #(#minus)*) / #laa;));
-        }
-        let qdd: Vec<TokenStream> = (0..n)
-            .map(|i| {
-                let xi = &x[i];
-                let minus = (0..nc).map(|a| {
-                    let (ya, la) = (&ys[a][i], lam_id(a));
-                    quote!(- #ya * #la)
-                });
-                quote!(#xi #(#minus)*)
-            })
-            .collect();
-        let reactions: Vec<TokenStream> = (0..n)
-            .map(|i| {
-                let terms = (0..nc).map(|a| {
-                    let (ja, la) = (jt(a, i), lam_id(a));
-                    quote!(- #ja * #la)
-                });
-                quote!(0.0 #(#terms)*)
-            })
-            .collect();
-        let lambdas: Vec<Ident> = (0..nc).map(lam_id).collect();
-        let (acc, lam, reac) = (
-            id("kkt_acc".into()),
-            id("kkt_lam".into()),
-            id("kkt_reac".into()),
-        );
-        body.extend(quote! {
-            let #acc = #na::SVector::<f64, #nl>::new(#(#qdd),*);
-            let #lam = #na::SVector::<f64, #cl>::new(#(#lambdas),*);
-            if !(#acc.iter().all(|a| a.is_finite()) && #lam.iter().all(|a| a.is_finite())) {
-                #fail
-            }
-            let #reac = #na::SVector::<f64, #nl>::new(#(#reactions),*);
-            return ::core::result::Result::Ok(#krate::__private::Motion {
-                accelerations: #acc,
-                multipliers: #lam,
-                reactions: #reac,
-            });
-        });
-        quote! {
-            #[inline]
-            #[allow(clippy::all)]
-            fn constrained_motion(
-                &self,
-                #t: f64,
-                #q: &#na::SVector<f64, #nl>,
-                #v: &#na::SVector<f64, #nl>,
-                #u: &#na::SVector<f64, #kl>,
-            ) -> ::core::result::Result<
-                #krate::__private::Motion<#nl, #cl>,
-                #krate::__private::MassMatrixError,
-            > {
-                let (#m, #f) =
-                    <Self as #krate::__private::System<#nl, #kl>>::mass_matrix_and_forcing(
-                        self, #t, #q, #v, #u,
-                    );
-                let #j = <Self as #krate::__private::Constrained<#nl, #kl, #cl>>::constraint_jacobian(
-                    self, #t, #q,
-                );
-                let #gamma = <Self as #krate::__private::Constrained<#nl, #kl, #cl>>::constraint_gamma(
-                    self, #t, #q, #v,
-                );
-                #label: {
-                    #body
-                }
-                #krate::__private::solve_kkt(#m, #f, &#j, &#gamma)
+                #body
             }
         }
     }

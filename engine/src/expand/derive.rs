@@ -10,6 +10,7 @@ use proc_macro2::{Span, TokenStream};
 use super::Failure;
 use super::budget::{DEFAULT_EMIT_BUDGET, entry_floor, over_emit_budget};
 use super::fallback::stub;
+use super::mass::MassLayout;
 use super::messages::{Which, derive_error_message, unused_inputs};
 use super::methods::{Body, Cut, METHODS};
 use super::model::{Elem, Errors, Model};
@@ -23,14 +24,45 @@ use crate::parse::{Attr, Decl};
 use crate::solve::SpdSolve;
 
 /// Largest written-out solve M q̈ = f, in floating-point operations, that
-/// `accelerations` emits; bigger systems call the runtime's Cholesky loop.
-/// A dense M takes 3,650 operations at N = 20 and 25,300 at N = 40
-/// (`engine/tests/solve.rs`).
+/// `accelerations` emits whatever the size of M; bigger systems call the
+/// runtime's Cholesky loop, unless M is sparse enough for
+/// [`written_solve_bound`]. A dense M takes 3,650 operations at N = 20 and
+/// 25,300 at N = 40 (`engine/tests/solve.rs`).
 pub const MAX_WRITTEN_SOLVE_OPS: usize = 6_000;
 
-/// Most coordinates for which a written-out solve is planned at all (a
-/// sparse M can stay under [`MAX_WRITTEN_SOLVE_OPS`] far past a dense one).
-pub const MAX_PLANNED_COORDINATES: usize = 200;
+/// Operations a written-out solve may take per coordinate and per nonzero
+/// entry of M's strict lower triangle, past [`MAX_WRITTEN_SOLVE_OPS`]: the
+/// solve reads each of those once, and M and f's program already holds at
+/// least one operation or entry for each, so a solve within 8 per entry
+/// keeps `accelerations` within a constant factor of what
+/// `mass_matrix_and_forcing` emits anyway. Measured (`engine/tests/sparse_plan.rs`, N = 10⁴): a
+/// diagonal M takes 1 operation per coordinate (one division, against a
+/// bound of 8), a tridiagonal or arrow-shaped one 9 (against 16), a
+/// pentadiagonal one 18 (against 24); fill-in, a solve far costlier than
+/// its M (a dense M past 24 coordinates: about N³/3 against 4N²), still
+/// goes to the runtime's loop.
+pub const WRITTEN_SOLVE_OPS_PER_ENTRY: usize = 8;
+
+/// The most operations of a written-out solve for N coordinates and `nnz`
+/// nonzero entries in M's strict lower triangle: [`MAX_WRITTEN_SOLVE_OPS`],
+/// or [`WRITTEN_SOLVE_OPS_PER_ENTRY`] per coordinate and entry if more.
+pub fn written_solve_bound(n: usize, nnz: usize) -> usize {
+    n.saturating_add(nnz)
+        .saturating_mul(WRITTEN_SOLVE_OPS_PER_ENTRY)
+        .max(MAX_WRITTEN_SOLVE_OPS)
+}
+
+/// How the forcing f was formed (M is always ∂²L/∂q̇²).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForcingRoute {
+    /// Q + ∂L/∂q − d/dt ∂L/∂q̇ (`lagrange.rs`).
+    Lagrange,
+    /// The `rigid_body(..)` terms body by body by Kane's method, the rest of
+    /// T by Lagrange's (`kane.rs`).
+    Bodies,
+    /// A URDF robot's recursive Newton–Euler pass (`urdf/rnea.rs`).
+    NewtonEuler,
+}
 
 /// A derived system: the model, its expressions and its equations.
 pub struct Derived {
@@ -48,6 +80,8 @@ pub struct Derived {
     pub urdf_file: Option<std::path::PathBuf>,
     /// Items a URDF robot adds to the inherent `impl` (its joint limits).
     pub urdf_items: Option<TokenStream>,
+    /// How f was formed.
+    pub forcing_route: ForcingRoute,
     /// φ, J, c and γ of the declared constraints, when there are any.
     pub constraints: Option<ConstraintEquations>,
 }
@@ -98,11 +132,7 @@ impl Derived {
             ),
             stub: stub_of(m),
         };
-        let floor = entry_floor(
-            model.coords.len(),
-            model.inputs.len(),
-            attr.jacobians.is_some(),
-        );
+        let floor = entry_floor(model.coords.len());
         if floor > emit_budget {
             return Err(over_emit(floor, &model));
         }
@@ -125,6 +155,9 @@ impl Derived {
         globals.insert("t".into(), Value::Scalar(graph.sym(Sym::Time)));
         let mut low = Lowerer::new(&mut graph, &mut d, globals, model.coords.len())
             .with_node_budget(node_budget);
+        if urdf_tree.is_some() {
+            low = low.without_bodies();
+        }
         for c in &attr.consts {
             if let Err(e) = low.bind_const(&c.name, c.value) {
                 errors.push(e);
@@ -173,7 +206,7 @@ impl Derived {
                     None
                 }
                 Ok(Value::Scalar(s)) if model.coords.len() == 1 => Some(vec![s]),
-                Ok(Value::Scalar(_) | Value::Array(_) | Value::Matrix(_)) => {
+                Ok(Value::Scalar(_) | Value::Array(_) | Value::Matrix(_) | Value::Function(_)) => {
                     errors.push(syn::Error::new_spanned(
                         &decl.expr,
                         "`forces` must be a vector `[Q1, Q2, ...]`, one per coordinate",
@@ -193,7 +226,7 @@ impl Derived {
             match low.lower(&decl.expr) {
                 Ok(Value::Vector(v)) => v,
                 Ok(Value::Scalar(s)) => vec![s],
-                Ok(Value::Array(_) | Value::Matrix(_)) => {
+                Ok(Value::Array(_) | Value::Matrix(_) | Value::Function(_)) => {
                     errors.push(syn::Error::new_spanned(
                         &decl.expr,
                         format!("`{key}` must be a list of scalars `[c1, c2, ...]`"),
@@ -210,6 +243,22 @@ impl Derived {
             holonomic: list(&attr.constraints, "constraints"),
             velocity: list(&attr.velocity_constraints, "velocity_constraints"),
         };
+        // `integral(..)` returns values free of its variable, so none can
+        // reach the equations; checked here so code generation can rely on it.
+        let escaped = [kinetic, potential, power, dissipation]
+            .into_iter()
+            .flatten()
+            .chain(forces.iter().flatten().copied())
+            .chain(constraint_decl.holonomic.iter().copied())
+            .chain(constraint_decl.velocity.iter().copied())
+            .any(|x| low.g.kinds(x).has(crate::expr::Kinds::VAR));
+        let bodies = low.take_bodies();
+        if escaped {
+            errors.push(syn::Error::new(
+                Span::call_site(),
+                "an integration variable is left in the declaration's energies or forces",
+            ));
+        }
         if let Some(e) = errors.0.take() {
             return Err(Failure {
                 error: e,
@@ -228,7 +277,10 @@ impl Derived {
             },
             dissipation,
         };
-        let equations = lagrange::derive(&mut graph, &mut d, &declaration).map_err(|e| {
+        // Each nonzero entry of M's upper triangle counts at least one
+        // against the emit budget: past it, stop deriving entries.
+        let derived = lagrange::derive_bounded(&mut graph, &mut d, &declaration, emit_budget);
+        let equations = derived.map_err(|e| {
             // The whole declaration, first to last token: on stable a joined
             // span (`Spanned::span`) is only the first token.
             let at = |d: &Option<Decl>, msg: String| match d {
@@ -250,17 +302,36 @@ impl Derived {
             }
         })?;
         // A URDF robot's forcing by recursive Newton–Euler: the same f in
-        // far fewer operations (checked against the Lagrangian one).
-        let equations = match (&urdf_tree, model.params.iter().position(|p| p.base == "g")) {
-            (Some(tree), Some(g)) => crate::urdf::rnea::replace_forcing(
-                &mut graph, tree, g as u32, equations,
-            )
-            .map_err(|msg| Failure {
-                error: syn::Error::new(Span::call_site(), msg),
-                stub: stub_of(&model),
-            })?,
-            _ => equations,
-        };
+        // far fewer operations (checked against the Lagrangian one); rigid
+        // bodies' forcing body by body (Kane) when it is smaller, factored
+        // below like the Lagrangian one (measured: the 3D double
+        // pendulum's M+f 393 operations factored, 466 not, both distributed).
+        let (equations, forcing_route) =
+            match (&urdf_tree, model.params.iter().position(|p| p.base == "g")) {
+                (Some(tree), Some(g)) => (
+                    crate::urdf::rnea::replace_forcing(&mut graph, tree, g as u32, equations)
+                        .map_err(|msg| Failure {
+                            error: syn::Error::new(Span::call_site(), msg),
+                            stub: stub_of(&model),
+                        })?,
+                    ForcingRoute::NewtonEuler,
+                ),
+                _ => {
+                    let (eq, by_bodies) = crate::kane::replace_forcing(
+                        &mut graph,
+                        &mut d,
+                        &bodies,
+                        model.params.len(),
+                        equations,
+                    );
+                    let route = if by_bodies {
+                        ForcingRoute::Bodies
+                    } else {
+                        ForcingRoute::Lagrange
+                    };
+                    (eq, route)
+                }
+            };
         if attr.allow_unused_inputs.is_none()
             && let Some(error) = unused_inputs_error(&graph, &equations, &model)
         {
@@ -286,14 +357,23 @@ impl Derived {
             })?;
             Some(c)
         };
-        let jacobians = attr.jacobians.map(|_| {
-            let j = lagrange::jacobians(&mut graph, &mut d, &equations, model.inputs.len());
-            if graph.over_budget() {
-                j
-            } else {
-                factored_jacobians(&mut graph, j)
+        // Only the derivatives that can be nonzero are taken; each of them
+        // is at most one entry, so past the emit budget (less what the shape
+        // alone emits) the declaration is refused before any is taken.
+        let jacobians = match attr.jacobians {
+            None => None,
+            Some(_) => {
+                let room = emit_budget.saturating_sub(floor);
+                let inputs = model.inputs.len();
+                let j = lagrange::jacobians_bounded(&mut graph, &mut d, &equations, inputs, room)
+                    .map_err(|e| over_emit(floor.saturating_add(e.derivatives), &model))?;
+                Some(if graph.over_budget() {
+                    j
+                } else {
+                    factored_jacobians(&mut graph, j)
+                })
             }
-        });
+        };
         // Past the budget there is nothing to factor: the error follows.
         let equations = if graph.over_budget() {
             equations
@@ -325,6 +405,7 @@ impl Derived {
             urdf_file,
             urdf_items: urdf_tree.as_ref().map(crate::urdf::limit_items),
             constraints,
+            forcing_route,
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {
@@ -333,41 +414,37 @@ impl Derived {
         Ok(derived)
     }
 
-    /// Ids of the mass matrix in column-major order (symmetric).
-    fn mass_roots(&self) -> Vec<Id> {
-        let n = self.model.coords.len();
-        (0..n)
-            .flat_map(|j| (0..n).map(move |i| (i, j)))
-            .map(|(i, j)| self.equations.mass[i][j])
-            .collect()
-    }
-
-    /// The program of `mass_matrix_and_forcing` (M column by column, then
-    /// f), from which, by [`Program::restrict`], those of `mass_matrix`,
-    /// `forcing` and `accelerations` are cut. One optimization serves all
-    /// four, and each gives the same values to the bit.
+    /// The program of `mass_matrix_and_forcing` (M column by column, every
+    /// entry or for a sparse M its nonzero lower triangle, see
+    /// `expand/mass.rs`, then f), from which, by [`Program::restrict`],
+    /// those of `mass_matrix`, `forcing` and `accelerations` are cut. One
+    /// optimization serves all four, and each gives the same values to the
+    /// bit.
     pub(super) fn mass_and_forcing_programs(&self) -> MassForcingPrograms {
         let mut roots = self.mass_roots();
         roots.extend(&self.equations.forcing);
         MassForcingPrograms {
             both: Program::optimized(&self.graph, &roots),
             n: self.model.coords.len(),
+            layout: self.mass_layout(),
         }
     }
 
     /// The written-out solve M q̈ = f for this M's sparsity pattern, or `None`
     /// (and `accelerations` calls the runtime's factorization loop) past
-    /// [`MAX_PLANNED_COORDINATES`] coordinates or [`MAX_WRITTEN_SOLVE_OPS`]
-    /// operations.
+    /// [`written_solve_bound`] operations. Planning costs O(nnz + fill)
+    /// steps and stops once the bound is sure to be passed.
     pub fn solve_plan(&self) -> Option<SpdSolve> {
         let n = self.model.coords.len();
-        // Planning costs O(n³) steps of bookkeeping, whatever the pattern.
-        if n > MAX_PLANNED_COORDINATES {
-            return None;
-        }
-        let mass = &self.equations.mass;
-        let plan = SpdSolve::plan(n, &|i, j| !self.graph.is_zero(mass[i][j]));
-        (plan.op_count() <= MAX_WRITTEN_SOLVE_OPS).then_some(plan)
+        let lower: Vec<(usize, usize)> = self
+            .equations
+            .mass
+            .upper()
+            .filter(|&(i, j, _)| i != j)
+            .map(|(i, j, _)| (j, i))
+            .collect();
+        let bound = written_solve_bound(n, lower.len());
+        SpdSolve::plan_bounded(n, &lower, bound)
     }
 
     /// Straight-line programs of the generated functions, for inspection
@@ -385,6 +462,10 @@ impl Derived {
             .filter_map(|m| match m.body {
                 Body::Program(cut) => Some((m.name, mf.cut(self, cut))),
                 Body::Accelerations => Some(("accelerations (M and f)", mf.cut(self, Cut::Solve))),
+                Body::AccelerationsAndForces => Some((
+                    "accelerations_and_forces (M, f and Q)",
+                    super::merge::merge(&mf.cut(self, Cut::Solve), &mf.cut(self, Cut::Forces)),
+                )),
                 Body::Jacobians => None,
             })
             .collect()
@@ -404,16 +485,10 @@ impl Derived {
             (Cut::Potential, _) => vec![eq.potential],
             (Cut::Forces, _) => eq.forces.clone(),
             (Cut::Momenta, _) => eq.momenta.clone(),
-            // Each matrix in column-major order.
-            (Cut::ForcingJacobians, Some(jac)) => {
-                let mut roots = col_major(&jac.forcing_q, n);
-                roots.extend(col_major(&jac.forcing_v, n));
-                roots.extend(col_major(&jac.forcing_u, self.model.inputs.len()));
-                roots
-            }
-            (Cut::MassDerivatives, Some(jac)) => {
-                jac.mass_q.iter().flat_map(|m| col_major(m, n)).collect()
-            }
+            // Each matrix in column-major order, or its nonzero entries
+            // (`expand/jacobian.rs`).
+            (Cut::ForcingJacobians, Some(_)) => self.forcing_jacobian_roots(),
+            (Cut::MassDerivatives, Some(_)) => self.mass_derivative_roots(),
             (Cut::ForcingJacobians | Cut::MassDerivatives, None) => Vec::new(),
             (
                 Cut::ConstraintResidual
@@ -439,26 +514,25 @@ impl Derived {
     }
 }
 
-/// The one program of M and f, and the size N of M.
+/// The one program of M and f, the size N of M and where M's entries are.
 pub(super) struct MassForcingPrograms {
     both: Program,
     n: usize,
+    layout: MassLayout,
 }
 
 impl MassForcingPrograms {
     /// The program of `cut`: a restriction of M and f's (M, f; M(i, j),
     /// i ≥ j, column by column, then f for the solve), or its own.
     pub(super) fn cut(&self, d: &Derived, cut: Cut) -> Program {
-        let n = self.n;
-        let forcing = || (n * n..n * n + n).collect::<Vec<usize>>();
+        let (n, m) = (self.n, self.layout.len());
+        let forcing = || (m..m + n).collect::<Vec<usize>>();
         match cut {
             Cut::MassAndForcing => self.both.clone(),
-            Cut::Mass => self.both.restrict(&(0..n * n).collect::<Vec<usize>>()),
+            Cut::Mass => self.both.restrict(&(0..m).collect::<Vec<usize>>()),
             Cut::Forcing => self.both.restrict(&forcing()),
             Cut::Solve => {
-                let mut solve: Vec<usize> = (0..n)
-                    .flat_map(|j| (j..n).map(move |i| j * n + i))
-                    .collect();
+                let mut solve = self.layout.lower();
                 solve.extend(forcing());
                 self.both.restrict(&solve)
             }
@@ -644,7 +718,11 @@ fn unused_inputs_error(g: &Graph, eq: &Equations, m: &Model) -> Option<syn::Erro
 /// is emitted and printed.
 fn factored(g: &mut Graph, eq: Equations) -> Equations {
     let n = eq.forcing.len();
-    let mut roots: Vec<Id> = eq.mass.iter().flatten().copied().collect();
+    // M's nonzero entries row by row: the order in which the entries of
+    // every row (each id at its first place) were once given, so the same
+    // nodes are made in the same order.
+    let mut roots: Vec<Id> = eq.mass.upper().map(|(_, _, id)| id).collect();
+    let m = roots.len();
     roots.extend(&eq.forcing);
     roots.extend(&eq.momenta);
     roots.extend(&eq.forces);
@@ -653,7 +731,10 @@ fn factored(g: &mut Graph, eq: Equations) -> Equations {
     let f = crate::factor::factor(g, &roots);
     let mut it = f.into_iter();
     let mut take = |k: usize| -> Vec<Id> { it.by_ref().take(k).collect() };
-    let mass: Vec<Vec<Id>> = (0..n).map(|_| take(n)).collect();
+    let mut factored_mass = take(m).into_iter();
+    let mass = eq
+        .mass
+        .map(|_| factored_mass.next().expect("one per nonzero entry"));
     let forcing = take(n);
     let momenta = take(n);
     let forces = take(n);
@@ -669,25 +750,26 @@ fn factored(g: &mut Graph, eq: Equations) -> Equations {
 }
 
 /// The Jacobians with common factors pulled out of every sum, as emitted.
+/// The roots are their nonzero entries in the order every entry (zeros and
+/// mirrored entries of ∂M/∂q_k included) was once given: zeros and
+/// repeats make no node, so the same nodes are made in the same order.
 fn factored_jacobians(g: &mut Graph, j: Jacobians) -> Jacobians {
     let mut roots: Vec<Id> = Vec::new();
     for m in [&j.forcing_q, &j.forcing_v, &j.forcing_u] {
-        roots.extend(m.iter().flatten());
+        roots.extend(m.entries().map(|(.., id)| id));
     }
-    for m in &j.mass_q {
-        roots.extend(m.iter().flatten());
-    }
+    roots.extend(j.mass_q.iter().map(|&(.., id)| id));
     let f = crate::factor::factor(g, &roots);
     let mut it = f.into_iter();
-    let mut like = |m: &Vec<Vec<Id>>| -> Vec<Vec<Id>> {
-        m.iter()
-            .map(|row| it.by_ref().take(row.len()).collect())
-            .collect()
-    };
-    let forcing_q = like(&j.forcing_q);
-    let forcing_v = like(&j.forcing_v);
-    let forcing_u = like(&j.forcing_u);
-    let mass_q = j.mass_q.iter().map(&mut like).collect();
+    let mut next = || it.next().expect("one per nonzero entry");
+    let forcing_q = j.forcing_q.map(|_| next());
+    let forcing_v = j.forcing_v.map(|_| next());
+    let forcing_u = j.forcing_u.map(|_| next());
+    let mass_q = j
+        .mass_q
+        .iter()
+        .map(|&(k, a, b, _)| (k, a, b, next()))
+        .collect();
     Jacobians {
         forcing_q,
         forcing_v,

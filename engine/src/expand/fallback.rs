@@ -32,6 +32,7 @@ pub(super) fn stub(m: &Model, constraints: Option<(usize, usize)>) -> TokenStrea
                 ::core::unreachable!("the #[lagrangian] declaration has errors")
             })
         },
+        |_| false,
         TokenStream::new(),
     );
     // The inherent methods too, so calls without the trait in scope resolve.

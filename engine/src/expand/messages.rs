@@ -64,6 +64,16 @@ pub(super) fn derive_error_message(
             "the dissipation function depends on an input".into(),
         ),
         DeriveError::OverBudget => (Which::Whole, crate::lower::over_budget_message(node_budget)),
+        DeriveError::MassEntries { limit } => (
+            Which::Kinetic,
+            format!(
+                "the mass matrix M = ∂²T/∂q̇² has more nonzero entries in its upper triangle \
+                 than the emit budget of {limit} operations and entries (each is written out in \
+                 `mass_matrix`, `mass_matrix_and_forcing` and `MASS_MATRIX_TEXT`): declare \
+                 fewer coordinates or a kinetic energy coupling fewer velocities, or raise the \
+                 limit with `emit_budget = <integer>`"
+            ),
+        ),
     }
 }
 

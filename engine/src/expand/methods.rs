@@ -28,6 +28,8 @@ pub(super) enum Returns {
     MatrixVector,
     /// `Result<SVector<f64, N>, MassMatrixError>`
     Accelerations,
+    /// `Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError>`: q̈ and Q.
+    AccelerationsAndForces,
     /// `(∂f/∂q, ∂f/∂q̇, ∂f/∂u)`: two `SMatrix<f64, N, N>` and an
     /// `SMatrix<f64, N, K>`.
     ForcingJacobians,
@@ -84,6 +86,11 @@ pub(super) enum Body {
     /// when one is planned; otherwise (`fallback_doc`) the runtime's
     /// Cholesky loop over `mass_matrix_and_forcing`.
     Accelerations,
+    /// The same solve with Q beside it, from the solve's program merged
+    /// with that of `generalized_forces` (the sines and cosines once, each
+    /// value the same bits as from its own method); without a plan,
+    /// `accelerations` then `generalized_forces`.
+    AccelerationsAndForces,
     /// `forcing_jacobians` and `mass_matrix_derivatives` bundled, with
     /// `jacobians`; otherwise (`fallback_doc`) the trait's
     /// finite-difference default.
@@ -223,6 +230,22 @@ pub(super) const METHODS: &[Method] = &[
         args: Args::Inputs,
         returns: Returns::Accelerations,
         body: Body::Accelerations,
+        forward: Forward::Always,
+        only_with_jacobians: false,
+        only_with_constraints: false,
+    },
+    Method {
+        name: "accelerations_and_forces",
+        doc: "The accelerations q̈ and the generalized forces Q together (what an integrator\n\
+              needs for the state and the work ∫ Q·q̇ dt), from one program: the same values\n\
+              to the bit as `accelerations` and `generalized_forces`, with what they share\n\
+              (sines, cosines) computed once.",
+        equations: &[],
+        fallback_doc: "The accelerations q̈ and the generalized forces Q together: `accelerations`\n\
+                       then `generalized_forces`.",
+        args: Args::Inputs,
+        returns: Returns::AccelerationsAndForces,
+        body: Body::AccelerationsAndForces,
         forward: Forward::Always,
         only_with_jacobians: false,
         only_with_constraints: false,

@@ -6,6 +6,9 @@
 //!   (errors collected, each at its token), derives the equations
 //!   ([`crate::lagrange`]) and checks that every input appears in a force;
 //! - `text`: the equations as text and LaTeX;
+//! - `mass`: how M is written out, every entry or, for a sparse M, only its
+//!   nonzero ones on a zeroed matrix; `jacobian` the same for the symbolic
+//!   Jacobians;
 //! - `methods`: the one table of the generated methods, from which
 //!   `signature` and `codegen` produce the inherent functions and the
 //!   `System` impl, and `fallback` the stubs;
@@ -17,8 +20,12 @@
 
 mod budget;
 mod codegen;
+mod constrained;
 mod derive;
 mod fallback;
+mod jacobian;
+mod mass;
+mod merge;
 mod messages;
 mod methods;
 mod model;
@@ -29,7 +36,9 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 pub use budget::DEFAULT_EMIT_BUDGET;
-pub use derive::{Derived, MAX_PLANNED_COORDINATES, MAX_WRITTEN_SOLVE_OPS};
+pub use derive::{
+    Derived, ForcingRoute, MAX_WRITTEN_SOLVE_OPS, WRITTEN_SOLVE_OPS_PER_ENTRY, written_solve_bound,
+};
 pub use model::{Elem, MAX_INDEXED, Model};
 
 /// Expands `#[lagrangian(attr)] item`: the entry point of the proc-macro.

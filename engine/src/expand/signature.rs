@@ -167,6 +167,9 @@ impl Signatures {
             Returns::Accelerations => {
                 quote!(::core::result::Result<#vector, #krate::__private::MassMatrixError>)
             }
+            Returns::AccelerationsAndForces => quote!(
+                ::core::result::Result<(#vector, #vector), #krate::__private::MassMatrixError>
+            ),
             Returns::ForcingJacobians => {
                 quote!((#matrix, #matrix, #na::SMatrix<f64, #nl, #kl>))
             }
@@ -179,12 +182,14 @@ impl Signatures {
 
     /// `impl System<N, K> for Name`: the methods of the table the impl
     /// forwards (those forwarded only when derived if `derived`), each with
-    /// the body `body(method)`, then the `extra` items.
+    /// the body `body(method)` (`#[inline(always)]` where `always(method)`,
+    /// `#[inline]` otherwise), then the `extra` items.
     pub(super) fn trait_impl(
         &self,
         name: &Ident,
         derived: bool,
         body: impl Fn(&Method) -> TokenStream,
+        always: impl Fn(&Method) -> bool,
         extra: TokenStream,
     ) -> TokenStream {
         let Signatures { krate, nl, kl, .. } = self;
@@ -198,8 +203,13 @@ impl Signatures {
             let params = self.params(m.args, Side::Trait, true, Ident::clone);
             let ret = self.returns(m.returns);
             let body = body(m);
+            let inline = if always(m) {
+                quote!(#[inline(always)])
+            } else {
+                quote!(#[inline])
+            };
             quote! {
-                #[inline]
+                #inline
                 fn #fname(&self, #params) -> #ret {
                     #body
                 }

@@ -15,6 +15,9 @@ enum Label {
     Potential,
     Force(usize),
     Mass(usize, usize),
+    /// After the nonzero entries of a sparse M (see `expand/mass.rs`): the
+    /// line saying that all other entries are 0.
+    MassRest,
     Forcing(usize),
     /// A holonomic constraint φᵢ = 0 (row i of the stack).
     Holonomic(usize),
@@ -35,6 +38,10 @@ impl Label {
             (Label::Force(i), Style::Latex) => format!("Q_{{{}}}", i + 1),
             (Label::Mass(i, j), Style::Latex) if n < 10 => format!("M_{{{}{}}}", i + 1, j + 1),
             (Label::Mass(i, j), Style::Latex) => format!("M_{{{},{}}}", i + 1, j + 1),
+            (Label::MassRest, Style::Text) => "all other entries of M are 0".into(),
+            (Label::MassRest, Style::Latex) => {
+                "&\\text{all other entries of } M \\text{ are } 0".into()
+            }
             (Label::Forcing(i), Style::Latex) => format!("f_{{{}}}", i + 1),
             (Label::Holonomic(i), Style::Text) => format!("phi[{i}]"),
             (Label::Velocity(i), Style::Text) => format!("psi[{i}]"),
@@ -42,6 +49,20 @@ impl Label {
             (Label::Velocity(i), Style::Latex) => format!("\\psi_{{{}}}", i + 1),
         }
     }
+}
+
+/// The entry texts the generated code writes.
+pub(super) struct EntryTexts {
+    /// For a sparse layout, the nonzero entries of M's upper triangle,
+    /// `(i, j, text)`.
+    pub upper: Vec<(usize, usize, String)>,
+    /// For a sparse layout, the text of 0.
+    pub zero: String,
+    /// For a dense layout, every entry of M (for a sparse one `None`:
+    /// nothing N² is made).
+    pub dense: Option<Vec<Vec<String>>>,
+    /// Each entry of f.
+    pub forcing: Vec<String>,
 }
 
 /// The names of the symbols, owned.
@@ -70,9 +91,10 @@ impl Derived {
         }
     }
 
-    /// The lines of `EQUATIONS` in order: T, V, Q, the upper triangle of M,
-    /// f, and the constraints (φᵢ for holonomic rows, ψᵢ = Aᵢ q̇ + bᵢ for
-    /// velocity rows, each `= 0`), if any.
+    /// The lines of `EQUATIONS` in order: T, V, Q, the upper triangle of M
+    /// (for a sparse layout its nonzero entries, then "all other entries of
+    /// M are 0"), f, and the constraints (φᵢ for holonomic rows, ψᵢ = Aᵢ q̇
+    /// + bᵢ for velocity rows, each `= 0`), if any.
     fn labelled(&self) -> Vec<(Label, Id)> {
         let eq = &self.equations;
         let n = eq.forcing.len();
@@ -81,8 +103,13 @@ impl Derived {
             (Label::Potential, eq.potential),
         ];
         lines.extend((0..n).map(|i| (Label::Force(i), eq.forces[i])));
-        for i in 0..n {
-            lines.extend((i..n).map(|j| (Label::Mass(i, j), eq.mass[i][j])));
+        if self.mass_layout().is_sparse() {
+            lines.extend(eq.mass.upper().map(|(i, j, id)| (Label::Mass(i, j), id)));
+            lines.push((Label::MassRest, eq.mass.zero()));
+        } else {
+            for i in 0..n {
+                lines.extend((i..n).map(|j| (Label::Mass(i, j), eq.mass[(i, j)])));
+            }
         }
         lines.extend((0..n).map(|i| (Label::Forcing(i), eq.forcing[i])));
         if let Some(c) = &self.constraints {
@@ -116,10 +143,54 @@ impl Derived {
         let eq = &self.equations;
         let mass = eq
             .mass
+            .to_dense()
             .iter()
             .map(|row| row.iter().map(|&id| sheet.entry(id)).collect())
             .collect();
-        (mass, eq.forcing.iter().map(|&id| sheet.entry(id)).collect())
+        (mass, self.forcing_texts(&sheet))
+    }
+
+    /// The text of each f entry, as in [`Derived::entry_texts`].
+    fn forcing_texts(&self, sheet: &Sheet) -> Vec<String> {
+        self.equations
+            .forcing
+            .iter()
+            .map(|&id| sheet.entry(id))
+            .collect()
+    }
+
+    /// The texts of `MASS_MATRIX_TEXT` and `FORCING_TEXT` as the generated
+    /// code writes them (see [`EntryTexts`]).
+    pub(super) fn mass_entry_texts(&self) -> EntryTexts {
+        let owned = self.owned_names();
+        let names = owned.names();
+        let shared = self.shared_names();
+        let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
+        let mass = &self.equations.mass;
+        let forcing = self.forcing_texts(&sheet);
+        if self.mass_layout().is_sparse() {
+            EntryTexts {
+                upper: mass
+                    .upper()
+                    .map(|(i, j, id)| (i, j, sheet.entry(id)))
+                    .collect(),
+                zero: sheet.entry(mass.zero()),
+                dense: None,
+                forcing,
+            }
+        } else {
+            let dense = mass
+                .to_dense()
+                .iter()
+                .map(|row| row.iter().map(|&id| sheet.entry(id)).collect())
+                .collect();
+            EntryTexts {
+                upper: Vec::new(),
+                zero: String::new(),
+                dense: Some(dense),
+                forcing,
+            }
+        }
     }
 
     /// Each constraint on its own, as `EQUATIONS` prints it: `phi[0] = …`,
@@ -156,7 +227,10 @@ impl Derived {
             for k in shared.introduced_by(r) {
                 lines.push(format!("{}{eq}{}", sheet.name(k), sheet.definition(k)));
             }
-            lines.push(format!("{}{eq}{}", label.write(style, n), sheet.line(id)));
+            lines.push(match label {
+                Label::MassRest => label.write(style, n),
+                _ => format!("{}{eq}{}", label.write(style, n), sheet.line(id)),
+            });
         }
         match style {
             Style::Text => lines.join("\n"),
@@ -177,15 +251,19 @@ impl Derived {
         let shared = self.shared_names();
         let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
         let n = self.equations.forcing.len();
-        let chosen: Vec<(String, Id)> = self
+        let chosen: Vec<(Label, String, Id)> = self
             .labelled()
             .into_iter()
-            .map(|(label, id)| (label.write(Style::Text, n), id))
-            .filter(|(lhs, _)| prefixes.iter().any(|p| lhs.starts_with(p)))
+            .map(|(label, id)| (label, label.write(Style::Text, n), id))
+            .filter(|(label, lhs, _)| {
+                prefixes
+                    .iter()
+                    .any(|p| lhs.starts_with(p) || (*label == Label::MassRest && *p == "M["))
+            })
             .collect();
         let mut used: Vec<usize> = chosen
             .iter()
-            .flat_map(|&(_, id)| {
+            .flat_map(|&(_, _, id)| {
                 let mut u = shared.used_by(&self.graph, id);
                 u.extend(shared.number(id));
                 u
@@ -196,9 +274,10 @@ impl Derived {
         let defs = used
             .into_iter()
             .map(|k| format!("{} = {}", sheet.name(k), sheet.definition(k)));
-        let lines = chosen
-            .iter()
-            .map(|(lhs, id)| format!("{lhs} = {}", sheet.line(*id)));
+        let lines = chosen.iter().map(|(label, lhs, id)| match label {
+            Label::MassRest => lhs.clone(),
+            _ => format!("{lhs} = {}", sheet.line(*id)),
+        });
         defs.chain(lines).collect::<Vec<_>>().join("\n")
     }
 }

@@ -76,6 +76,13 @@ pub enum Lowering {
     Sum,
     /// `scan(a..b, init, |prev, i| body)`: unrolled, see `loops.rs`.
     Scan,
+    /// `integral(a..b, |s| body)`, `integral(a..b, points = n, |s| body)`:
+    /// exact for a polynomial in `s`, else Gauss–Legendre; see
+    /// `integral.rs`.
+    Integral,
+    /// `diff(body, s)`, `diff(body, s, n)`: the derivative along the
+    /// variable of an enclosing `integral`.
+    Diff,
     /// `diag(a, b, ..)`: the square matrix with that diagonal.
     Diag,
     /// `identity()` (3×3) or `identity(n)`.
@@ -154,6 +161,8 @@ pub const BUILTINS: &[Builtin] = &[
     smooth("norm_squared", 1, Lowering::NormSquared),
     smooth("sum", 2, Lowering::Sum),
     smooth("scan", 3, Lowering::Scan),
+    smooth("integral", VARIADIC, Lowering::Integral),
+    smooth("diff", VARIADIC, Lowering::Diff),
     smooth("diag", VARIADIC, Lowering::Diag),
     smooth("identity", VARIADIC, Lowering::Identity),
     smooth("skew", 1, Lowering::Skew),
@@ -257,6 +266,13 @@ impl Lowerer<'_> {
         whole: &Expr,
     ) -> syn::Result<Value> {
         let n = name.to_string();
+        if let Some(Value::Function(f)) = self.lookup(&n) {
+            let f = f.clone();
+            return self.call_user(&f, name, args, whole);
+        }
+        if let Some(e) = self.recursive_call(name) {
+            return Err(e);
+        }
         let Some(b) = builtin(&n) else {
             return Err(syn::Error::new(
                 name.span(),
@@ -273,6 +289,11 @@ impl Lowerer<'_> {
                 ),
             ));
         };
+        match lowering {
+            Lowering::Integral => return self.integral(args, whole),
+            Lowering::Diff => return self.diff_along(args, whole),
+            _ => {}
+        }
         if b.arity == VARIADIC
             && let Some(v) = self.matrix_call(lowering, args, whole)?
         {
@@ -306,12 +327,17 @@ impl Lowerer<'_> {
             }
             Lowering::Powi => {
                 let a = self.scalar_value(args[0])?;
-                let k = integer_literal(args[1]).ok_or_else(|| {
-                    syn::Error::new_spanned(
-                        args[1],
-                        "`powi` takes an integer literal exponent; use `powf` for any other",
-                    )
-                })?;
+                let k = match integer_literal(args[1]) {
+                    Some(k) => k,
+                    None => self.int_expr(args[1]).map_err(|_| {
+                        syn::Error::new_spanned(
+                            args[1],
+                            "`powi` takes an integer exponent (a literal, a `const`, a loop \
+                             variable or an integer expression of them); use `powf` for any \
+                             other",
+                        )
+                    })?,
+                };
                 if k < 0 && self.g.is_zero(a) {
                     return Err(syn::Error::new_spanned(whole, "negative power of zero"));
                 }
@@ -353,6 +379,7 @@ impl Lowerer<'_> {
             Lowering::Dt => return self.dt(name, args[0], whole),
             Lowering::Sum => return self.sum(args[0], args[1]),
             Lowering::Scan => return self.scan(args[0], args[1], args[2]),
+            Lowering::Integral | Lowering::Diff => unreachable!("lowered above"),
             Lowering::Diag
             | Lowering::Identity
             | Lowering::Skew
@@ -374,9 +401,12 @@ impl Lowerer<'_> {
         let v = self.value(arg)?;
         Ok(match v {
             Value::Scalar(x) => Value::Scalar(self.dt_ids(name, &[x], whole)?[0]),
-            Value::Vector(v) => Value::Vector(self.dt_ids(name, &v, whole)?),
+            Value::Vector(v) => match self.dt_rotated(&v, |l, x| l.dt_ids(name, x, whole)) {
+                Some(d) => Value::Vector(d?),
+                None => Value::Vector(self.dt_ids(name, &v, whole)?),
+            },
             Value::Matrix(m) => Value::Matrix(self.dt_matrix(name, &m, whole)?),
-            a @ Value::Array(_) => {
+            a @ (Value::Array(_) | Value::Function(_)) => {
                 return Err(syn::Error::new_spanned(
                     arg,
                     format!(
@@ -418,6 +448,9 @@ impl Lowerer<'_> {
                     b.len()
                 ),
             ));
+        }
+        if let Some(d) = self.dot_rotated(a, b) {
+            return Ok(d);
         }
         let terms: Vec<(Id, f64)> = a
             .iter()

@@ -305,7 +305,7 @@ fn too_many_iterations(range: &Expr) -> syn::Error {
 }
 
 /// A closure `|a, b| body` with `n` plain names, for `sum` and `scan`.
-fn closure(e: &Expr, n: usize) -> syn::Result<(Vec<&syn::Ident>, &Expr)> {
+pub(super) fn closure(e: &Expr, n: usize) -> syn::Result<(Vec<&syn::Ident>, &Expr)> {
     let shape = if n == 1 { "|i| ..." } else { "|prev, i| ..." };
     let Expr::Closure(c) = e else {
         return Err(syn::Error::new_spanned(

@@ -12,6 +12,7 @@
 
 use syn::Expr;
 
+use super::rotated::{concat, transpose_factor};
 use super::{Lowerer, Value, over_budget};
 use crate::expr::{Func, Id, Kinds, Sym};
 
@@ -39,6 +40,10 @@ pub struct Frame {
     pub space: [Id; 3],
     /// ω in body axes: `Rᵀ Ṙ = [ω_body]ₓ`.
     pub body: [Id; 3],
+    /// R as a product of rotation factors (the `rot_*` calls and constant
+    /// rotations it was built from), left to right: rotated vectors keep it
+    /// (see `rotated.rs`).
+    pub chain: Vec<[Id; 9]>,
 }
 
 impl Matrix {
@@ -67,6 +72,11 @@ impl Matrix {
     }
 }
 
+/// The entries of a 3×3 matrix, as one rotation factor.
+fn factor_of(m: &Matrix) -> [Id; 9] {
+    std::array::from_fn(|k| m.entries[k])
+}
+
 /// How many random points a rotation is checked at (RᵀR = I).
 const ROTATION_CHECKS: u64 = 8;
 
@@ -83,6 +93,7 @@ fn check_value(k: u64, sym: Sym) -> f64 {
         Sym::Coord(i) => 3 + 5 * u64::from(i),
         Sym::Vel(i) => 4 + 5 * u64::from(i),
         Sym::Input(i) => 5 + 5 * u64::from(i),
+        Sym::Var(i) => 6 + 5 * u64::from(i),
     };
     // SplitMix64 of (point, symbol).
     let mut z = (k.wrapping_mul(0x9E37_79B9_7F4A_7C15)) ^ s.wrapping_mul(0xD1B5_4A32_D192_ED03);
@@ -144,6 +155,7 @@ impl Lowerer<'_> {
             m.frame = Some(Box::new(Frame {
                 space: [zero; 3],
                 body: [zero; 3],
+                chain: vec![factor_of(&m)],
             }));
         }
         Ok(Value::Matrix(m))
@@ -203,6 +215,11 @@ impl Lowerer<'_> {
         Matrix::new(a.rows, b.cols, entries)
     }
 
+    /// `a·v` for `rotated.rs`: the entries of a rotated plain vector.
+    pub(super) fn mat_vec_pub(&mut self, a: &Matrix, v: &[Id]) -> Vec<Id> {
+        self.mat_vec(a, v)
+    }
+
     /// `a·v` of a matrix and a vector whose lengths agree.
     fn mat_vec(&mut self, a: &Matrix, v: &[Id]) -> Vec<Id> {
         (0..a.rows)
@@ -226,6 +243,7 @@ impl Lowerer<'_> {
             Box::new(Frame {
                 space: neg(self, &f.body),
                 body: neg(self, &f.space),
+                chain: f.chain.iter().rev().map(transpose_factor).collect(),
             })
         });
         t
@@ -234,15 +252,17 @@ impl Lowerer<'_> {
     /// The frame of R₁R₂ from those of R₁ and R₂.
     fn composed(&mut self, a: &Matrix, b: &Matrix) -> Option<Box<Frame>> {
         let (fa, fb) = (a.frame.as_ref()?, b.frame.as_ref()?);
-        let ra_wb = self.mat_vec(a, &fb.space);
-        let bt = self.transposed(&Matrix::new(3, 3, b.entries.clone()));
-        let bt_wa = self.mat_vec(&bt, &fa.body);
+        // R₁ ω and R₂ᵀ ω factor by factor: each factor is sparse.
+        let ra_wb = self.apply_chain(&fa.chain, &fb.space);
+        let bt_wa = self.apply_chain_t(&fb.chain, &fa.body);
         let add = |l: &mut Self, x: &[Id], y: &[Id]| -> [Id; 3] {
             [0, 1, 2].map(|i| l.g.add(x[i], y[i]))
         };
+        let chain = concat(&fa.chain, &fb.chain);
         Some(Box::new(Frame {
             space: add(self, &fa.space, &ra_wb),
             body: add(self, &bt_wa, &fb.body),
+            chain,
         }))
     }
 
@@ -287,7 +307,10 @@ impl Lowerer<'_> {
                 if a.cols != v.len() {
                     return Err(mismatch("multiply", &l, &r));
                 }
-                Value::Vector(self.mat_vec(a, v))
+                match self.rotate(a, v) {
+                    Some(rv) => Value::Vector(rv),
+                    None => Value::Vector(self.mat_vec(a, v)),
+                }
             }
             ("*", Value::Scalar(k), Value::Matrix(a))
             | ("*", Value::Matrix(a), Value::Scalar(k)) => {
@@ -397,7 +420,12 @@ impl Lowerer<'_> {
         m.frame = self.angle_rate(a).map(|rate| {
             let mut w = [zero; 3];
             w[axis] = rate;
-            Box::new(Frame { space: w, body: w })
+            let chain = vec![factor_of(&m)];
+            Box::new(Frame {
+                space: w,
+                body: w,
+                chain,
+            })
         });
         Value::Matrix(m)
     }
@@ -441,7 +469,12 @@ impl Lowerer<'_> {
         if fixed {
             m.frame = self.angle_rate(a).map(|rate| {
                 let w = [0, 1, 2].map(|i| self.g.mul(rate, k[i]));
-                Box::new(Frame { space: w, body: w })
+                let chain = vec![factor_of(&m)];
+                Box::new(Frame {
+                    space: w,
+                    body: w,
+                    chain,
+                })
             });
         }
         if !fixed {
@@ -496,7 +529,8 @@ impl Lowerer<'_> {
                 lin([(w, dy, 1.0), (dw, y, -1.0), (z, dx, 1.0), (x, dz, -1.0)]),
                 lin([(w, dz, 1.0), (dw, z, -1.0), (x, dy, 1.0), (y, dx, -1.0)]),
             ];
-            Box::new(Frame { space, body })
+            let chain = vec![factor_of(&m)];
+            Box::new(Frame { space, body, chain })
         });
         Value::Matrix(m)
     }
@@ -712,9 +746,19 @@ impl Lowerer<'_> {
                     unreachable!("an angular velocity is a vector")
                 };
                 let p = self.vector(args[3])?;
-                let pd = self.dt_ids(name, &p, args[3])?;
-                let pp: Vec<(Id, f64)> = pd.iter().map(|&x| (self.g.powi(x, 2), 1.0)).collect();
-                let pp = self.g.sum(&pp);
+                // ṗ and |ṗ|² in the frames p was written in, if it is rotated.
+                let pd = match self.dt_rotated(&p, |l, v| l.dt_ids(name, v, args[3])) {
+                    Some(pd) => pd?,
+                    None => self.dt_ids(name, &p, args[3])?,
+                };
+                let pp = match self.dot_rotated(&pd, &pd) {
+                    Some(pp) => pp,
+                    None => {
+                        let pp: Vec<(Id, f64)> =
+                            pd.iter().map(|&x| (self.g.powi(x, 2), 1.0)).collect();
+                        self.g.sum(&pp)
+                    }
+                };
                 let iw = self.mat_vec(&inertia, &w);
                 let wiw: Vec<(Id, f64)> = w
                     .iter()
@@ -723,7 +767,9 @@ impl Lowerer<'_> {
                     .collect();
                 let wiw = self.g.sum(&wiw);
                 let trans = self.g.mul(m, pp);
-                Value::Scalar(self.g.sum(&[(trans, 0.5), (wiw, 0.5)]))
+                let kinetic = self.g.sum(&[(trans, 0.5), (wiw, 0.5)]);
+                self.record_body(kinetic, m, &inertia, &w, &iw, &pd);
+                Value::Scalar(kinetic)
             }
             _ => return Ok(None),
         };

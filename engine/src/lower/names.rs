@@ -16,6 +16,19 @@ impl Lowerer<'_> {
         let name = ident.to_string();
         if let Some((dt, like)) = self.velocity_spelling(&name, None) {
             return self.unknown_velocity(ident, &dt, &like);
+        } else if self.integrating.contains(&name) {
+            let msg = format!(
+                "`{name}` is the variable of the enclosing `integral`, which a user function \
+                 does not see (it sees the names declared before it): pass it as an argument, \
+                 `|.., {name}| ...`"
+            );
+            self.recovered.push(syn::Error::new(ident.span(), msg));
+        } else if self.integrated.contains(&name) {
+            let msg = format!(
+                "`{name}` is the variable of an `integral(a..b, |{name}| ...)` and exists only \
+                 inside that closure; the integral's value no longer depends on it"
+            );
+            self.recovered.push(syn::Error::new(ident.span(), msg));
         } else {
             let mut msg = format!(
                 "unknown identifier `{name}`; expected a parameter (struct field), coordinate, \
@@ -90,6 +103,7 @@ impl Lowerer<'_> {
                     (format!("dt({base}[{ix}])"), Value::Vector(m.row(0)))
                 }
                 (Value::Matrix(_), None) => (format!("dt({base})"), v.clone()),
+                (Value::Function(_), _) => return None,
             });
         }
         // `theta_0_dot`, the local name of `theta[0]`.
@@ -103,7 +117,7 @@ impl Lowerer<'_> {
             Value::Vector(x) => Value::Scalar(*x.get(k)?),
             Value::Array(a) => a.get(k)?.clone(),
             Value::Matrix(m) if k < m.rows => Value::Vector(m.row(k)),
-            Value::Scalar(_) | Value::Matrix(_) => return None,
+            Value::Scalar(_) | Value::Matrix(_) | Value::Function(_) => return None,
         };
         self.moves(&element)
             .then(|| (format!("dt({stem}[{k}])"), element))
@@ -116,7 +130,7 @@ impl Lowerer<'_> {
             Value::Scalar(x) => kinds |= self.g.kinds(*x).0,
             Value::Vector(xs) => xs.iter().for_each(|x| kinds |= self.g.kinds(*x).0),
             Value::Matrix(m) => m.entries.iter().for_each(|x| kinds |= self.g.kinds(*x).0),
-            Value::Array(_) => {}
+            Value::Array(_) | Value::Function(_) => {}
         };
         match v {
             Value::Array(a) => a.iter().for_each(&mut each),
@@ -130,7 +144,7 @@ impl Lowerer<'_> {
 /// `like` with every scalar replaced by `x`.
 fn shaped_like(like: &Value, x: Id) -> Value {
     match like {
-        Value::Scalar(_) => Value::Scalar(x),
+        Value::Scalar(_) | Value::Function(_) => Value::Scalar(x),
         Value::Vector(v) => Value::Vector(vec![x; v.len()]),
         Value::Array(a) => Value::Array(a.iter().map(|v| shaped_like(v, x)).collect()),
         Value::Matrix(m) => Value::Matrix(super::Matrix {

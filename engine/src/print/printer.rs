@@ -21,7 +21,12 @@ pub(super) struct Printer<'a> {
     pub shared: &'a Shared,
 }
 
-/// A coefficient as a fraction `p/q` with small `q`, if it is one exactly.
+/// A coefficient as a fraction `p/q` with small `q`: if it is one exactly,
+/// or if it is a product of such fractions that round-off moved off the
+/// nearest double (`0.16666666666666669` for 1/6, from `1/2 · 1/3`): a
+/// number whose shortest decimal form has 15 or more digits and lies within
+/// 4 ulps of `p/q`. A number written with fewer digits (`9.81`, `0.3`) is
+/// printed as written.
 pub(super) fn fraction(k: f64) -> Option<(i64, i64)> {
     for q in 1..=1000i64 {
         let p = k * q as f64;
@@ -29,7 +34,18 @@ pub(super) fn fraction(k: f64) -> Option<(i64, i64)> {
             return Some((p as i64, q));
         }
     }
-    None
+    let digits = format!("{:e}", k.abs())
+        .split('e')
+        .next()
+        .map_or(0, |m| m.bytes().filter(u8::is_ascii_digit).count());
+    if !k.is_finite() || digits < 15 {
+        return None;
+    }
+    (1..=1000i64).find_map(|q| {
+        let p = (k * q as f64).round();
+        let near = p.abs() < 1e9 && (p / q as f64 - k).abs() <= 4.0 * f64::EPSILON * k.abs();
+        near.then_some((p as i64, q))
+    })
 }
 
 impl Printer<'_> {
@@ -58,6 +74,9 @@ impl Printer<'_> {
             Sym::Param(i) => self.name(&self.names.params[i as usize]),
             Sym::Coord(i) => self.name(&self.names.coords[i as usize]),
             Sym::Input(i) => self.name(&self.names.inputs[i as usize]),
+            // Integrated away before anything is printed (checked when the
+            // declaration is derived); named for debugging output only.
+            Sym::Var(i) => format!("s{i}"),
             Sym::Vel(i) => {
                 let n = &self.names.coords[i as usize];
                 if latex {

@@ -26,7 +26,7 @@
 use super::Tree;
 use super::geometry::{M3, V3, mul_v};
 use super::read::Kind;
-use crate::expr::{Func, Graph, Id, Sym};
+use crate::expr::{CheckStates, Func, Graph, Id, Sym};
 use crate::lagrange::Equations;
 
 type Vs = [Id; 3];
@@ -266,16 +266,12 @@ pub fn replace_forcing(
         })
         .collect();
     // A fixed sequence of states: reproducible expansions.
-    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut states = CheckStates::new(0x2545_f491_4f6c_dd1d);
     for _ in 0..4 {
-        let values: Vec<f64> = (0..3 * n).map(|_| 3.0 * next()).collect();
-        let g_value = 9.0 + next();
+        let values: Vec<f64> = (0..3 * n)
+            .map(|_| 3.0 * (2.0 * states.unit() - 1.0))
+            .collect();
+        let g_value = 9.0 + (2.0 * states.unit() - 1.0);
         let env = |s: Sym| match s {
             Sym::Coord(i) => values[i as usize],
             Sym::Vel(i) => values[n + i as usize],
@@ -283,24 +279,11 @@ pub fn replace_forcing(
             Sym::Param(p) if p == g_param => g_value,
             _ => 0.0,
         };
-        let lagrange = graph.eval_all(&eq.forcing, &env);
-        let newton = graph.eval_all(&forcing, &env);
-        let scale = eq
-            .forcing
-            .iter()
-            .map(|&id| lagrange[id.0 as usize].abs())
-            .fold(1.0, f64::max);
-        for i in 0..n {
-            let (l, r) = (
-                lagrange[eq.forcing[i].0 as usize],
-                newton[forcing[i].0 as usize],
-            );
-            if (l - r).abs() > 1e-9 * scale {
-                return Err(format!(
-                    "internal error: the Newton–Euler forcing of joint {i} ({r}) differs from \
-                     the Lagrangian one ({l})"
-                ));
-            }
+        if let Some((i, l, r)) = graph.first_disagreement(&eq.forcing, &forcing, &env, 1e-9) {
+            return Err(format!(
+                "internal error: the Newton–Euler forcing of joint {i} ({r}) differs from \
+                 the Lagrangian one ({l})"
+            ));
         }
     }
     Ok(Equations { forcing, ..eq })

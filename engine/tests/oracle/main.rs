@@ -168,13 +168,12 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
         }
     };
     let (g, eq) = (&d.graph, &d.equations);
-    prop_assert_eq!(eq.mass.len(), n);
+    prop_assert_eq!(eq.mass.dim(), n);
     prop_assert_eq!(eq.forcing.len(), n);
     prop_assert_eq!(eq.forces.len(), n);
     for i in 0..n {
-        prop_assert_eq!(eq.mass[i].len(), n);
         for j in 0..n {
-            prop_assert_eq!(eq.mass[i][j], eq.mass[j][i], "M is not symmetric");
+            prop_assert_eq!(eq.mass[(i, j)], eq.mass[(j, i)], "M is not symmetric");
         }
     }
     {
@@ -183,7 +182,7 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
         s.by_n[n - 1] += 1;
         s.max_nodes = s.max_nodes.max(g.len());
     }
-    let mut roots: Vec<Id> = eq.mass.iter().flatten().copied().collect();
+    let mut roots: Vec<Id> = eq.mass.to_dense().concat();
     roots.extend(&eq.forcing);
     roots.extend(&eq.forces);
     roots.extend([eq.kinetic, eq.potential]);
@@ -195,6 +194,7 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
             Sym::Vel(i) => st.qd[i as usize],
             Sym::Input(i) => st.u[i as usize],
             Sym::Time => st.t,
+            Sym::Var(_) => f64::NAN,
         };
         let all = g.eval_all(&roots, &env);
         let at = |id: Id| all[id.0 as usize];
@@ -220,7 +220,7 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
             for j in 0..n {
                 check(
                     &ctx(&format!("M[{i}][{j}]")),
-                    at(eq.mass[i][j]),
+                    at(eq.mass[(i, j)]),
                     want.mass[i][j],
                     &mut s.worst_mass,
                 )?;
@@ -239,7 +239,7 @@ fn run_system(sys: &System, states: &[State], stats: &RefCell<Stats>) -> Result<
         // (a backward-stable solve, n ≤ 4), whatever the conditioning.
         let plan = d.solve_plan().expect("n ≤ 4 is always written out");
         let mass = |i: usize, j: usize| {
-            let id = eq.mass[i][j];
+            let id = eq.mass[(i, j)];
             if g.is_zero(id) { f64::NAN } else { at(id) }
         };
         let f: Vec<f64> = eq.forcing.iter().map(|&id| at(id)).collect();

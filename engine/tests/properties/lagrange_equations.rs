@@ -167,7 +167,7 @@ pub(crate) fn lagrange_matches_nested_duals() {
         };
         for i in 0..n {
             for j in 0..n {
-                prop_assert_eq!(eq.mass[i][j], eq.mass[j][i], "M not symmetric");
+                prop_assert_eq!(eq.mass[(i, j)], eq.mass[(j, i)], "M not symmetric");
             }
         }
         for st in &sys.states {
@@ -178,6 +178,7 @@ pub(crate) fn lagrange_matches_nested_duals() {
                     Sym::Time => st.t,
                     Sym::Param(j) => st.params[j as usize],
                     Sym::Input(_) => panic!("no inputs"),
+                    Sym::Var(_) => panic!("no integration variables"),
                 }
             };
             let benv = |s: Sym| Bound::exact(env(s));
@@ -192,11 +193,11 @@ pub(crate) fn lagrange_matches_nested_duals() {
                         &|k| (unit(k, i), unit(k, j)),
                         (0.0, 0.0),
                     );
-                    let m = eq.mass[i][j];
+                    let m = eq.mass[(i, j)];
                     let value = g.eval(m, &env);
                     prop_assert_eq!(
                         value.to_bits(),
-                        g.eval(eq.mass[j][i], &env).to_bits(),
+                        g.eval(eq.mass[(j, i)], &env).to_bits(),
                         "M values not symmetric"
                     );
                     let bound: Bound = eval_graph(&g, m, &benv);

@@ -28,6 +28,12 @@
 //! 4. Draws `{name}-states`, `{name}-model-error` and `{name}-energy` (PNG and
 //!    SVG), and with both default profiles a `comparison` figure.
 //!
+//! With a `[flexible]` table in the scenario, the flexible rods
+//! ([`flexible`]) also run, under two profiles, beside the rigid model with
+//! the same rod mass: `{stem}-flexible-bang-coast-bang.csv`,
+//! `{stem}-flexible-swing-free.csv` and `{stem}-flexible-tip-deflection`
+//! (PNG and SVG), and a part of the summary.
+//!
 //! 5. Writes the summary table (`summary.txt`, or `{stem}-summary.txt` for a
 //!    scenario file) and a manifest (`manifest.toml` or `{stem}-manifest.toml`:
 //!    the scenario, its hash, the time, the files).
@@ -62,6 +68,7 @@
 
 mod error;
 mod figures;
+pub mod flexible;
 mod options;
 mod profile;
 pub mod scenario;
@@ -135,6 +142,9 @@ fn output_names(jobs: &[Job], defaults: bool, prefix: &str) -> Vec<String> {
     if defaults && jobs.len() == 2 {
         names.extend(["comparison.png".into(), "comparison.svg".into()]);
     }
+    for job in jobs.iter().filter(|j| j.scenario.flexible.is_some()) {
+        names.extend(flexible::output_names(job));
+    }
     names.push(format!("{prefix}summary.txt"));
     names.push(format!("{prefix}manifest.toml"));
     names
@@ -206,6 +216,10 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
         .iter()
         .map(|job| build_profile(&job.label, &job.scenario))
         .collect::<Result<Vec<_>, _>>()?;
+    let flexible_profiles = match (&jobs[0].scenario.flexible, jobs.len()) {
+        (Some(_), 1) => Some(flexible::profiles(&jobs[0], &profiles[0])?),
+        _ => None,
+    };
     for job in &jobs {
         job.scenario
             .simulation
@@ -244,9 +258,31 @@ pub fn run(options: &Options) -> Result<Summary, AppError> {
         let svg = staging.file("comparison.svg");
         figures::comparison(&jobs, &all_runs).save(png, svg)?;
     }
+    let flexible_summary = match (&jobs[0].scenario.flexible, &flexible_profiles) {
+        (Some(table), Some(flexible_profiles)) => {
+            let job = &jobs[0];
+            let mut runs = Vec::new();
+            for profile in flexible_profiles {
+                let csv = staging.file(&format!("{}-flexible-{}.csv", job.name, profile.kind));
+                runs.push(flexible::run(
+                    &job.label,
+                    &job.scenario,
+                    table,
+                    profile,
+                    &csv,
+                )?);
+            }
+            let png = staging.file(&format!("{}-{}.png", job.name, flexible::FIGURE));
+            let svg = staging.file(&format!("{}-{}.svg", job.name, flexible::FIGURE));
+            flexible::figure(job, &runs).save(png, svg)?;
+            Some(flexible::FlexibleSummary::new(&job.scenario, table, runs))
+        }
+        _ => None,
+    };
     let summary = Summary {
         periods: periods(&jobs[0].scenario.parameters),
         profiles: summaries,
+        flexible: flexible_summary,
         files: staging.targets(),
     };
     let summary_name = format!("{prefix}summary.txt");

@@ -61,6 +61,7 @@ pub fn jobs_with(thrust: f64, distance: f64, suffix: &str) -> Vec<Job> {
         initial: Initial::default(),
         profile,
         simulation,
+        flexible: None,
     };
     vec![
         Job {

@@ -261,6 +261,8 @@ pub struct Summary {
     pub profiles: Vec<ProfileSummary>,
     /// Periods of the default parameters' modes, when they exist.
     pub periods: Option<Periods>,
+    /// The flexible rods' runs, with a `[flexible]` table.
+    pub flexible: Option<super::flexible::FlexibleSummary>,
     /// The files written, in the output directory.
     pub files: Vec<PathBuf>,
 }
@@ -419,6 +421,9 @@ impl fmt::Display for Summary {
                 "\nresidual swing {} / {}: {ratio:.1}x",
                 self.profiles[0].name, self.profiles[1].name
             )?;
+        }
+        if let Some(flexible) = &self.flexible {
+            write!(f, "{flexible}")?;
         }
         writeln!(f, "\nfiles:")?;
         for file in &self.files {

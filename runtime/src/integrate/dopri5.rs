@@ -14,8 +14,12 @@
 //! Departures from `dopri5.f`: a step ending on a switch time is not FSAL (the
 //! first stage of the next step is evaluated anew with the new input value);
 //! a step whose stages are not finite is rejected (step ÷ 5) instead of
-//! producing NaN, so a blow-up ends in [`SimError::StepSizeTooSmall`]; the
+//! producing NaN, so a blow-up ends in [`SimError::StepSizeTooSmall`] (with
+//! the time and state of the last accepted step; the stages are tested
+//! through the error norm and the step's end, not at each evaluation); the
 //! work W is part of the error norm; there is no stiffness detection.
+
+use nalgebra::SVector;
 
 use super::{Run, SimError, Span, State, keep_uncut_proposal};
 use crate::{System, input::Input};
@@ -84,12 +88,35 @@ impl Options {
     /// temporaries). NaN when any stage is, which rejects the step.
     #[inline]
     fn error_norm<const N: usize>(&self, h: f64, s: &Stages<N>, y: &State<N>) -> f64 {
+        // With atol > 0 every scale is positive (y is finite, and `max`
+        // ignores a NaN y_new), so the guards of a zero scale are not
+        // needed: the same quotients, without two branches per component.
+        if self.atol > 0.0 {
+            self.error_norm_with::<N, false>(h, s, y)
+        } else {
+            self.error_norm_with::<N, true>(h, s, y)
+        }
+    }
+
+    #[inline(always)]
+    fn error_norm_with<const N: usize, const GUARDED: bool>(
+        &self,
+        h: f64,
+        s: &Stages<N>,
+        y: &State<N>,
+    ) -> f64 {
         #[inline(always)]
-        fn term(options: &Options, k: [f64; 6], h: f64, yi: f64, zi: f64) -> f64 {
+        fn term<const GUARDED: bool>(
+            options: &Options,
+            k: [f64; 6],
+            h: f64,
+            yi: f64,
+            zi: f64,
+        ) -> f64 {
             let [k1, k3, k4, k5, k6, k7] = k;
             let ei = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
             let scale = options.atol + options.rtol * yi.abs().max(zi.abs());
-            let r = if scale > 0.0 {
+            let r = if !GUARDED || scale > 0.0 {
                 ei / scale
             } else if ei == 0.0 {
                 0.0
@@ -105,16 +132,16 @@ impl Options {
             let c = [
                 k[0].q[i], k[2].q[i], k[3].q[i], k[4].q[i], k[5].q[i], k[6].q[i],
             ];
-            sum += term(self, c, h, y.q[i], z.q[i]);
+            sum += term::<GUARDED>(self, c, h, y.q[i], z.q[i]);
         }
         for i in 0..N {
             let c = [
                 k[0].v[i], k[2].v[i], k[3].v[i], k[4].v[i], k[5].v[i], k[6].v[i],
             ];
-            sum += term(self, c, h, y.v[i], z.v[i]);
+            sum += term::<GUARDED>(self, c, h, y.v[i], z.v[i]);
         }
         let c = [k[0].w, k[2].w, k[3].w, k[4].w, k[5].w, k[6].w];
-        sum += term(self, c, h, y.w, z.w);
+        sum += term::<GUARDED>(self, c, h, y.w, z.w);
         (sum / (2 * N + 1) as f64).sqrt()
     }
 }
@@ -181,7 +208,11 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// One accepted step from (t, y), after as many rejected attempts as
-    /// the error control needs.
+    /// the error control needs. Always inlined into the stepper's loop
+    /// (the only caller, once per system): the step's `Result` and the
+    /// stepper's state then stay out of memory, 2.6 % of the brick-rod's
+    /// 20 s run in instructions (`BENCHMARKS.md`).
+    #[inline(always)]
     pub fn step<S, I, const M: usize>(
         &mut self,
         run: &mut Run<'_, S, I>,
@@ -195,16 +226,23 @@ impl<const N: usize> Dopri5<N> {
     {
         let options = &self.options;
         let st = &mut self.st;
+        let start = Span {
+            t,
+            t_new: t,
+            start_is_switch,
+            end_is_switch: false,
+        };
+        // The input of every stage of every attempt, when it is constant
+        // between switch times (the attempts differ only in their end).
+        let u = run.rhs.step_input(t, start.input_at_start(), y)?;
         match self.first {
             First::Fsal => st.k[0] = st.k[6],
             First::Evaluate => {
-                let start = Span {
-                    t,
-                    t_new: t,
-                    start_is_switch,
-                    end_is_switch: false,
-                };
-                st.k[0] = run.rhs.eval(t, start.input_at_start(), y)?;
+                if !y.is_finite() {
+                    return Err(super::non_finite_state(t, y));
+                }
+                let (input_time, k0) = (start.input_at_start(), &mut st.k[0]);
+                run.rhs.stage_into(t, input_time, u.as_ref(), y, k0)?;
             }
         }
         self.first = First::Fsal;
@@ -226,13 +264,23 @@ impl<const N: usize> Dopri5<N> {
             }
             let (span, lands) = run.landing(t, h, start_is_switch);
             let h_step = span.h();
-            let err = match stages(run, &span, y, st) {
+            let err = match stages(run, &span, u.as_ref(), y, st) {
                 Ok(()) => options.error_norm(h_step, st, y),
                 // Non-finite stages: reject and shrink, like a huge error.
                 Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
                 Err(e) => return Err(e),
             };
-            let err = if err.is_nan() { f64::INFINITY } else { err };
+            // The stages are not tested one by one as they are evaluated: a
+            // non-finite k₁, k₃ … k₇ makes the error norm NaN or infinite, and
+            // k₂ (not in the norm) is tested here, each an infinite error (a
+            // rejection, step ÷ 5); y_new is tested below. Every stage state
+            // is a finite combination of y and those, so none of an accepted
+            // step was non-finite (overflow aside, which the norm sees too).
+            let err = if err.is_nan() || !st.k[1].is_finite() {
+                f64::INFINITY
+            } else {
+                err
+            };
             let fac11 = err.powf(EXPO1);
             if err <= 1.0 && st.y_new.is_finite() {
                 // PI step-size control (Gustafsson), as in dopri5.f.
@@ -263,20 +311,34 @@ impl<const N: usize> Dopri5<N> {
     /// The dense output of the last accepted step `span` (which started at
     /// `y`) at `t`, as `dopri5.f`'s `CONTD5`.
     pub fn interpolate(&mut self, span: &Span, y: &State<N>, t: f64) -> State<N> {
-        let r = *self
+        // Borrowed, not copied: the coefficients are 5 states.
+        let r = self
             .dense
             .get_or_insert_with(|| dense_coefficients(span.h(), y, &self.st));
         let theta = (t - span.t) / span.h();
         let theta1 = 1.0 - theta;
-        r[0] + theta * (r[1] + theta1 * (r[2] + theta * (r[3] + theta1 * r[4])))
+        // r₀ + θ(r₁ + θ₁(r₂ + θ(r₃ + θ₁r₄))) component by component, the
+        // operations of the `State` operator expression without its
+        // temporaries (the same bits).
+        let at =
+            |c: [f64; 5]| c[0] + theta * (c[1] + theta1 * (c[2] + theta * (c[3] + theta1 * c[4])));
+        State {
+            q: SVector::from_fn(|i, _| at([r[0].q[i], r[1].q[i], r[2].q[i], r[3].q[i], r[4].q[i]])),
+            v: SVector::from_fn(|i, _| at([r[0].v[i], r[1].v[i], r[2].v[i], r[3].v[i], r[4].v[i]])),
+            w: at([r[0].w, r[1].w, r[2].w, r[3].w, r[4].w]),
+        }
     }
 }
 
-/// Stages 2 to 7 and the 5th-order solution, into `st` (whose `k[0]` is k₁).
+/// Stages 2 to 7 and the 5th-order solution, into `st` (whose `k[0]` is k₁),
+/// with the input `u` when it is the step's (see [`Rhs::step_input`]).
+///
+/// [`Rhs::step_input`]: super::Rhs::step_input
 #[inline]
 fn stages<S, I, const N: usize, const M: usize>(
     run: &mut Run<'_, S, I>,
     span: &Span,
+    u: Option<&SVector<f64, M>>,
     y: &State<N>,
     st: &mut Stages<N>,
 ) -> Result<(), SimError>
@@ -288,25 +350,25 @@ where
     let rhs = &mut run.rhs;
     let k = &mut st.k;
     let y2 = y.combine(h * A21, &[1.0], [&k[0]]);
-    rhs.eval_into(t + C2 * h, t + C2 * h, &y2, &mut k[1])?;
+    rhs.stage_into(t + C2 * h, t + C2 * h, u, &y2, &mut k[1])?;
     let y3 = y.combine(h, &[A31, A32], [&k[0], &k[1]]);
-    rhs.eval_into(t + C3 * h, t + C3 * h, &y3, &mut k[2])?;
+    rhs.stage_into(t + C3 * h, t + C3 * h, u, &y3, &mut k[2])?;
     let y4 = y.combine(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]);
-    rhs.eval_into(t + C4 * h, t + C4 * h, &y4, &mut k[3])?;
+    rhs.stage_into(t + C4 * h, t + C4 * h, u, &y4, &mut k[3])?;
     let y5 = y.combine(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]);
-    rhs.eval_into(t + C5 * h, t + C5 * h, &y5, &mut k[4])?;
+    rhs.stage_into(t + C5 * h, t + C5 * h, u, &y5, &mut k[4])?;
     let y6 = y.combine(
         h,
         &[A61, A62, A63, A64, A65],
         [&k[0], &k[1], &k[2], &k[3], &k[4]],
     );
-    rhs.eval_into(span.t_new, span.input_at_end(), &y6, &mut k[5])?;
+    rhs.stage_into(span.t_new, span.input_at_end(), u, &y6, &mut k[5])?;
     st.y_new = y.combine(
         h,
         &[A71, A73, A74, A75, A76],
         [&k[0], &k[2], &k[3], &k[4], &k[5]],
     );
-    rhs.eval_into(span.t_new, span.input_at_end(), &st.y_new, &mut k[6])?;
+    rhs.stage_into(span.t_new, span.input_at_end(), u, &st.y_new, &mut k[6])?;
     Ok(())
 }
 

@@ -358,7 +358,7 @@ impl Solver {
                 max_step,
             } => {
                 let radau = radau5::Radau5::from_method(rtol, atol, initial_step, max_step)?;
-                stepper::MethodState::Radau5(radau5::Radau5State::new(
+                stepper::MethodState::Radau5(radau5::Radau5State::boxed(
                     radau.options(self.t0, self.t_end),
                     &y0,
                 ))
@@ -439,6 +439,8 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
 
     /// [`Rhs::eval`] written into `out` (left as it was on an error), so a
     /// method's stage array is filled without a copy through the `Result`.
+    /// Fails with [`SimError::NonFiniteState`] when `y` is not finite.
+    #[inline]
     pub fn eval_into<const N: usize, const M: usize>(
         &mut self,
         t: f64,
@@ -451,36 +453,146 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         I: Input<N, M>,
     {
         if !y.is_finite() {
-            return Err(SimError::NonFiniteState {
-                t,
-                state: y.state_vec(),
-                work: y.w,
-            });
+            return Err(non_finite_state(t, y));
+        }
+        self.eval_unchecked_into(t, t_input, y, out)
+    }
+
+    /// [`Rhs::eval_into`] without testing `y` first, for a method that
+    /// tests its stages where that is cheap (DOPRI5: the error norm, which
+    /// any non-finite stage makes non-finite, and the accepted step). A
+    /// failure of the input or of the solve is still attributed to a
+    /// non-finite `y` when `y` is one, as [`Rhs::eval_into`] would, so the
+    /// errors are the same; with a finite `y` the results are the same
+    /// bits. A non-finite `y` that the system maps to finite values is not
+    /// reported here: the caller must test what it accepts.
+    #[inline(always)]
+    pub fn eval_unchecked_into<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        y: &State<N>,
+        out: &mut State<N>,
+    ) -> Result<(), SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        self.stage_into(t, t_input, None, y, out)
+    }
+
+    /// The input that every stage of a step from (t, y) may share: when
+    /// [`Input::constant_between_switches`], u at `t_input` (the step's
+    /// start, one ulp above it on a switch time), tested finite; `None`
+    /// otherwise (each stage evaluates its own). A step never crosses a
+    /// switch time, so its stages' input times all lie in the open interval
+    /// `t_input` is in, and the values are the same.
+    #[inline(always)]
+    pub fn step_input<const N: usize, const M: usize>(
+        &self,
+        t: f64,
+        t_input: f64,
+        y: &State<N>,
+    ) -> Result<Option<SVector<f64, M>>, SimError>
+    where
+        I: Input<N, M>,
+    {
+        if !self.input.constant_between_switches() {
+            return Ok(None);
         }
         let u = self.input.input(t_input, &y.q, &y.v);
-        if !u.iter().all(|x| x.is_finite()) {
-            return Err(SimError::NonFiniteInput {
-                t,
-                state: y.state_vec(),
-                input: u.iter().copied().collect(),
-            });
+        if !all_finite(&u) {
+            return Err(input_failure(t, y, &u));
         }
-        self.stats.rhs_evaluations += 1;
-        let a = self
-            .system
-            .accelerations(t, &y.q, &y.v, &u)
-            .map_err(|source| SimError::MassMatrix {
-                t,
-                state: y.state_vec(),
-                source,
-            })?;
-        let forces = self.system.generalized_forces(t, &y.q, &y.v, &u);
-        *out = State {
-            q: y.v,
-            v: a,
-            w: forces.dot(&y.v),
+        Ok(Some(u))
+    }
+
+    /// [`Rhs::eval_unchecked_into`] with the input `u` when given (from
+    /// [`Rhs::step_input`], already tested), else evaluated at `t_input`.
+    #[inline(always)]
+    pub fn stage_into<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        u: Option<&SVector<f64, M>>,
+        y: &State<N>,
+        out: &mut State<N>,
+    ) -> Result<(), SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        let u = match u {
+            Some(u) => *u,
+            None => {
+                let u = self.input.input(t_input, &y.q, &y.v);
+                if !all_finite(&u) {
+                    return Err(input_failure(t, y, &u));
+                }
+                u
+            }
         };
-        Ok(())
+        self.stats.rhs_evaluations += 1;
+        match self.system.accelerations_and_forces(t, &y.q, &y.v, &u) {
+            Ok((a, forces)) => {
+                *out = State {
+                    q: y.v,
+                    v: a,
+                    w: forces.dot(&y.v),
+                };
+                Ok(())
+            }
+            Err(source) => Err(solve_failure(t, y, source)),
+        }
+    }
+}
+
+/// Whether every uᵢ is finite: Σ (uᵢ − uᵢ) = 0 (see `State::is_finite`).
+#[inline(always)]
+fn all_finite<const M: usize>(u: &SVector<f64, M>) -> bool {
+    u.iter().fold(0.0, |z, &x| z + state::zero_if_finite(x)) == 0.0
+}
+
+/// [`SimError::NonFiniteState`] at (t, y).
+#[cold]
+#[inline(never)]
+fn non_finite_state<const N: usize>(t: f64, y: &State<N>) -> SimError {
+    SimError::NonFiniteState {
+        t,
+        state: y.state_vec(),
+        work: y.w,
+    }
+}
+
+/// A non-finite input at (t, y): the state's fault when it is not finite.
+#[cold]
+#[inline(never)]
+fn input_failure<const N: usize, const M: usize>(
+    t: f64,
+    y: &State<N>,
+    u: &SVector<f64, M>,
+) -> SimError {
+    if !y.is_finite() {
+        return non_finite_state(t, y);
+    }
+    SimError::NonFiniteInput {
+        t,
+        state: y.state_vec(),
+        input: u.iter().copied().collect(),
+    }
+}
+
+/// A failed solve for q̈ at (t, y): the state's fault when it is not finite.
+#[cold]
+#[inline(never)]
+fn solve_failure<const N: usize>(t: f64, y: &State<N>, source: crate::MassMatrixError) -> SimError {
+    if !y.is_finite() {
+        return non_finite_state(t, y);
+    }
+    SimError::MassMatrix {
+        t,
+        state: y.state_vec(),
+        source,
     }
 }
 
@@ -545,21 +657,25 @@ pub(crate) struct OutputCursor<'a> {
 
 impl OutputCursor<'_> {
     /// Whether the sink wants every step.
+    #[inline]
     pub fn every_step(&self) -> bool {
         matches!(self.plan, OutputPlan::Steps)
     }
 
     /// The next output time not yet emitted.
+    #[inline]
     pub fn peek(&self) -> Option<f64> {
         self.at(self.next)
     }
 
     /// The index of the next output time.
+    #[inline]
     pub fn index(&self) -> u64 {
         self.next
     }
 
     /// The output time of index `k`, if there is one.
+    #[inline]
     pub fn at(&self, k: u64) -> Option<f64> {
         match self.plan {
             OutputPlan::Steps => None,
@@ -573,6 +689,7 @@ impl OutputCursor<'_> {
     }
 
     /// Marks the next output time as emitted.
+    #[inline]
     pub fn advance(&mut self) {
         self.next += 1;
     }

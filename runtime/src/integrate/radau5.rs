@@ -552,6 +552,13 @@ impl<const N: usize> Radau5State<N> {
         }
     }
 
+    /// [`Radau5State::new`] on the heap, built out of line, so the frames of
+    /// a run with another method hold none of its N × N matrices.
+    #[inline(never)]
+    pub fn boxed(options: Options, y0: &State<N>) -> Box<Self> {
+        Box::new(Self::new(options, y0))
+    }
+
     /// The state was replaced or a step cut short: f(t, y) is evaluated
     /// anew and the next Newton iteration starts from zero. The Jacobian is
     /// kept (the iteration only needs an approximation; it is re-evaluated
@@ -576,7 +583,9 @@ impl<const N: usize> Radau5State<N> {
     }
 
     /// One accepted step from (t, y), after as many rejected attempts as the
-    /// error test and the Newton iteration need.
+    /// error test and the Newton iteration need. Never inlined: its N × N
+    /// temporaries stay out of the stepper's frame, which every method shares.
+    #[inline(never)]
     pub fn step<S, I, const M: usize>(
         &mut self,
         run: &mut Run<'_, S, I>,

@@ -20,16 +20,17 @@ pub(crate) struct State<const N: usize> {
 }
 
 impl<const N: usize> State<N> {
-    /// Whether every component is finite. Branch-free (one test per
-    /// component, combined with `&`), so it costs a few instructions where it
-    /// runs at every right-hand-side evaluation.
+    /// Whether every component is finite: Σ (x − x) = 0, which holds
+    /// exactly when no component is infinite or NaN (x − x is +0 for a
+    /// finite x and NaN otherwise). One comparison: `is_finite` per
+    /// component compiles to a bit test apiece.
     #[inline]
     pub fn is_finite(&self) -> bool {
-        let mut finite = self.w.is_finite();
+        let mut zero = zero_if_finite(self.w);
         for i in 0..N {
-            finite &= self.q[i].is_finite() & self.v[i].is_finite();
+            zero += zero_if_finite(self.q[i]) + zero_if_finite(self.v[i]);
         }
-        finite
+        zero == 0.0
     }
 
     /// y + h·(a₀k₀ + a₁k₁ + …), component by component with the sum taken
@@ -106,6 +107,15 @@ impl<const N: usize> AddAssign for State<N> {
         self.v += rhs.v;
         self.w += rhs.w;
     }
+}
+
+/// x − x: +0 for a finite x, NaN for an infinite or NaN one, so a sum of
+/// these is 0 exactly when every term's x is finite (one comparison for a
+/// whole state, where `is_finite` per component is a bit test apiece).
+#[inline(always)]
+#[allow(clippy::eq_op)]
+pub(crate) fn zero_if_finite(x: f64) -> f64 {
+    x - x
 }
 
 /// The next representable `f64` above `x` (finite `x`); `f64::next_up` needs

@@ -8,7 +8,8 @@ pub struct Stats {
     pub steps: u64,
     /// Rejected steps (adaptive methods only).
     pub rejected_steps: u64,
-    /// Right-hand-side evaluations, one per `System::accelerations` call.
+    /// Right-hand-side evaluations, one per
+    /// `System::accelerations_and_forces` call.
     pub rhs_evaluations: u64,
     /// Iterations of the implicit stage equations (implicit methods only).
     pub implicit_iterations: u64,

@@ -83,7 +83,9 @@ pub enum StopReason {
 pub(crate) enum MethodState<const N: usize> {
     Fixed(Fixed<N>),
     Dopri5(Dopri5<N>),
-    Radau5(Radau5State<N>),
+    /// On the heap: its Jacobians and LU factors are N × N (67 MB at N =
+    /// 1000), which an explicit run must not carry on its stack.
+    Radau5(Box<Radau5State<N>>),
 }
 
 impl<const N: usize> MethodState<N> {
@@ -446,8 +448,8 @@ where
                 let Some(last) = self.last else {
                     unreachable!("output times before the current time follow a step")
                 };
-                let y0 = self.ys[1 - self.cur];
-                let y = dense_at(&mut self.method, &mut self.run, &last, &y0, t_out)?;
+                let y0 = &self.ys[1 - self.cur];
+                let y = dense_at(&mut self.method, &mut self.run, &last, y0, t_out)?;
                 emit(&mut self.run, t_out, &y)?;
             }
         }
