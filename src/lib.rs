@@ -8,6 +8,8 @@ pub use nalgebra;
 #[doc(hidden)]
 pub mod __private {
     pub use lagrangian_runtime::constraint::{Constrained, Motion, RANK_TOLERANCE, solve_kkt};
-    pub use lagrangian_runtime::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
+    pub use lagrangian_runtime::{
+        Jacobians, MassMatrixError, Prepared, System, solve_failure, solve_spd,
+    };
     pub use nalgebra;
 }

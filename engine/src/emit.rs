@@ -15,8 +15,10 @@
 //!   operations.
 
 mod cse;
+mod hoist;
 mod paar;
 mod render;
 
 pub use cse::{Let, Op, Operand, Program};
+pub use hoist::Hoisted;
 pub use render::{Renderer, number};

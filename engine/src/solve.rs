@@ -423,6 +423,117 @@ impl SpdSolve {
         fail: &TokenStream,
         prefix: &str,
     ) -> (TokenStream, Vec<TokenStream>) {
+        self.render_steps(mass, forcing, fail, prefix, &|_| true, &|_| None)
+    }
+
+    /// Which steps read only what is known before a run, given which
+    /// entries of M (i ≥ j) and f are: values of the parameters alone (see
+    /// `emit/hoist.rs`), computed once by a `prepared_values`. A plan that
+    /// writes an array hoists nothing.
+    pub fn parameter_steps(
+        &self,
+        mass: &dyn Fn(usize, usize) -> bool,
+        forcing: &dyn Fn(usize) -> bool,
+    ) -> Vec<bool> {
+        if self.writes_array() {
+            return vec![false; self.steps.len()];
+        }
+        let mut known = vec![false; self.slots];
+        self.steps
+            .iter()
+            .map(|step| {
+                let (dst, pre) = match *step {
+                    Step::Reduce {
+                        dst,
+                        base,
+                        ref terms,
+                    } => {
+                        let base = match base {
+                            Value::Mass(i, j) => mass(i, j),
+                            Value::Forcing(i) => forcing(i),
+                            Value::Zero => true,
+                            Value::Slot(k) => known[k],
+                        };
+                        (
+                            Some(dst),
+                            base && terms.iter().all(|&(a, b)| known[a] && known[b]),
+                        )
+                    }
+                    Step::Mul { dst, a, b } => (Some(dst), known[a] && known[b]),
+                    Step::Pivot { dst, pivot } => (Some(dst), known[pivot]),
+                    Step::Check { pivot } => (None, known[pivot]),
+                    Step::Div { dst, a, pivot } => (Some(dst), known[a] && known[pivot]),
+                };
+                if let Some(dst) = dst {
+                    known[dst] = pre;
+                }
+                pre
+            })
+            .collect()
+    }
+
+    /// The slots that the steps `pre` (from [`SpdSolve::parameter_steps`])
+    /// define and the others, or the solution, read: what a run's
+    /// prepared values hold of the plan, in increasing order.
+    pub fn parameter_slots(&self, pre: &[bool]) -> Vec<usize> {
+        let mut defined = vec![false; self.slots];
+        let mut read = vec![false; self.slots];
+        for (step, &p) in self.steps.iter().zip(pre) {
+            let mut reads = Vec::new();
+            let dst = match *step {
+                Step::Reduce {
+                    dst,
+                    base,
+                    ref terms,
+                } => {
+                    if let Value::Slot(k) = base {
+                        reads.push(k);
+                    }
+                    reads.extend(terms.iter().flat_map(|&(a, b)| [a, b]));
+                    Some(dst)
+                }
+                Step::Mul { dst, a, b } => {
+                    reads.extend([a, b]);
+                    Some(dst)
+                }
+                Step::Pivot { dst, pivot } => {
+                    reads.push(pivot);
+                    Some(dst)
+                }
+                Step::Check { pivot } => {
+                    reads.push(pivot);
+                    None
+                }
+                Step::Div { dst, a, pivot } => {
+                    reads.extend([a, pivot]);
+                    Some(dst)
+                }
+            };
+            if p {
+                if let Some(d) = dst {
+                    defined[d] = true;
+                }
+            } else {
+                reads.iter().for_each(|&k| read[k] = true);
+            }
+        }
+        self.solution.iter().for_each(|&k| read[k] = true);
+        (0..self.slots).filter(|&k| defined[k] && read[k]).collect()
+    }
+
+    /// [`SpdSolve::render`] of the steps `keep` selects (by index), the
+    /// others' slots read as `given(slot)`: the part of a run's prepared
+    /// values (with `keep` the steps of [`SpdSolve::parameter_steps`]) or
+    /// the rest, reading them. Only the pivots of kept steps are tested.
+    pub fn render_steps(
+        &self,
+        mass: &dyn Fn(usize, usize) -> TokenStream,
+        forcing: &dyn Fn(usize) -> TokenStream,
+        fail: &TokenStream,
+        prefix: &str,
+        keep: &dyn Fn(usize) -> bool,
+        given: &dyn Fn(usize) -> Option<TokenStream>,
+    ) -> (TokenStream, Vec<TokenStream>) {
         // A large plan: one array `prefix[k]` instead of a `let` per slot
         // (see ARRAY_SLOTS).
         let array = self.writes_array().then(|| {
@@ -431,6 +542,9 @@ impl SpdSolve {
             id
         });
         let slot = |k: usize| -> TokenStream {
+            if let Some(v) = given(k) {
+                return v;
+            }
             match &array {
                 Some(a) => {
                     let k = proc_macro2::Literal::usize_unsuffixed(k);
@@ -457,7 +571,10 @@ impl SpdSolve {
         }
         // The pivots, tested together after the last step (see below).
         let mut pivots = Vec::new();
-        for step in &self.steps {
+        for (index, step) in self.steps.iter().enumerate() {
+            if !keep(index) {
+                continue;
+            }
             match *step {
                 Step::Reduce {
                     dst,

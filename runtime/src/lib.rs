@@ -25,4 +25,6 @@ pub mod trajectory;
 // `sample` (whose finite-difference Jacobians and their step are named by
 // `linearize` and `modal`, the modules they serve).
 pub use sample::Sample;
-pub use system::{Jacobians, MassMatrixError, System, solve_failure, solve_spd};
+pub use system::{
+    Jacobians, MassMatrixError, PREPARED_CAPACITY, Prepared, System, solve_failure, solve_spd,
+};

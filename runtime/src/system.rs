@@ -136,6 +136,39 @@ pub trait System<const N: usize, const M: usize> {
         Ok((a, self.generalized_forces(t, q, v, u)))
     }
 
+    /// The values of the parameters alone that
+    /// [`System::accelerations_and_forces_prepared`] reads, computed once:
+    /// what a hand-written right-hand side keeps in its struct (the
+    /// parameters' products, the pivots of M that do not depend on q and
+    /// their reciprocals). The integrators call it once per run.
+    ///
+    /// `None`, the default, when there is nothing to prepare, or when a
+    /// pivot among those values is not finite and positive (the plain
+    /// [`System::accelerations_and_forces`] then reports it at the first
+    /// evaluation).
+    #[inline]
+    fn prepared_values(&self) -> Option<Prepared> {
+        None
+    }
+
+    /// [`System::accelerations_and_forces`], reading `prepared`, which must
+    /// come from this system's [`System::prepared_values`] (with the
+    /// parameters it has now): the same values to the bit and the same
+    /// errors, without recomputing what depends on the parameters alone.
+    /// The default ignores `prepared`.
+    #[inline]
+    fn accelerations_and_forces_prepared(
+        &self,
+        prepared: &Prepared,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        u: &SVector<f64, M>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError> {
+        let _ = prepared;
+        self.accelerations_and_forces(t, q, v, u)
+    }
+
     /// The Jacobians ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k at (t, q, q̇, u).
     ///
     /// The default takes central finite differences
@@ -151,6 +184,17 @@ pub trait System<const N: usize, const M: usize> {
         finite_difference_jacobians(self, t, q, v, u, DEFAULT_RELATIVE_STEP)
     }
 }
+
+/// How many values a [`Prepared`] holds: a system that would prepare more
+/// prepares none (`#[lagrangian]` then writes no `prepared_values`).
+pub const PREPARED_CAPACITY: usize = 64;
+
+/// A system's values of its parameters alone, from
+/// [`System::prepared_values`], for
+/// [`System::accelerations_and_forces_prepared`]. Which value is where is
+/// the system's own business.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prepared(#[doc(hidden)] pub [f64; PREPARED_CAPACITY]);
 
 /// The Jacobians of M(t, q) q̈ = f(t, q, q̇, u) at one point.
 #[derive(Debug, Clone, PartialEq)]

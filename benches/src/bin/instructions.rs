@@ -14,7 +14,10 @@
 //! `brick_rod_states`; `hand-closed-rhs`, the closed-form right-hand side of
 //! the hand-written loop, and `generated-accelerations-equal`, the generated
 //! `accelerations` on the same states with both thrusts the first one, as
-//! that closed form assumes; `generated-call`, `hand-call`,
+//! that closed form assumes; `generated-accelerations-and-forces-prepared`
+//! and `generated-prepared-equal`, what the integrators call, reading the
+//! values `prepared_values` computed once, on the states of the one and the
+//! other; `generated-call`, `hand-call`,
 //! `generated-combined-call` and `hand-combined-call` are the M + f ones
 //! behind a call that is never inlined) and, for the N-link pendulum at N = 10
 //! and 20 (`npendulum10-…`, `npendulum20-…`, over the 8 states of
@@ -61,7 +64,10 @@ fn brick_rod(which: &str, iterations: usize) {
         .map(|(q, v, u)| {
             // Equal thrusts where the hand-written closed form is compared,
             // which assumes them.
-            let u = if which == "hand-closed-rhs" || which == "generated-accelerations-equal" {
+            let u = if which == "hand-closed-rhs"
+                || which == "generated-accelerations-equal"
+                || which == "generated-prepared-equal"
+            {
                 V2::new(u[0], u[0])
             } else {
                 u
@@ -69,6 +75,10 @@ fn brick_rod(which: &str, iterations: usize) {
             (q, v, u)
         })
         .collect();
+    // Once, as the integrators do per run.
+    let prepared = generated
+        .prepared_values()
+        .expect("the default brick-rod prepares its values");
     for i in 0..iterations {
         let (q, v, u) = &states[i % states.len()];
         let (q, v, u) = (black_box(q), black_box(v), black_box(u));
@@ -104,6 +114,15 @@ fn brick_rod(which: &str, iterations: usize) {
                 black_box(
                     black_box(&generated)
                         .accelerations_and_forces(0.0, q, v, u)
+                        .ok(),
+                );
+            }
+            // What the integrators call: q̈ and Q reading the prepared
+            // values (with equal thrusts, beside `hand-closed-rhs`).
+            "generated-accelerations-and-forces-prepared" | "generated-prepared-equal" => {
+                black_box(
+                    black_box(&generated)
+                        .accelerations_and_forces_prepared(black_box(&prepared), 0.0, q, v, u)
                         .ok(),
                 );
             }

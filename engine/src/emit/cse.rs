@@ -312,6 +312,19 @@ impl Op {
             Op::Func(_, a) | Op::SinCos(a) => f(a),
         }
     }
+
+    /// Replaces each operand `o` the operation reads by `f(o)`.
+    pub(super) fn map_operands(&mut self, f: &impl Fn(&Operand) -> Operand) {
+        match self {
+            Op::Sum(_, terms) => terms.iter_mut().for_each(|(t, _)| *t = f(t)),
+            Op::Product(fs) => fs.iter_mut().for_each(|(t, _)| *t = f(t)),
+            Op::Pow(a, b) | Op::Atan2(a, b) => {
+                *a = f(a);
+                *b = f(b);
+            }
+            Op::Func(_, a) | Op::SinCos(a) => *a = f(a),
+        }
+    }
 }
 
 /// The magnitude shared by every coefficient of a sum without constant, to

@@ -84,6 +84,15 @@ enum Prec {
 /// Deepest nesting of inlined locals in one rendered expression.
 const MAX_INLINE_DEPTH: usize = 32;
 
+/// Whether `op` is a function call: calls (`sin_cos` included) stay
+/// `let`s, so they happen up front, not inside an expression.
+fn is_call(op: &Op) -> bool {
+    matches!(
+        op,
+        Op::Func(..) | Op::SinCos(_) | Op::Pow(..) | Op::Atan2(..)
+    )
+}
+
 impl Renderer<'_> {
     fn local_ident(&self, l: usize) -> Ident {
         let mut id = format_ident!("{}{}", self.prefix, l);
@@ -108,22 +117,60 @@ impl Renderer<'_> {
         p: &Program,
         bind: Option<&dyn Fn(Sym) -> TokenStream>,
     ) -> (TokenStream, Vec<TokenStream>) {
-        let is_call = |op: &Op| {
-            matches!(
-                op,
-                Op::Func(..) | Op::SinCos(_) | Op::Pow(..) | Op::Atan2(..)
-            )
-        };
+        self.render_inlining(p, bind, &Self::inline_decisions(p))
+    }
+
+    /// Which locals [`Renderer::render_with_bindings`] inlines where they
+    /// are read: those read once that are not calls, unless the expression
+    /// would nest deeper than `MAX_INLINE_DEPTH` inlined locals.
+    pub fn inline_decisions(p: &Program) -> Vec<bool> {
         let mut inline: Vec<bool> = (0..p.locals).map(|l| p.uses[l] == 1).collect();
-        // Calls (`sin_cos` included) stay `let`s, so they happen up front, not
-        // inside an expression.
+        for l in &p.lets {
+            if is_call(&l.op) {
+                for &t in &l.targets {
+                    inline[t] = false;
+                }
+            }
+        }
+        // How deep each inlined expression nests; past `MAX_INLINE_DEPTH` a
+        // local gets its own `let`, so no generated expression nests deeper
+        // than the parsers (syn, prettyplease, rustc) comfortably recurse.
+        // (A let reads only earlier lets, so one pass in order suffices.)
+        let mut depth = vec![0usize; p.locals];
+        for l in &p.lets {
+            if matches!(l.op, Op::SinCos(_)) {
+                continue;
+            }
+            let mut d = 0;
+            l.op.for_each_operand(&mut |o| {
+                if let Operand::Local(x) = o
+                    && inline[*x]
+                {
+                    d = d.max(depth[*x]);
+                }
+            });
+            let t = l.targets[0];
+            if d + 1 > MAX_INLINE_DEPTH {
+                inline[t] = false;
+            }
+            depth[t] = d + 1;
+        }
+        inline
+    }
+
+    /// [`Renderer::render_with_bindings`] with the inline decisions given
+    /// (indexed by local; a program that reads some of another's locals
+    /// renders them as that one did, see `hoist.rs`).
+    pub fn render_inlining(
+        &self,
+        p: &Program,
+        bind: Option<&dyn Fn(Sym) -> TokenStream>,
+        inline: &[bool],
+    ) -> (TokenStream, Vec<TokenStream>) {
         let mut defined_by = vec![0usize; p.locals];
         for (i, l) in p.lets.iter().enumerate() {
             for &t in &l.targets {
                 defined_by[t] = i;
-                if is_call(&l.op) {
-                    inline[t] = false;
-                }
             }
         }
         // Early: the calls and everything they depend on.
@@ -171,10 +218,6 @@ impl Renderer<'_> {
             .chain((0..p.lets.len()).filter(|&i| !early[i]))
             .collect();
         let mut params_bound = false;
-        // How deep each inlined expression nests; past `MAX_INLINE_DEPTH` a
-        // local gets its own `let`, so no generated expression nests deeper
-        // than the parsers (syn, prettyplease, rustc) comfortably recurse.
-        let mut depth = vec![0usize; p.locals];
         let mut exprs: Vec<Option<(TokenStream, Prec)>> = vec![None; p.locals];
         for i in order {
             let l = &p.lets[i];
@@ -183,26 +226,14 @@ impl Renderer<'_> {
                 bind_syms(&mut stmts, &|_| true);
             }
             if let Op::SinCos(a) = &l.op {
-                let a = self.atom(&inline, &mut exprs, a);
+                let a = self.atom(inline, &mut exprs, a);
                 let s = self.local_ident(l.targets[0]);
                 let c = self.local_ident(l.targets[1]);
                 stmts.extend(quote!(let (#s, #c) = #a.sin_cos();));
                 continue;
             }
-            let mut d = 0;
-            l.op.for_each_operand(&mut |o| {
-                if let Operand::Local(x) = o
-                    && inline[*x]
-                {
-                    d = d.max(depth[*x]);
-                }
-            });
             let t = l.targets[0];
-            if d + 1 > MAX_INLINE_DEPTH {
-                inline[t] = false;
-            }
-            depth[t] = d + 1;
-            let (e, prec) = self.op(&inline, &mut exprs, &l.op);
+            let (e, prec) = self.op(inline, &mut exprs, &l.op);
             if inline[t] {
                 exprs[t] = Some((e, prec));
             } else {
@@ -216,7 +247,7 @@ impl Renderer<'_> {
         let outputs = p
             .outputs
             .iter()
-            .map(|o| self.expr(&inline, &mut exprs, o, Prec::Sum))
+            .map(|o| self.expr(inline, &mut exprs, o, Prec::Sum))
             .collect();
         (stmts, outputs)
     }

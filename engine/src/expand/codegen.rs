@@ -10,6 +10,7 @@ use quote::{format_ident, quote};
 use super::derive::Derived;
 use super::methods::{Body, Cut, METHODS, Method, Returns, by_name};
 use super::model::Model;
+use super::prepared::{Prep, prepared_value};
 use super::signature::{Side, Signatures, doc_attrs, lit};
 use crate::emit::{Program, Renderer};
 use crate::expr::Sym;
@@ -111,6 +112,17 @@ impl Derived {
         });
         let derived = self.jacobians.is_some();
         let constrained = self.constraints.is_some();
+        // The integrators' right-hand side with the values of the
+        // parameters alone computed once per run (`prepared.rs`).
+        let prepared = plan.as_ref().and_then(|plan| {
+            let program = super::merge::merge(
+                &programs.cut(self, Cut::Solve),
+                &programs.cut(self, Cut::Forces),
+            );
+            let method = by_name("accelerations_and_forces");
+            self.prepared_methods(method, &program, plan, always_inline, &sigs)
+        });
+        let (prepared_inherent, prepared_trait) = prepared.unzip();
         let methods = METHODS
             .iter()
             .filter(|method| derived || !method.only_with_jacobians)
@@ -118,12 +130,22 @@ impl Derived {
             .map(|method| match method.body {
                 Body::Program(cut) => {
                     let doc = self.with_equations(method);
-                    self.function(method, &doc, &programs.cut(self, cut), None, false, &sigs)
+                    self.function(method, &doc, &programs.cut(self, cut), None, &sigs, None)
                 }
                 Body::Accelerations => match &plan {
                     Some(plan) => {
                         let program = programs.cut(self, Cut::Solve);
-                        self.function(method, method.doc, &program, Some(plan), false, &sigs)
+                        self.function(
+                            method,
+                            method.doc,
+                            &program,
+                            Some(Solve {
+                                plan,
+                                always_inline: false,
+                            }),
+                            &sigs,
+                            None,
+                        )
                     }
                     None => {
                         let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
@@ -145,7 +167,17 @@ impl Derived {
                             &programs.cut(self, Cut::Solve),
                             &programs.cut(self, Cut::Forces),
                         );
-                        self.function(method, method.doc, &program, Some(plan), always_inline, &sigs)
+                        self.function(
+                            method,
+                            method.doc,
+                            &program,
+                            Some(Solve {
+                                plan,
+                                always_inline,
+                            }),
+                            &sigs,
+                            None,
+                        )
                     }
                     None => {
                         let args = sigs.call(None, method.args);
@@ -201,7 +233,10 @@ impl Derived {
                 quote!(Self::#fname(#call))
             },
             |method| method.body == Body::AccelerationsAndForces && always_inline,
-            entry_text_methods(name),
+            {
+                let entry_text = entry_text_methods(name);
+                quote!(#prepared_trait #entry_text)
+            },
         );
         let constrained_impl = self.constrained_impl(&sigs);
         let Signatures { nl, kl, .. } = &sigs;
@@ -212,6 +247,7 @@ impl Derived {
                 /// Names of the inputs, in declaration order.
                 pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
                 #(#methods)*
+                #prepared_inherent
             }
             #trait_impl
             #constrained_impl
@@ -224,17 +260,22 @@ impl Derived {
     /// more than the call, its result through memory and the spills around
     /// it, so the integrator's stages get it inline whatever LLVM's cost
     /// model says.
-    fn function(
+    pub(super) fn function(
         &self,
         method: &Method,
         doc: &str,
         program: &Program,
-        plan: Option<&SpdSolve>,
-        always_inline: bool,
+        solve: Option<Solve<'_>>,
         sigs: &Signatures,
+        prep: Option<&Prep<'_>>,
     ) -> TokenStream {
+        let plan = solve.as_ref().map(|s| s.plan);
+        let always_inline = solve.as_ref().is_some_and(|s| s.always_inline);
         let m = &self.model;
         let n = m.coords.len();
+        let np = m.params.len();
+        // With prepared values: value k, `Sym::Param(np + k)` in the program.
+        let value = |i: u32| prep.and_then(|p| p.hoisted.value(Sym::Param(i)));
         let used: HashSet<Sym> = program.symbols.iter().copied().collect();
         let vel_names = velocity_names(m);
         let Signatures {
@@ -251,6 +292,12 @@ impl Derived {
         let bind = |s: Sym| -> TokenStream {
             match s {
                 Sym::Time => TokenStream::new(),
+                Sym::Param(i) if value(i).is_some() => {
+                    let k = value(i).unwrap_or_default();
+                    let (id, kl) = (prepared_value(k), lit(k));
+                    let prepared = prep.map(|p| &p.ident);
+                    quote!(let #id: f64 = #prepared.0[#kl];)
+                }
                 Sym::Param(i) => {
                     let p = &m.params[i as usize];
                     let (local, field) = (&p.local, p.field());
@@ -277,6 +324,10 @@ impl Derived {
         let symbol = |s: Sym| -> TokenStream {
             match s {
                 Sym::Time => quote!(#t),
+                Sym::Param(i) if value(i).is_some() => {
+                    let id = prepared_value(value(i).unwrap_or_default());
+                    quote!(#id)
+                }
                 Sym::Param(i) => {
                     let p = &m.params[i as usize].local;
                     quote!(#p)
@@ -300,7 +351,11 @@ impl Derived {
             symbol: &symbol,
             prefix: "tmp",
         };
-        let (stmts, outs) = renderer.render_with_bindings(program, Some(&bind));
+        let (stmts, outs) = match prep {
+            Some(p) => renderer.render_inlining(program, Some(&bind), p.inline),
+            None => renderer.render_with_bindings(program, Some(&bind)),
+        };
+        let _ = np;
         // A failed written-out solve recomputes M and f to say which failure
         // it was, so it reads every argument.
         let uses = |id: &Ident| {
@@ -323,6 +378,13 @@ impl Derived {
                 x
             }
         });
+        let params = match prep {
+            Some(p) => {
+                let id = &p.ident;
+                quote!(#id: &#krate::__private::Prepared, #params)
+            }
+            None => params,
+        };
         // Matrices are built straight from their column-major array storage:
         // no iterator, no length check.
         let columns = |outs: &[TokenStream], rows: usize| -> TokenStream {
@@ -380,16 +442,30 @@ impl Derived {
                 let fail = quote!(break #label;);
                 // Each entry is read once by the plan, so inlined expressions
                 // are not duplicated.
-                let (solve, sol) = plan.render(
-                    &|i, j| {
-                        layout
-                            .lower_index(i, j)
-                            .map_or_else(|| quote!(0.0), |k| outs[k].clone())
-                    },
-                    &|i| outs[ntri + i].clone(),
-                    &fail,
-                    "ldl",
-                );
+                let mass = |i: usize, j: usize| {
+                    layout
+                        .lower_index(i, j)
+                        .map_or_else(|| quote!(0.0), |k| outs[k].clone())
+                };
+                let forcing = |i: usize| outs[ntri + i].clone();
+                let (solve, sol) = match prep {
+                    // The steps of the prepared values are done: their
+                    // slots are read from `prepared`, their pivots tested.
+                    Some(p) => plan.render_steps(
+                        &mass,
+                        &forcing,
+                        &fail,
+                        "ldl",
+                        &|i| !p.pre_steps[i],
+                        &|k| {
+                            p.slots.iter().position(|&s| s == k).map(|x| {
+                                let (id, x) = (&p.ident, lit(p.hoisted.len() + x));
+                                quote!(#id.0[#x])
+                            })
+                        },
+                    ),
+                    None => plan.render(&mass, &forcing, &fail, "ldl"),
+                };
                 let s = columns(&sol, n);
                 // Σ (a − a) = 0 exactly when every aᵢ is finite: one
                 // comparison (`is_finite` on each is a bit test apiece).
@@ -463,7 +539,10 @@ impl Derived {
             Returns::Jacobians => unreachable!("`jacobians` is composed, not rendered"),
         };
         let ret = sigs.returns(method.returns);
-        let fname = format_ident!("{}", method.name);
+        let fname = match prep {
+            Some(_) => format_ident!("{}_prepared", method.name),
+            None => format_ident!("{}", method.name),
+        };
         let doc = doc_attrs(doc, true);
         let inline = if plan.is_some() && always_inline {
             quote!(#[inline(always)])
@@ -483,6 +562,13 @@ impl Derived {
             }
         }
     }
+}
+
+/// The written-out solve of a method that returns q̈: its plan, and whether
+/// the method is always inlined (see [`ALWAYS_INLINE_OPS`]).
+pub(super) struct Solve<'a> {
+    pub plan: &'a SpdSolve,
+    pub always_inline: bool,
 }
 
 /// The `System` methods that give an entry's derived expression as text,

@@ -29,6 +29,7 @@ mod merge;
 mod messages;
 mod methods;
 mod model;
+mod prepared;
 mod signature;
 mod text;
 

@@ -69,7 +69,7 @@ pub mod stepper;
 
 use nalgebra::SVector;
 
-use crate::{Sample, System, input::Input, sink::Sink};
+use crate::{Prepared, Sample, System, input::Input, sink::Sink};
 pub use builder::SolverBuilder;
 use error::Num;
 pub use error::{RunError, SimError, SinkError};
@@ -305,6 +305,7 @@ impl Solver {
             rhs: Rhs {
                 system,
                 input,
+                prepared: system.prepared_values(),
                 stats: Stats::default(),
             },
             switches,
@@ -415,6 +416,10 @@ fn prepare_switches(
 pub(crate) struct Rhs<'a, S: ?Sized, I: ?Sized> {
     system: &'a S,
     input: &'a I,
+    /// The system's values of its parameters alone, computed once per run
+    /// ([`System::prepared_values`]); `None`, the plain call at every
+    /// evaluation.
+    prepared: Option<Prepared>,
     pub stats: Stats,
 }
 
@@ -533,7 +538,13 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
             }
         };
         self.stats.rhs_evaluations += 1;
-        match self.system.accelerations_and_forces(t, &y.q, &y.v, &u) {
+        let solved = match &self.prepared {
+            Some(p) => self
+                .system
+                .accelerations_and_forces_prepared(p, t, &y.q, &y.v, &u),
+            None => self.system.accelerations_and_forces(t, &y.q, &y.v, &u),
+        };
+        match solved {
             Ok((a, forces)) => {
                 *out = State {
                     q: y.v,

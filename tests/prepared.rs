@@ -1,0 +1,273 @@
+//! The prepared values (`System::prepared_values`,
+//! `accelerations_and_forces_prepared`): the parameter-only part of the
+//! right-hand side computed once. Everything here is exact: the prepared
+//! path must give the plain path's results to the bit (the same operations
+//! in the same order, only fewer of them per evaluation), and its errors.
+
+use lagrangian::nalgebra::SVector;
+use lagrangian::runtime::input::BangCoastBang;
+use lagrangian::runtime::integrate::Solver;
+use lagrangian::runtime::{MassMatrixError, Prepared, System};
+use lagrangian_models::brick_rod::{BrickRodParams, BrickRods};
+use lagrangian_models::cart_pole::CartPole;
+use lagrangian_models::double_pendulum::DoublePendulum;
+use lagrangian_models::double_pendulum_3d::DoublePendulum3d;
+use lagrangian_models::flexible::{
+    FlexibleBrickRods3, FlexibleBrickRods6, FlexibleParams, Material,
+};
+use lagrangian_models::free_body::FreeBody;
+use lagrangian_models::n_pendulum::{Pendulum5, Pendulum10, Pendulum20};
+use lagrangian_models::quadrotor::Quadrotor;
+use lagrangian_models::robots::{PandaArm, Ur5};
+use lagrangian_models::top::Top;
+
+/// A deterministic stream of numbers in [−2, 2) (xorshift64*).
+fn numbers(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed.max(1);
+    move || {
+        s ^= s >> 12;
+        s ^= s << 25;
+        s ^= s >> 27;
+        let x = s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        4.0 * (x as f64 / (1u64 << 53) as f64) - 2.0
+    }
+}
+
+type Out<const N: usize> = Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError>;
+
+fn bits<const N: usize>(r: &Out<N>) -> Result<Vec<u64>, MassMatrixError> {
+    (*r).map(|(a, f)| a.iter().chain(f.iter()).map(|x| x.to_bits()).collect())
+}
+
+/// At 300 pseudo-random states, the prepared right-hand side against the
+/// plain one, bit for bit; `expect_prepared`: the system must prepare
+/// something. Returns how many states were compared.
+fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
+    name: &str,
+    s: &S,
+    expect_prepared: bool,
+) -> usize {
+    let prepared = s.prepared_values();
+    assert_eq!(
+        prepared.is_some(),
+        expect_prepared,
+        "{name}: prepared_values"
+    );
+    let Some(p) = prepared else { return 0 };
+    let mut x = numbers(0x9e37_79b9 ^ N as u64);
+    for k in 0..300 {
+        let q = SVector::<f64, N>::from_fn(|_, _| x());
+        let v = SVector::<f64, N>::from_fn(|_, _| x());
+        let u = SVector::<f64, M>::from_fn(|_, _| x());
+        let t = x();
+        let plain = s.accelerations_and_forces(t, &q, &v, &u);
+        let prepared = s.accelerations_and_forces_prepared(&p, t, &q, &v, &u);
+        assert_eq!(bits(&plain), bits(&prepared), "{name}, state {k}");
+    }
+    300
+}
+
+#[test]
+fn the_prepared_right_hand_side_is_the_plain_one_to_the_bit() {
+    let compared = [
+        same_bits("brick-rod", &BrickRods::default(), true),
+        same_bits("cart-pole", &CartPole::default(), true),
+        same_bits("double pendulum", &DoublePendulum::default(), true),
+        same_bits("heavy top", &Top::default(), true),
+        same_bits("free body", &FreeBody::default(), true),
+        same_bits("quadrotor", &Quadrotor::default(), true),
+        same_bits("3D double pendulum", &DoublePendulum3d::default(), true),
+        same_bits(
+            "5-link pendulum",
+            &Pendulum5 {
+                m: [1.0, 0.7, 1.3, 0.4, 2.0],
+                l: [0.5, 1.1, 0.8, 0.3, 0.9],
+                g: 9.81,
+            },
+            true,
+        ),
+        same_bits(
+            "10-link pendulum",
+            &Pendulum10 {
+                m: [1.0, 0.7, 1.3, 0.4, 2.0, 0.9, 1.1, 0.6, 1.5, 0.8],
+                l: [0.5, 1.1, 0.8, 0.3, 0.9, 0.4, 0.7, 1.2, 0.6, 1.0],
+                g: 9.81,
+            },
+            true,
+        ),
+        same_bits(
+            "20-link pendulum",
+            &Pendulum20 {
+                m: [0.9; 20],
+                l: [0.3; 20],
+                g: 9.81,
+            },
+            true,
+        ),
+        same_bits("UR5", &Ur5 { g: 9.81 }, true),
+        same_bits(
+            "flexible brick-rod, 6 modes",
+            &FlexibleBrickRods6::from(FlexibleParams::from_rigid(
+                &BrickRodParams::default(),
+                Material::Steel,
+            )),
+            true,
+        ),
+        same_bits(
+            "flexible brick-rod, 3 modes",
+            &FlexibleBrickRods3::from(FlexibleParams::from_rigid(
+                &BrickRodParams::default(),
+                Material::Aluminium,
+            )),
+            true,
+        ),
+    ];
+    assert!(compared.iter().all(|&c| c == 300));
+}
+
+/// A system with nothing to prepare keeps the plain call: the Panda arm's
+/// only parameter, g, is read as it is (its inertias are the file's
+/// numbers, folded into the expressions), and none of its pivots is
+/// constant.
+#[test]
+fn a_system_with_nothing_to_prepare_writes_no_prepared_values() {
+    assert!(PandaArm::GENERATED_RUST.contains("'ldl_failed"));
+    assert!(!PandaArm::GENERATED_RUST.contains("fn prepared_values"));
+    assert_eq!(PandaArm { g: 9.81 }.prepared_values(), None);
+    assert!(BrickRods::GENERATED_RUST.contains("fn prepared_values"));
+}
+
+/// The brick-rod's prepared values hold its parameter products and the
+/// rods' pivots J + mr l²/4 and their reciprocals: a massless rod (a zero
+/// pivot) or a negative mass prepares nothing, and the plain call says why
+/// at the first evaluation.
+#[test]
+fn a_failed_prepared_pivot_prepares_nothing_and_the_plain_call_reports_it() {
+    for mr in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let s = BrickRods {
+            mr,
+            ..BrickRods::default()
+        };
+        assert_eq!(s.prepared_values(), None, "mr = {mr}");
+        let q = SVector::from([0.1, 0.2, -0.3]);
+        let v = SVector::from([0.0, 0.5, 0.1]);
+        let u = SVector::from([1.0, 1.0]);
+        assert!(
+            s.accelerations_and_forces(0.0, &q, &v, &u).is_err(),
+            "mr = {mr}"
+        );
+    }
+    // A pivot that depends on q fails in the prepared call as in the plain
+    // one: the same error value.
+    let s = BrickRods::default();
+    let p: Prepared = s.prepared_values().expect("the default brick-rod prepares");
+    let q = SVector::from([0.0, f64::NAN, 0.0]);
+    let (v, u) = (SVector::zeros(), SVector::from([1.0, 1.0]));
+    let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
+    let prepared = s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u);
+    assert!(plain.is_err());
+    assert_eq!(plain, prepared);
+}
+
+/// `BrickRods` without its prepared values: every method the integrators
+/// call forwarded (the symbolic Jacobians too, for Radau5) but those two,
+/// so the runtime takes the plain call.
+struct Plain(BrickRods);
+
+impl System<3, 2> for Plain {
+    const COORDINATES: [&'static str; 3] = BrickRods::COORDINATES;
+    const INPUTS: [&'static str; 2] = BrickRods::INPUTS;
+    fn mass_matrix(&self, t: f64, q: &SVector<f64, 3>) -> lagrangian::nalgebra::Matrix3<f64> {
+        self.0.mass_matrix(t, q)
+    }
+    fn forcing(
+        &self,
+        t: f64,
+        q: &SVector<f64, 3>,
+        v: &SVector<f64, 3>,
+        u: &SVector<f64, 2>,
+    ) -> SVector<f64, 3> {
+        self.0.forcing(t, q, v, u)
+    }
+    fn kinetic_energy(&self, t: f64, q: &SVector<f64, 3>, v: &SVector<f64, 3>) -> f64 {
+        self.0.kinetic_energy(t, q, v)
+    }
+    fn potential_energy(&self, t: f64, q: &SVector<f64, 3>) -> f64 {
+        self.0.potential_energy(t, q)
+    }
+    fn generalized_forces(
+        &self,
+        t: f64,
+        q: &SVector<f64, 3>,
+        v: &SVector<f64, 3>,
+        u: &SVector<f64, 2>,
+    ) -> SVector<f64, 3> {
+        self.0.generalized_forces(t, q, v, u)
+    }
+    fn momenta(&self, t: f64, q: &SVector<f64, 3>, v: &SVector<f64, 3>) -> SVector<f64, 3> {
+        self.0.momenta(t, q, v)
+    }
+    fn accelerations_and_forces(
+        &self,
+        t: f64,
+        q: &SVector<f64, 3>,
+        v: &SVector<f64, 3>,
+        u: &SVector<f64, 2>,
+    ) -> Out<3> {
+        self.0.accelerations_and_forces(t, q, v, u)
+    }
+    fn jacobians(
+        &self,
+        t: f64,
+        q: &SVector<f64, 3>,
+        v: &SVector<f64, 3>,
+        u: &SVector<f64, 2>,
+    ) -> lagrangian::runtime::Jacobians<3, 2> {
+        self.0.jacobians(t, q, v, u)
+    }
+}
+
+/// The brick-rod's 20 s bang-coast-bang run through DOPRI5 and Radau5 with
+/// the prepared values (what the runtime does for a generated system) and
+/// without: every sample, the work and the statistics equal.
+#[test]
+fn a_run_with_prepared_values_is_the_plain_run_to_the_bit() {
+    let s = BrickRods::default();
+    assert!(s.prepared_values().is_some());
+    let input = BangCoastBang::new(5.0, 1.2, 3.0).expect("profile");
+    let q0 = SVector::from([0.0, 0.05, -0.02]);
+    for solver in [
+        Solver::builder().dopri5(1e-10, 1e-12),
+        Solver::builder().radau5(1e-8, 1e-10),
+    ] {
+        let solver = solver
+            .t_span(0.0, 20.0)
+            .output_dt(0.01)
+            .build()
+            .expect("valid solver");
+        let (a, sa) = solver
+            .solve_collect(&s, &input, q0, SVector::zeros())
+            .expect("prepared run");
+        let (b, sb) = solver
+            .solve_collect(&Plain(s), &input, q0, SVector::zeros())
+            .expect("plain run");
+        assert_eq!(a.len(), b.len());
+        assert!(a.len() > 1000);
+        for (x, y) in a.iter().zip(&b) {
+            let xb: Vec<u64> =
+                x.q.iter()
+                    .chain(&x.v)
+                    .chain([&x.work, &x.t])
+                    .map(|z| z.to_bits())
+                    .collect();
+            let yb: Vec<u64> =
+                y.q.iter()
+                    .chain(&y.v)
+                    .chain([&y.work, &y.t])
+                    .map(|z| z.to_bits())
+                    .collect();
+            assert_eq!(xb, yb, "t = {}", x.t);
+        }
+        assert_eq!(sa, sb);
+    }
+}
