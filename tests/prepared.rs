@@ -47,13 +47,12 @@ fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
     s: &S,
     expect_prepared: bool,
 ) -> usize {
-    let prepared = s.prepared_values();
+    let p = s.prepared_values();
     assert_eq!(
-        prepared.is_some(),
+        p != Prepared::default(),
         expect_prepared,
         "{name}: prepared_values"
     );
-    let Some(p) = prepared else { return 0 };
     let mut x = numbers(0x9e37_79b9 ^ N as u64);
     for k in 0..300 {
         let q = SVector::<f64, N>::from_fn(|_, _| x());
@@ -128,45 +127,51 @@ fn the_prepared_right_hand_side_is_the_plain_one_to_the_bit() {
 /// A system with nothing to prepare keeps the plain call: the Panda arm's
 /// only parameter, g, is read as it is (its inertias are the file's
 /// numbers, folded into the expressions), and none of its pivots is
-/// constant.
+/// constant. Its prepared call is the default, the plain one.
 #[test]
 fn a_system_with_nothing_to_prepare_writes_no_prepared_values() {
     assert!(PandaArm::GENERATED_RUST.contains("'ldl_failed"));
     assert!(!PandaArm::GENERATED_RUST.contains("fn prepared_values"));
-    assert_eq!(PandaArm { g: 9.81 }.prepared_values(), None);
+    let panda = PandaArm { g: 9.81 };
+    assert_eq!(panda.prepared_values(), Prepared::default());
     assert!(BrickRods::GENERATED_RUST.contains("fn prepared_values"));
+    same_bits("Panda arm (the default)", &panda, false);
 }
 
 /// The brick-rod's prepared values hold its parameter products and the
-/// rods' pivots J + mr l²/4 and their reciprocals: a massless rod (a zero
-/// pivot) or a negative mass prepares nothing, and the plain call says why
-/// at the first evaluation.
+/// rods' pivots J + mr l²/4 and their reciprocals. A massless rod (a zero
+/// pivot), a negative, infinite or NaN mass: the reciprocals are prepared
+/// as NaN, and the prepared call returns the plain call's error value,
+/// whatever the state; a pivot that depends on q fails in both alike.
 #[test]
-fn a_failed_prepared_pivot_prepares_nothing_and_the_plain_call_reports_it() {
+fn a_failed_prepared_pivot_gives_the_plain_error() {
+    let q = SVector::from([0.1, 0.2, -0.3]);
+    let v = SVector::from([0.0, 0.5, 0.1]);
+    let u = SVector::from([1.0, 1.0]);
     for mr in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let s = BrickRods {
             mr,
             ..BrickRods::default()
         };
-        assert_eq!(s.prepared_values(), None, "mr = {mr}");
-        let q = SVector::from([0.1, 0.2, -0.3]);
-        let v = SVector::from([0.0, 0.5, 0.1]);
-        let u = SVector::from([1.0, 1.0]);
-        assert!(
-            s.accelerations_and_forces(0.0, &q, &v, &u).is_err(),
+        let p = s.prepared_values();
+        let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
+        assert!(plain.is_err(), "mr = {mr}");
+        assert_eq!(
+            plain,
+            s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u),
             "mr = {mr}"
         );
     }
-    // A pivot that depends on q fails in the prepared call as in the plain
-    // one: the same error value.
     let s = BrickRods::default();
-    let p: Prepared = s.prepared_values().expect("the default brick-rod prepares");
+    let p = s.prepared_values();
     let q = SVector::from([0.0, f64::NAN, 0.0]);
     let (v, u) = (SVector::zeros(), SVector::from([1.0, 1.0]));
     let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
-    let prepared = s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u);
     assert!(plain.is_err());
-    assert_eq!(plain, prepared);
+    assert_eq!(
+        plain,
+        s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u)
+    );
 }
 
 /// `BrickRods` without its prepared values: every method the integrators
@@ -233,7 +238,7 @@ impl System<3, 2> for Plain {
 #[test]
 fn a_run_with_prepared_values_is_the_plain_run_to_the_bit() {
     let s = BrickRods::default();
-    assert!(s.prepared_values().is_some());
+    assert_ne!(s.prepared_values(), Prepared::default());
     let input = BangCoastBang::new(5.0, 1.2, 3.0).expect("profile");
     let q0 = SVector::from([0.0, 0.05, -0.02]);
     for solver in [

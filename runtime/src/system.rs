@@ -140,15 +140,17 @@ pub trait System<const N: usize, const M: usize> {
     /// [`System::accelerations_and_forces_prepared`] reads, computed once:
     /// what a hand-written right-hand side keeps in its struct (the
     /// parameters' products, the pivots of M that do not depend on q and
-    /// their reciprocals). The integrators call it once per run.
+    /// their reciprocals). The integrators call it once per run, then only
+    /// the prepared right-hand side, so there is no branch per evaluation.
     ///
-    /// `None`, the default, when there is nothing to prepare, or when a
-    /// pivot among those values is not finite and positive (the plain
-    /// [`System::accelerations_and_forces`] then reports it at the first
-    /// evaluation).
+    /// The default holds nothing (zeros), which the default
+    /// [`System::accelerations_and_forces_prepared`] ignores. A
+    /// `#[lagrangian]` system whose constant pivot is not finite and
+    /// positive (a massless rod) prepares NaN in its place, so that the
+    /// prepared call fails its test of q̈ and reports the plain call's error.
     #[inline]
-    fn prepared_values(&self) -> Option<Prepared> {
-        None
+    fn prepared_values(&self) -> Prepared {
+        Prepared::default()
     }
 
     /// [`System::accelerations_and_forces`], reading `prepared`, which must
@@ -186,7 +188,8 @@ pub trait System<const N: usize, const M: usize> {
 }
 
 /// How many values a [`Prepared`] holds: a system that would prepare more
-/// prepares none (`#[lagrangian]` then writes no `prepared_values`).
+/// prepares none (`#[lagrangian]` then writes no `prepared_values`, and its
+/// prepared call is the plain one).
 pub const PREPARED_CAPACITY: usize = 64;
 
 /// A system's values of its parameters alone, from
@@ -195,6 +198,13 @@ pub const PREPARED_CAPACITY: usize = 64;
 /// the system's own business.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prepared(#[doc(hidden)] pub [f64; PREPARED_CAPACITY]);
+
+impl Default for Prepared {
+    /// Nothing prepared: zeros.
+    fn default() -> Self {
+        Prepared([0.0; PREPARED_CAPACITY])
+    }
+}
 
 /// The Jacobians of M(t, q) q̈ = f(t, q, q̇, u) at one point.
 #[derive(Debug, Clone, PartialEq)]

@@ -76,9 +76,7 @@ fn brick_rod(which: &str, iterations: usize) {
         })
         .collect();
     // Once, as the integrators do per run.
-    let prepared = generated
-        .prepared_values()
-        .expect("the default brick-rod prepares its values");
+    let prepared = generated.prepared_values();
     for i in 0..iterations {
         let (q, v, u) = &states[i % states.len()];
         let (q, v, u) = (black_box(q), black_box(v), black_box(u));

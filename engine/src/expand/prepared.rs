@@ -6,9 +6,10 @@
 //! in its struct; the split of the program is `emit/hoist.rs`'s, that of
 //! the solve `SpdSolve::parameter_steps`'. Both functions compute every
 //! value by the operations `accelerations_and_forces` uses, so the results
-//! are the same to the bit, and a pivot among the prepared values that
-//! fails its test makes `prepared_values` `None` (the integrators then call
-//! `accelerations_and_forces`, which reports it).
+//! are the same to the bit; a pivot among the prepared values that fails
+//! its test makes the solve's prepared values NaN, so the prepared call's
+//! test of q̈ fails and it reports what `accelerations_and_forces` does
+//! (its failure path is the same call).
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -141,7 +142,7 @@ impl Derived {
         };
         let forward = quote! {
             #[inline]
-            fn prepared_values(&self) -> ::core::option::Option<#krate::__private::Prepared> {
+            fn prepared_values(&self) -> #krate::__private::Prepared {
                 Self::prepared_values(self)
             }
             #inline_attr
@@ -208,7 +209,17 @@ impl Derived {
                 _ => unreachable!("a prepared step reads prepared entries"),
             }
         };
-        let fail = quote!(return ::core::option::Option::None;);
+        // A constant pivot that fails its test (a massless rod): the plan's
+        // values are NaN, so the prepared call's test of q̈ fails and it
+        // reports the plain call's error (see `prepared_values`' doc).
+        let tested = plan.steps.iter().zip(pre_steps).any(|(step, &pre)| {
+            pre && matches!(
+                step,
+                crate::solve::Step::Pivot { .. } | crate::solve::Step::Check { .. }
+            )
+        });
+        let ok = Ident::new("pivots_ok", Span::mixed_site());
+        let fail = quote!(#ok = false;);
         let (solve, _) = plan.render_steps(
             &|i, j| layout.lower_index(i, j).map_or_else(|| quote!(0.0), entry),
             &|i| entry(ntri + i),
@@ -220,8 +231,13 @@ impl Derived {
         let slot_names = slots.iter().map(|&k| {
             let mut id = format_ident!("ldl{}", k);
             id.set_span(Span::mixed_site());
-            quote!(#id)
+            if tested {
+                quote!(if #ok { #id } else { ::core::f64::NAN })
+            } else {
+                quote!(#id)
+            }
         });
+        let ok_binding = tested.then(|| quote!(let mut #ok: bool = true;));
         let mut values: Vec<TokenStream> = names.iter().map(|id| quote!(#id)).collect();
         values.extend(slot_names);
         values.resize(PREPARED_CAPACITY, quote!(0.0));
@@ -229,19 +245,20 @@ impl Derived {
         let doc = doc_attrs(
             "The values of the parameters alone that `accelerations_and_forces_prepared` reads\n\
              (products of parameters, entries and pivots of M that do not depend on q), computed\n\
-             once; `None` when one of those pivots is not finite and positive\n\
-             (`accelerations_and_forces` then says so).",
+             once; NaN in the solve's place when one of those pivots is not finite and positive,\n\
+             so the prepared call reports the plain call's error.",
             true,
         );
         quote! {
             #doc
             #[inline]
             #[allow(clippy::all)]
-            pub fn prepared_values(&self) -> ::core::option::Option<#krate::__private::Prepared> {
+            pub fn prepared_values(&self) -> #krate::__private::Prepared {
                 #stmts
                 #(let #names: f64 = #outs;)*
+                #ok_binding
                 #solve
-                ::core::option::Option::Some(#krate::__private::Prepared([#(#values),*]))
+                #krate::__private::Prepared([#(#values),*])
             }
         }
     }

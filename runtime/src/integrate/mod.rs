@@ -417,9 +417,9 @@ pub(crate) struct Rhs<'a, S: ?Sized, I: ?Sized> {
     system: &'a S,
     input: &'a I,
     /// The system's values of its parameters alone, computed once per run
-    /// ([`System::prepared_values`]); `None`, the plain call at every
-    /// evaluation.
-    prepared: Option<Prepared>,
+    /// ([`System::prepared_values`]; nothing, for a system without them,
+    /// whose prepared call is the plain one).
+    prepared: Prepared,
     pub stats: Stats,
 }
 
@@ -538,13 +538,10 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
             }
         };
         self.stats.rhs_evaluations += 1;
-        let solved = match &self.prepared {
-            Some(p) => self
-                .system
-                .accelerations_and_forces_prepared(p, t, &y.q, &y.v, &u),
-            None => self.system.accelerations_and_forces(t, &y.q, &y.v, &u),
-        };
-        match solved {
+        match self
+            .system
+            .accelerations_and_forces_prepared(&self.prepared, t, &y.q, &y.v, &u)
+        {
             Ok((a, forces)) => {
                 *out = State {
                     q: y.v,
