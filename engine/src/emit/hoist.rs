@@ -24,8 +24,6 @@
 //!
 //! [`Renderer::inline_decisions`]: super::Renderer::inline_decisions
 
-use rustc_hash::FxHashSet;
-
 use super::cse::common_magnitude;
 use super::{Op, Operand, Program};
 use crate::expr::Sym;
@@ -218,51 +216,15 @@ fn renders_as_product(op: &Op) -> bool {
 
 /// A program of `lets` (in order) less those nothing reads, its `outputs`,
 /// with the uses counted and the symbols read listed in the order of
-/// `order`.
+/// `order`: [`Program::restrict`] to all of its outputs.
 fn recount(lets: Vec<super::Let>, outputs: Vec<Operand>, locals: usize, order: &[Sym]) -> Program {
-    let mut needed = vec![false; locals];
-    let mark = |o: &Operand, needed: &mut Vec<bool>| {
-        if let Operand::Local(l) = o {
-            needed[*l] = true;
-        }
-    };
-    outputs.iter().for_each(|o| mark(o, &mut needed));
-    for l in lets.iter().rev() {
-        if l.targets.iter().any(|&t| needed[t]) {
-            l.op.for_each_operand(&mut |o| mark(o, &mut needed));
-        }
-    }
-    // A `sin_cos` is kept whole when either half is needed: the renderer
-    // binds both halves, and an unread half is an underscore-free `let`
-    // only if it was one before (the inline decisions are the program's).
-    let lets: Vec<super::Let> = lets
-        .into_iter()
-        .filter(|l| l.targets.iter().any(|&t| needed[t]))
-        .collect();
-    let mut uses = vec![0usize; locals];
-    let mut read: FxHashSet<Sym> = FxHashSet::default();
-    let mut count = |o: &Operand| match o {
-        Operand::Local(l) => uses[*l] += 1,
-        Operand::Sym(s) => {
-            read.insert(*s);
-        }
-        Operand::Num(_) => {}
-    };
-    for l in &lets {
-        l.op.for_each_operand(&mut count);
-    }
-    outputs.iter().for_each(&mut count);
-    let mut seen = FxHashSet::default();
-    let symbols = order
-        .iter()
-        .filter(|s| read.contains(s) && seen.insert(**s))
-        .copied()
-        .collect();
+    let all: Vec<usize> = (0..outputs.len()).collect();
     Program {
         lets,
         locals,
         outputs,
-        uses,
-        symbols,
+        uses: Vec::new(),
+        symbols: order.to_vec(),
     }
+    .restrict(&all)
 }
