@@ -95,16 +95,6 @@ fn the_prepared_right_hand_side_is_the_plain_one_to_the_bit() {
             true,
         ),
         same_bits(
-            "20-link pendulum",
-            &Pendulum20 {
-                m: [0.9; 20],
-                l: [0.3; 20],
-                g: 9.81,
-            },
-            true,
-        ),
-        same_bits("UR5", &Ur5 { g: 9.81 }, true),
-        same_bits(
             "flexible brick-rod, 6 modes",
             &FlexibleBrickRods6::from(FlexibleParams::from_rigid(
                 &BrickRodParams::default(),
@@ -124,18 +114,31 @@ fn the_prepared_right_hand_side_is_the_plain_one_to_the_bit() {
     assert!(compared.iter().all(|&c| c == 300));
 }
 
-/// A system with nothing to prepare keeps the plain call: the Panda arm's
-/// only parameter, g, is read as it is (its inertias are the file's
-/// numbers, folded into the expressions), and none of its pivots is
-/// constant. Its prepared call is the default, the plain one.
+/// A system with nothing worth preparing keeps the plain call (its
+/// prepared call is the default, the plain one): the Panda arm's only
+/// parameter, g, is read as it is (its inertias are the file's numbers,
+/// folded into the expressions) and none of its pivots is constant; the
+/// UR5 would prepare one product of about a thousand operations (less than
+/// the 1/50 that earns a second right-hand side); the 20-link pendulum's
+/// right-hand side is past the 5,000 operations below which the macro
+/// writes one.
 #[test]
-fn a_system_with_nothing_to_prepare_writes_no_prepared_values() {
+fn a_system_with_nothing_worth_preparing_writes_no_prepared_values() {
+    assert!(BrickRods::GENERATED_RUST.contains("fn prepared_values"));
     assert!(PandaArm::GENERATED_RUST.contains("'ldl_failed"));
     assert!(!PandaArm::GENERATED_RUST.contains("fn prepared_values"));
+    assert!(!Ur5::GENERATED_RUST.contains("fn prepared_values"));
+    assert!(Pendulum20::GENERATED_RUST.contains("'ldl_failed"));
+    assert!(!Pendulum20::GENERATED_RUST.contains("fn prepared_values"));
     let panda = PandaArm { g: 9.81 };
-    assert_eq!(panda.prepared_values(), Prepared::default());
-    assert!(BrickRods::GENERATED_RUST.contains("fn prepared_values"));
     same_bits("Panda arm (the default)", &panda, false);
+    same_bits("UR5 (the default)", &Ur5 { g: 9.81 }, false);
+    let p20 = Pendulum20 {
+        m: [0.9; 20],
+        l: [0.3; 20],
+        g: 9.81,
+    };
+    same_bits("20-link pendulum (the default)", &p20, false);
 }
 
 /// The brick-rod's prepared values hold its parameter products and the

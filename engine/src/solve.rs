@@ -357,9 +357,16 @@ impl SpdSolve {
     /// subtraction per product, or a negation for the first product of a
     /// filled-in entry; one per other step), not counting the checks.
     pub fn op_count(&self) -> usize {
+        self.op_count_of(&|_| true)
+    }
+
+    /// [`SpdSolve::op_count`] of the steps `keep` selects (by index).
+    pub fn op_count_of(&self, keep: &dyn Fn(usize) -> bool) -> usize {
         self.steps
             .iter()
-            .map(|s| match s {
+            .enumerate()
+            .filter(|&(i, _)| keep(i))
+            .map(|(_, s)| match s {
                 Step::Reduce { terms, .. } => 2 * terms.len(),
                 Step::Mul { .. } | Step::Pivot { .. } | Step::Div { .. } => 1,
                 Step::Check { .. } => 0,

@@ -27,6 +27,14 @@ use crate::solve::SpdSolve;
 /// has this length, so a mismatch does not compile).
 pub(super) const PREPARED_CAPACITY: usize = 64;
 
+/// The most operations (the program and the solve) of an
+/// `accelerations_and_forces` that gets a prepared twin: the twin adds at
+/// most this much to what the emit budget bounds.
+const PREPARED_MAX_OPS: usize = 5_000;
+
+/// The prepared values must save at least 1/this of those operations.
+const PREPARED_MIN_SHARE: usize = 50;
+
 /// How `accelerations_and_forces_prepared` is rendered (see
 /// `Derived::function`).
 pub(super) struct Prep<'a> {
@@ -87,7 +95,13 @@ impl Derived {
             pre_steps = vec![false; plan.steps.len()];
             slots.clear();
         }
-        if hoisted.is_empty() && slots.is_empty() {
+        // Worth a second right-hand side: a small one (the emit budget
+        // counts the plain one; this bounds its twin) that saves a share of
+        // its work. (The UR5 would prepare one product of its ~1,000
+        // operations.)
+        let total = program.op_count() + plan.op_count();
+        let saved = hoisted.pre.op_count() + plan.op_count_of(&|i| pre_steps[i]);
+        if total > PREPARED_MAX_OPS || saved * PREPARED_MIN_SHARE < total || saved == 0 {
             return None;
         }
         // M and f's entries that only the prepared steps read: not read
