@@ -7,36 +7,12 @@
 
 use lagrangian_engine::expand::DEFAULT_EMIT_BUDGET;
 use lagrangian_engine::{Derived, expand_checked};
-use proc_macro2::{Literal, TokenStream, TokenTree};
 use quote::quote;
 
-/// The issue's diagonal system of `n` coordinates: a mass and a spring per
-/// coordinate.
-fn diagonal(n: usize) -> (TokenStream, TokenStream) {
-    let nl = Literal::usize_unsuffixed(n);
-    (
-        quote!(
-            const N = #nl,
-            coordinates(th[N]),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(th[i]).powi(2)),
-            potential = sum(0..N, |i| 0.5 * k[i] * th[i].powi(2)),
-        ),
-        quote!(pub struct D { pub m: [f64; #nl], pub k: [f64; #nl] }),
-    )
-}
-
-/// Token trees of a stream, groups counted with everything inside them.
-fn count(ts: TokenStream) -> usize {
-    ts.into_iter()
-        .map(|t| match t {
-            TokenTree::Group(g) => 1 + count(g.stream()),
-            _ => 1,
-        })
-        .sum()
-}
+use lagrangian_engine_fixtures::oscillators::{oscillators, token_trees as count};
 
 fn tokens(n: usize) -> usize {
-    let (attr, item) = diagonal(n);
+    let (attr, item) = oscillators(n, false);
     count(expand_checked(attr, item).unwrap_or_else(|f| panic!("{}", f.error)))
 }
 
@@ -58,7 +34,7 @@ fn ten_thousand_coordinates_expand_within_the_budget() {
     // The largest indexed name: refused by the emit budget before lowering
     // (it counted the N² entries of M), and before that 7 minutes and
     // 24 GB (issue 14).
-    let (attr, item) = diagonal(10_000);
+    let (attr, item) = oscillators(10_000, false);
     let d = Derived::new(attr, item).unwrap_or_else(|f| panic!("{}", f.error));
     let size = d.emitted_estimate();
     println!(
@@ -80,7 +56,7 @@ fn sparse_text_lists_the_nonzero_entries_and_says_the_rest_is_zero() {
     // A diagonal M of 12 (144 > 8 · 12 entries: the sparse layout) and one
     // of 3 (the dense layout, every entry as before).
     let d = |n| {
-        let (attr, item) = diagonal(n);
+        let (attr, item) = oscillators(n, false);
         Derived::new(attr, item).unwrap_or_else(|f| panic!("{}", f.error))
     };
     let (sparse, dense) = (d(12), d(3));

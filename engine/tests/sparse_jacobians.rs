@@ -7,54 +7,14 @@
 //! their values are checked in the facade's `tests/sparse_large.rs`.
 
 use lagrangian_engine::{Derived, expand_checked};
-use proc_macro2::{Literal, TokenStream, TokenTree};
 use quote::quote;
 
-/// The diagonal system of `n` coordinates with `jacobians`: a mass and a
-/// spring per coordinate.
-fn diagonal(n: usize, extra: TokenStream) -> (TokenStream, TokenStream) {
-    let nl = Literal::usize_unsuffixed(n);
-    (
-        quote!(
-            const N = #nl,
-            coordinates(th[N]),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(th[i]).powi(2)),
-            potential = sum(0..N, |i| 0.5 * k[i] * th[i].powi(2)),
-            jacobians,
-            #extra
-        ),
-        quote!(pub struct D { pub m: [f64; #nl], pub k: [f64; #nl] }),
-    )
-}
-
-/// The same without `jacobians`.
-fn diagonal_without(n: usize) -> (TokenStream, TokenStream) {
-    let nl = Literal::usize_unsuffixed(n);
-    (
-        quote!(
-            const N = #nl,
-            coordinates(th[N]),
-            kinetic = sum(0..N, |i| 0.5 * m[i] * dt(th[i]).powi(2)),
-            potential = sum(0..N, |i| 0.5 * k[i] * th[i].powi(2)),
-        ),
-        quote!(pub struct D { pub m: [f64; #nl], pub k: [f64; #nl] }),
-    )
-}
-
-/// Token trees of a stream, groups counted with everything inside them.
-fn count(ts: TokenStream) -> usize {
-    ts.into_iter()
-        .map(|t| match t {
-            TokenTree::Group(g) => 1 + count(g.stream()),
-            _ => 1,
-        })
-        .sum()
-}
+use lagrangian_engine_fixtures::oscillators::{oscillators, token_trees as count};
 
 #[test]
 fn diagonal_jacobians_of_two_thousand_derive_their_nonzero_entries() {
     let n = 2000;
-    let (attr, item) = diagonal(n, quote!());
+    let (attr, item) = oscillators(n, true);
     let d = Derived::new(attr, item).unwrap_or_else(|f| panic!("{}", f.error));
     let j = d.jacobians.as_ref().expect("derived");
     // ∂fᵢ/∂θᵢ = −kᵢ and nothing else: f = −k θ has no velocity, and M is
@@ -70,7 +30,7 @@ fn diagonal_jacobians_of_two_thousand_derive_their_nonzero_entries() {
     // Jacobians add their N entries and the 2N nodes those read (kᵢ and
     // −kᵢ) to what the system costs without them.
     let size = d.emitted_estimate();
-    let (attr, item) = diagonal_without(n);
+    let (attr, item) = oscillators(n, false);
     let without = Derived::new(attr, item)
         .unwrap_or_else(|f| panic!("{}", f.error))
         .emitted_estimate();
@@ -84,7 +44,7 @@ fn diagonal_jacobians_of_two_thousand_derive_their_nonzero_entries() {
 #[test]
 fn diagonal_jacobians_grow_linearly() {
     let tokens = |n: usize| {
-        let (attr, item) = diagonal(n, quote!());
+        let (attr, item) = oscillators(n, true);
         count(expand_checked(attr, item).unwrap_or_else(|f| panic!("{}", f.error)))
     };
     // Written whole, ∂M/∂q_k alone is N³ entries: a ratio of 8 from N = 100
@@ -96,7 +56,7 @@ fn diagonal_jacobians_grow_linearly() {
     // What `jacobians` adds: the N entries −kᵢ of ∂f/∂q, each
     // `dfdq[(i, i)] = …;` about a dozen tokens, and the methods around
     // them; written whole it would be 2N² + N³ = 8,080,000 entries.
-    let (attr, item) = diagonal_without(200);
+    let (attr, item) = oscillators(200, false);
     let without = count(expand_checked(attr, item).unwrap_or_else(|f| panic!("{}", f.error)));
     println!("tokens without jacobians at N = 200: {without}");
     assert!(large - without < 40 * 200, "{large} against {without}");
