@@ -247,11 +247,16 @@ fn cartesian_pendulum_matches_angle_pendulum() {
 /// The slider-crank pushed by a piston force against the one-coordinate
 /// model written out by hand: the crank angle within 1e-9 rad over 10 s
 /// (the figure). The difference is the integrators' error, not the
-/// models': it scales with the tolerance (1.9e-8 rad at rtol 1e-12, 2.3e-9
-/// at 1e-13, 4.6e-10 at 1e-14, measured), so both run at DOPRI5 rtol 1e-14.
+/// models': it scales with the tolerance (with both runs at one rtol:
+/// 1.0e-8 rad at 1e-12, 2.0e-9 at 1e-13, and at 1e-14 round-off's floor,
+/// 1.2e-9 with DOPRI5's logarithmic step controller and 4.6e-10 with the
+/// powers it replaced, the step sizes differing in their last bits), so the
+/// constrained run is at DOPRI5 rtol 1e-14 and the reference, one
+/// coordinate and cheap, at 1e-15: 1.4e-10 rad, measured.
 #[test]
 fn slider_crank_matches_the_reduced_model() {
     const RTOL: f64 = 1e-14;
+    const REFERENCE_RTOL: f64 = 1e-15;
     let p = SliderCrank::default();
     let th0 = 0.3;
     let (phi0, s0) = p.closed(th0);
@@ -275,7 +280,7 @@ fn slider_crank_matches_the_reduced_model() {
     // off the dense output (the projected run interpolates its rows too,
     // then projects them), so the two see the same kind of error.
     let solver = Solver::builder()
-        .method(Method::dopri5(RTOL, 1e-15))
+        .method(Method::dopri5(REFERENCE_RTOL, 1e-15))
         .t_span(0.0, 10.0)
         .output_dt(0.02)
         .build()

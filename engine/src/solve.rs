@@ -430,7 +430,7 @@ impl SpdSolve {
         fail: &TokenStream,
         prefix: &str,
     ) -> (TokenStream, Vec<TokenStream>) {
-        self.render_steps(mass, forcing, fail, prefix, &|_| true, &|_| None)
+        self.render_steps(mass, forcing, fail, prefix, &|_| true, &|_| None, false)
     }
 
     /// Which steps read only what is known before a run, given which
@@ -532,6 +532,10 @@ impl SpdSolve {
     /// others' slots read as `given(slot)`: the part of a run's prepared
     /// values (with `keep` the steps of [`SpdSolve::parameter_steps`]) or
     /// the rest, reading them. Only the pivots of kept steps are tested.
+    /// With `test_solution`, the one test after the straight line also
+    /// requires every value of the solution finite (so a caller that would
+    /// test them next pays one branch for both).
+    #[allow(clippy::too_many_arguments)]
     pub fn render_steps(
         &self,
         mass: &dyn Fn(usize, usize) -> TokenStream,
@@ -540,6 +544,7 @@ impl SpdSolve {
         prefix: &str,
         keep: &dyn Fn(usize) -> bool,
         given: &dyn Fn(usize) -> Option<TokenStream>,
+        test_solution: bool,
     ) -> (TokenStream, Vec<TokenStream>) {
         // A large plan: one array `prefix[k]` instead of a `let` per slot
         // (see ARRAY_SLOTS).
@@ -633,8 +638,15 @@ impl SpdSolve {
         // per pivot, it stays two comparisons and one branch: LLVM turns
         // that pair into a bit test of the pivot's class, about fifteen
         // integer instructions each on x86-64.
-        if !pivots.is_empty() {
-            let finite = finite_sum(&pivots);
+        // With the solution's values in the same sum when asked: still one
+        // branch (a failure of either leaves by the same path).
+        let sol: Vec<TokenStream> = self.solution.iter().map(|&k| slot(k)).collect();
+        let mut finite_values = pivots.clone();
+        if test_solution {
+            finite_values.extend(sol.iter().cloned());
+        }
+        if !finite_values.is_empty() {
+            let finite = finite_sum(&finite_values);
             let mut tests: Vec<TokenStream> = pivots.iter().map(|d| quote!((#d > 0.0))).collect();
             tests.push(quote!((#finite == 0.0)));
             let all = chain(tests, &quote!(&));
@@ -644,7 +656,6 @@ impl SpdSolve {
                 }
             });
         }
-        let sol = self.solution.iter().map(|&k| slot(k)).collect();
         (out, sol)
     }
 }

@@ -148,6 +148,9 @@ fn bits(samples: &[Sample<1>]) -> Vec<[u64; 4]> {
 // in q̈ or only in Q (the work), rejects that attempt exactly as a stage q̈
 // of 1e300 does (an infinite error: step ÷ 5), so the runs are the same to
 // the bit; the NaN reaches no accepted state (the work stays exactly 0).
+// The one exception is Q at k₂ (evaluation 39): DOPRI5 reads k₂'s power
+// nowhere (b₂ = 0, the dense output has no k₂, the stage states carry no
+// W), so that NaN changes nothing and the run is the clean one.
 #[test]
 fn a_nan_in_any_stage_rejects_that_step() {
     let solver = dopri5(3.0);
@@ -157,9 +160,10 @@ fn a_nan_in_any_stage_rejects_that_step() {
         assert_ne!(bits(&huge), bits(&clean), "evaluation {at} rejected a step");
         for into in [Target::Acceleration, Target::Force] {
             let nan = steps(&solver, &Poisoned::new(at, f64::NAN, into)).unwrap();
+            let unread = at == 39 && matches!(into, Target::Force);
             assert_eq!(
                 bits(&nan),
-                bits(&huge),
+                if unread { bits(&clean) } else { bits(&huge) },
                 "NaN in {into:?} at evaluation {at}"
             );
             assert!(nan.iter().all(|s| s.work == 0.0));

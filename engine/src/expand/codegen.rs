@@ -463,14 +463,13 @@ impl Derived {
                                 quote!(#id.0[#x])
                             })
                         },
+                        true,
                     ),
-                    None => plan.render(&mass, &forcing, &fail, "ldl"),
+                    None => {
+                        plan.render_steps(&mass, &forcing, &fail, "ldl", &|_| true, &|_| None, true)
+                    }
                 };
                 let s = columns(&sol, n);
-                // Σ (a − a) = 0 exactly when every aᵢ is finite: one
-                // comparison (`is_finite` on each is a bit test apiece).
-                let finite = crate::solve::finite_sum(&sol);
-                let finite = quote!(#finite == 0.0);
                 let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
                 let acc = quote!(#na::SVector::<f64, #nl>::from_array_storage(#s));
                 // With Q: its outputs follow the solve's (see `merge`).
@@ -482,10 +481,9 @@ impl Derived {
                 };
                 let solved = quote! {
                     #label: {
+                        // Ends with one test: the pivots positive, they and
+                        // q̈ finite (Σ (a − a) = 0 exactly when every a is).
                         #solve
-                        if !(#finite) {
-                            break #label;
-                        }
                         return ::core::result::Result::Ok(#ok);
                     }
                 };

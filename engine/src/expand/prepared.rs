@@ -241,6 +241,7 @@ impl Derived {
             "ldl",
             &|i| pre_steps[i],
             &|_| None,
+            false,
         );
         let slot_names = slots.iter().map(|&k| {
             let mut id = format_ident!("ldl{}", k);

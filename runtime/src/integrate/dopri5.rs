@@ -72,7 +72,12 @@ const BETA: f64 = 0.04;
 /// Exponent of the current error: 1/5 − 0.75 β (`EXPO1`).
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// Floor of the previous error kept for the PI controller (`FACOLD` minimum).
+#[cfg(test)]
 const ERR_OLD_MIN: f64 = 1e-4;
+/// ln 10⁻⁴, the logarithm of the floor of the previous error kept for the
+/// PI controller (`FACOLD` minimum 1e-4; the controller keeps the logarithm;
+/// `ln` is not a `const fn`, a test checks the value).
+const LN_ERR_OLD_MIN: f64 = -9.210_340_371_976_182;
 
 /// Validated settings.
 pub(crate) struct Options {
@@ -174,7 +179,9 @@ pub(crate) struct Dopri5<const N: usize> {
     h: Option<f64>,
     st: Stages<N>,
     first: First,
-    err_old: f64,
+    /// ln max(err_old, 10⁻⁴): the PI controller's memory, kept
+    /// as its logarithm (see [`Dopri5::step`]).
+    ln_err_old: f64,
     last_rejected: bool,
     /// `RCONT` of the last accepted step, once computed.
     dense: Option<[State<N>; 5]>,
@@ -190,7 +197,7 @@ impl<const N: usize> Dopri5<N> {
                 k: [*y0; 7],
             },
             first: First::Evaluate,
-            err_old: ERR_OLD_MIN,
+            ln_err_old: LN_ERR_OLD_MIN,
             last_rejected: false,
             dense: None,
         }
@@ -271,23 +278,35 @@ impl<const N: usize> Dopri5<N> {
                 Err(e) => return Err(e),
             };
             // The stages are not tested one by one as they are evaluated: a
-            // non-finite k₁, k₃ … k₇ makes the error norm NaN or infinite, and
-            // k₂ (not in the norm) is tested here, each an infinite error (a
-            // rejection, step ÷ 5); y_new is tested below. Every stage state
-            // is a finite combination of y and those, so none of an accepted
-            // step was non-finite (overflow aside, which the norm sees too).
-            let err = if err.is_nan() || !st.k[1].is_finite() {
-                f64::INFINITY
-            } else {
-                err
-            };
-            let fac11 = err.powf(EXPO1);
+            // non-finite k₁, k₃ … k₇ makes the error norm NaN or infinite (a
+            // rejection, step ÷ 5), and so does a non-finite k₂, which is not
+            // in the norm: its q̈ enters k₃'s first half, k₃.q = y₃.v =
+            // y.v + h(a₃₁k₁.v + a₃₂k₂.v) with a₃₂ ≠ 0, and k₂.q = y₂.v is
+            // finite with y and k₁ (overflow aside, as below); k₂'s power is
+            // read by nothing (b₂ = 0, the dense output has no k₂ and the
+            // stage states carry no W). y_new is tested below. Every stage
+            // state is a finite combination of y and those, so none of an
+            // accepted step was non-finite (overflow aside, which the norm
+            // sees too).
+            let err = if err.is_nan() { f64::INFINITY } else { err };
+            // The controller's powers through one logarithm and one
+            // exponential per step: err^EXPO1 / err_old^β is
+            // exp(EXPO1 ln err − β ln err_old), with ln err_old kept from the
+            // last accepted step, where dopri5.f calls `**` twice (two `pow`,
+            // about 125 instructions each in glibc, against about 100 for
+            // this `ln` and `exp` together). The factor differs from the two
+            // powers' by a few ulps (the exponent's rounding, at most
+            // |EXPO1 ln err| ≈ 10 times ε): a step-size proposal, which the
+            // error test then accepts or rejects as before. err = 0 gives
+            // exp(−∞) = 0, as 0^EXPO1 does; err = ∞ gives ∞.
+            let ln_err = err.ln();
             if err <= 1.0 && st.y_new.is_finite() {
                 // PI step-size control (Gustafsson), as in dopri5.f.
-                let fac =
-                    (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFETY)
+                    .clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let mut h_new = h_step / fac;
-                self.err_old = err.max(ERR_OLD_MIN);
+                // ln is increasing: ln max(err, ERR_OLD_MIN).
+                self.ln_err_old = ln_err.max(LN_ERR_OLD_MIN);
                 if self.last_rejected {
                     h_new = h_new.min(h_step);
                 }
@@ -303,6 +322,7 @@ impl<const N: usize> Dopri5<N> {
                 return Ok(span);
             }
             run.rhs.stats.rejected_steps += 1;
+            let fac11 = (EXPO1 * ln_err).exp();
             h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
             self.last_rejected = true;
         }
@@ -349,15 +369,15 @@ where
     let (t, h) = (span.t, span.h());
     let rhs = &mut run.rhs;
     let k = &mut st.k;
-    let y2 = y.combine(h * A21, &[1.0], [&k[0]]);
+    let y2 = y.combine_stage(h * A21, &[1.0], [&k[0]]);
     rhs.stage_into(t + C2 * h, t + C2 * h, u, &y2, &mut k[1])?;
-    let y3 = y.combine(h, &[A31, A32], [&k[0], &k[1]]);
+    let y3 = y.combine_stage(h, &[A31, A32], [&k[0], &k[1]]);
     rhs.stage_into(t + C3 * h, t + C3 * h, u, &y3, &mut k[2])?;
-    let y4 = y.combine(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]);
+    let y4 = y.combine_stage(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]);
     rhs.stage_into(t + C4 * h, t + C4 * h, u, &y4, &mut k[3])?;
-    let y5 = y.combine(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]);
+    let y5 = y.combine_stage(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]);
     rhs.stage_into(t + C5 * h, t + C5 * h, u, &y5, &mut k[4])?;
-    let y6 = y.combine(
+    let y6 = y.combine_stage(
         h,
         &[A61, A62, A63, A64, A65],
         [&k[0], &k[1], &k[2], &k[3], &k[4]],
@@ -449,4 +469,38 @@ where
         (0.01 / der12).powf(1.0 / f64::from(ORDER))
     };
     Ok((100.0 * h).min(h1).min(h_cap))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_floor_of_the_previous_error_is_its_logarithm() {
+        assert_eq!(LN_ERR_OLD_MIN, ERR_OLD_MIN.ln());
+    }
+
+    /// The controller's factor through ln and exp against dopri5.f's two
+    /// powers, over errors from 1e-12 to 1 and previous errors from the
+    /// floor to 1: within 64 ε (the exponent EXPO1 ln err − β ln err_old is
+    /// at most about 6 in size, its rounding about 6 ε, and `exp` and `pow`
+    /// are each within an ulp or so).
+    #[test]
+    fn the_logarithmic_controller_agrees_with_the_powers() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=240 {
+            let err = 10f64.powf(-12.0 + 0.05 * f64::from(i));
+            for j in 0..=80 {
+                let err_old = 10f64.powf(-4.0 + 0.05 * f64::from(j));
+                let powers = err.powf(EXPO1) / err_old.powf(BETA);
+                let logs = (EXPO1 * err.ln() - BETA * err_old.ln()).exp();
+                worst = worst.max((logs - powers).abs() / powers);
+            }
+        }
+        assert!(worst < 64.0 * f64::EPSILON, "{worst:e}");
+        // The ends: a zero error grows the step the most, an infinite one
+        // shrinks it the most, as with the powers.
+        assert_eq!((EXPO1 * 0f64.ln() - BETA * LN_ERR_OLD_MIN).exp(), 0.0);
+        assert_eq!((EXPO1 * f64::INFINITY.ln()).exp(), f64::INFINITY);
+    }
 }

@@ -38,18 +38,29 @@ impl<const N: usize> State<N> {
     /// `y + h * (a0 * k0 + a1 * k1 + …)`, without its temporaries.
     #[inline(always)]
     pub fn combine<const K: usize>(&self, h: f64, a: &[f64; K], k: [&State<N>; K]) -> State<N> {
-        #[inline(always)]
-        fn mix<const K: usize>(y: f64, h: f64, a: &[f64; K], k: impl Fn(usize) -> f64) -> f64 {
-            let mut s = a[0] * k(0);
-            for (j, &aj) in a.iter().enumerate().skip(1) {
-                s += aj * k(j);
-            }
-            y + h * s
-        }
         State {
             q: SVector::from_fn(|i, _| mix(self.q[i], h, a, |j| k[j].q[i])),
             v: SVector::from_fn(|i, _| mix(self.v[i], h, a, |j| k[j].v[i])),
             w: mix(self.w, h, a, |j| k[j].w),
+        }
+    }
+
+    /// [`State::combine`] for a stage state of an explicit method: q and q̇
+    /// combined, W left at `self`'s. The right-hand side does not read W, so
+    /// the stages' W would only be computed to be dropped; the step's W comes
+    /// from the stage derivatives (their powers Q·q̇) in the final
+    /// combination.
+    #[inline(always)]
+    pub fn combine_stage<const K: usize>(
+        &self,
+        h: f64,
+        a: &[f64; K],
+        k: [&State<N>; K],
+    ) -> State<N> {
+        State {
+            q: SVector::from_fn(|i, _| mix(self.q[i], h, a, |j| k[j].q[i])),
+            v: SVector::from_fn(|i, _| mix(self.v[i], h, a, |j| k[j].v[i])),
+            w: self.w,
         }
     }
 
@@ -66,6 +77,16 @@ impl<const N: usize> State<N> {
             .copied()
             .chain(std::iter::once(self.w))
     }
+}
+
+/// y + h·(a₀k₀ + a₁k₁ + …) for one component, the sum left to right.
+#[inline(always)]
+fn mix<const K: usize>(y: f64, h: f64, a: &[f64; K], k: impl Fn(usize) -> f64) -> f64 {
+    let mut s = a[0] * k(0);
+    for (j, &aj) in a.iter().enumerate().skip(1) {
+        s += aj * k(j);
+    }
+    y + h * s
 }
 
 impl<const N: usize> Add for State<N> {
