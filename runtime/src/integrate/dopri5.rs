@@ -271,8 +271,8 @@ impl<const N: usize> Dopri5<N> {
             }
             let (span, lands) = run.landing(t, h, start_is_switch);
             let h_step = span.h();
-            let err = match stages(run, &span, u.as_ref(), y, st) {
-                Ok(()) => options.error_norm(h_step, st, y),
+            let err = match stages(run, options, &span, u.as_ref(), y, st) {
+                Ok(err) => err,
                 // Non-finite stages: reject and shrink, like a huge error.
                 Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
                 Err(e) => return Err(e),
@@ -351,45 +351,60 @@ impl<const N: usize> Dopri5<N> {
 }
 
 /// Stages 2 to 7 and the 5th-order solution, into `st` (whose `k[0]` is k₁),
-/// with the input `u` when it is the step's (see [`Rhs::step_input`]).
+/// with the input `u` when it is the step's (see [`Rhs::step_input`]), and
+/// the step's error norm.
+///
+/// Each stage is stored into `st` as it is computed but read from a local:
+/// the next stage states and the error norm are formed from values in
+/// registers (or their spill slots, reloaded as they were spilled), never
+/// from the stores just made. Read back from `st`, the vectorized loads of
+/// the stage sums straddle the narrower stores of the stage just written
+/// (the pair (q₂, v₀) of the brick-rod's state, say), and a load that
+/// straddles two stores waits for them to reach the cache instead of being
+/// forwarded: about 12 % of the brick-rod's 20 s run in time, measured
+/// (`BENCHMARKS.md`).
 ///
 /// [`Rhs::step_input`]: super::Rhs::step_input
 #[inline]
 fn stages<S, I, const N: usize, const M: usize>(
     run: &mut Run<'_, S, I>,
+    options: &Options,
     span: &Span,
     u: Option<&SVector<f64, M>>,
     y: &State<N>,
     st: &mut Stages<N>,
-) -> Result<(), SimError>
+) -> Result<f64, SimError>
 where
     S: System<N, M> + ?Sized,
     I: Input<N, M> + ?Sized,
 {
     let (t, h) = (span.t, span.h());
     let rhs = &mut run.rhs;
-    let k = &mut st.k;
-    let y2 = y.combine_stage(h * A21, &[1.0], [&k[0]]);
-    rhs.stage_into(t + C2 * h, t + C2 * h, u, &y2, &mut k[1])?;
-    let y3 = y.combine_stage(h, &[A31, A32], [&k[0], &k[1]]);
-    rhs.stage_into(t + C3 * h, t + C3 * h, u, &y3, &mut k[2])?;
-    let y4 = y.combine_stage(h, &[A41, A42, A43], [&k[0], &k[1], &k[2]]);
-    rhs.stage_into(t + C4 * h, t + C4 * h, u, &y4, &mut k[3])?;
-    let y5 = y.combine_stage(h, &[A51, A52, A53, A54], [&k[0], &k[1], &k[2], &k[3]]);
-    rhs.stage_into(t + C5 * h, t + C5 * h, u, &y5, &mut k[4])?;
-    let y6 = y.combine_stage(
-        h,
-        &[A61, A62, A63, A64, A65],
-        [&k[0], &k[1], &k[2], &k[3], &k[4]],
-    );
-    rhs.stage_into(span.t_new, span.input_at_end(), u, &y6, &mut k[5])?;
-    st.y_new = y.combine(
-        h,
-        &[A71, A73, A74, A75, A76],
-        [&k[0], &k[2], &k[3], &k[4], &k[5]],
-    );
-    rhs.stage_into(span.t_new, span.input_at_end(), u, &st.y_new, &mut k[6])?;
-    Ok(())
+    let k1 = st.k[0];
+    let y2 = y.combine_stage(h * A21, &[1.0], [&k1]);
+    let k2 = rhs.stage(t + C2 * h, t + C2 * h, u, &y2)?;
+    st.k[1] = k2;
+    let y3 = y.combine_stage(h, &[A31, A32], [&k1, &k2]);
+    let k3 = rhs.stage(t + C3 * h, t + C3 * h, u, &y3)?;
+    st.k[2] = k3;
+    let y4 = y.combine_stage(h, &[A41, A42, A43], [&k1, &k2, &k3]);
+    let k4 = rhs.stage(t + C4 * h, t + C4 * h, u, &y4)?;
+    st.k[3] = k4;
+    let y5 = y.combine_stage(h, &[A51, A52, A53, A54], [&k1, &k2, &k3, &k4]);
+    let k5 = rhs.stage(t + C5 * h, t + C5 * h, u, &y5)?;
+    st.k[4] = k5;
+    let y6 = y.combine_stage(h, &[A61, A62, A63, A64, A65], [&k1, &k2, &k3, &k4, &k5]);
+    let k6 = rhs.stage(span.t_new, span.input_at_end(), u, &y6)?;
+    st.k[5] = k6;
+    let y_new = y.combine(h, &[A71, A73, A74, A75, A76], [&k1, &k3, &k4, &k5, &k6]);
+    st.y_new = y_new;
+    let k7 = rhs.stage(span.t_new, span.input_at_end(), u, &y_new)?;
+    st.k[6] = k7;
+    let local = Stages {
+        y_new,
+        k: [k1, k2, k3, k4, k5, k6, k7],
+    };
+    Ok(options.error_norm(h, &local, y))
 }
 
 /// `RCONT` of `dopri5.f`: the coefficients of the order-4 dense output.

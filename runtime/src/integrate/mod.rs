@@ -512,6 +512,26 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         Ok(Some(u))
     }
 
+    /// [`Rhs::stage_into`] returning the derivative by value, for a method
+    /// that keeps its stages in locals (registers and spill slots) rather
+    /// than reading back what it stored (see `dopri5::stages`).
+    #[inline(always)]
+    pub fn stage<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        u: Option<&SVector<f64, M>>,
+        y: &State<N>,
+    ) -> Result<State<N>, SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        let mut out = *y;
+        self.stage_into(t, t_input, u, y, &mut out)?;
+        Ok(out)
+    }
+
     /// [`Rhs::eval_unchecked_into`] with the input `u` when given (from
     /// [`Rhs::step_input`], already tested), else evaluated at `t_input`.
     #[inline(always)]
