@@ -14,7 +14,9 @@
 //! and, in group `brick_rod_rhs_x64`, the right-hand sides alone over the 64
 //! states of `brick_rod_states` (both thrusts set to the state's first
 //! input): the generated `BrickRods::accelerations` (M, f and the
-//! written-out LDLᵀ solve) against the hand-written closed-form `Rod::rhs`.
+//! written-out LDLᵀ solve) and `accelerations_and_forces_prepared` (what the
+//! integrators call: q̈ and Q, the values of the parameters alone computed
+//! once) against the hand-written closed-form `Rod::rhs`.
 //!
 //! The hand-written loops integrate phase by phase, so every method lands on
 //! the four switch times. Before measuring, the three final states are
@@ -195,6 +197,25 @@ fn bench(c: &mut Criterion) {
             for (q, v, u) in &states {
                 let a = black_box(&generated)
                     .accelerations(0.0, black_box(q), black_box(v), black_box(u))
+                    .expect("positive definite");
+                black_box(a);
+            }
+        })
+    });
+    // What the integrators call: q̈ and Q, reading the values of the
+    // parameters alone, prepared once per run.
+    let prepared = generated.prepared_values();
+    group.bench_function("generated_accelerations_and_forces_prepared", |b| {
+        b.iter(|| {
+            for (q, v, u) in &states {
+                let a = black_box(&generated)
+                    .accelerations_and_forces_prepared(
+                        black_box(&prepared),
+                        0.0,
+                        black_box(q),
+                        black_box(v),
+                        black_box(u),
+                    )
                     .expect("positive definite");
                 black_box(a);
             }
