@@ -17,7 +17,9 @@
 //! that closed form assumes; `generated-accelerations-and-forces-prepared`
 //! and `generated-prepared-equal`, what the integrators call, reading the
 //! values `prepared_values` computed once, on the states of the one and the
-//! other; `generated-call`, `hand-call`,
+//! other; `closed-form-rod-accelerations-and-forces`, the hand-written
+//! closed form with two thrusts and Q and no checks (`ClosedFormRod`), on
+//! the equal-thrust states; `generated-call`, `hand-call`,
 //! `generated-combined-call` and `hand-combined-call` are the M + f ones
 //! behind a call that is never inlined) and, for the N-link pendulum at N = 10
 //! and 20 (`npendulum10-…`, `npendulum20-…`, over the 8 states of
@@ -59,12 +61,15 @@ fn brick_rod(which: &str, iterations: usize) {
     let generated = BrickRods::from(p);
     let hand = HandWritten(p);
     let rod = lagrangian_bench::hand_dopri5::Rod::new(&p);
+    let closed_form = lagrangian_bench::hand_dopri5::ClosedFormRod::new(&p);
     let states: Vec<_> = brick_rod_states(64)
         .into_iter()
         .map(|(q, v, u)| {
             // Equal thrusts where the hand-written closed form is compared,
             // which assumes them.
             let u = if which == "hand-closed-rhs"
+                || which == "generated-prepared-untested"
+                || which == "closed-form-rod-accelerations-and-forces"
                 || which == "generated-accelerations-equal"
                 || which == "generated-prepared-equal"
             {
@@ -130,6 +135,23 @@ fn brick_rod(which: &str, iterations: usize) {
             "hand-closed-rhs" => {
                 let y = [q[0], q[1], q[2], v[0], v[1], v[2]];
                 black_box(black_box(&rod).rhs(u[0], black_box(&y)));
+            }
+            // The generated prepared call's text without its one test (of
+            // the pivot and q̈): what the tests cost.
+            "generated-prepared-untested" => {
+                black_box(
+                    prepared_untested(black_box(&generated), black_box(&prepared), q, v, u).ok(),
+                );
+            }
+            // The same closed form with two thrusts and Q, as the
+            // integrators' `System` (`ClosedFormRod`), without checks: the
+            // generated prepared call less its tests and its shape.
+            "closed-form-rod-accelerations-and-forces" => {
+                black_box(
+                    black_box(&closed_form)
+                        .accelerations_and_forces(0.0, q, v, u)
+                        .ok(),
+                );
             }
             // The same evaluators behind a call the optimizer cannot inline,
             // so both sides get the same calling code around them.
@@ -206,6 +228,55 @@ fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
             other => unknown(other),
         }
     }
+}
+
+/// `BrickRods::accelerations_and_forces_prepared` as `#[lagrangian]` writes
+/// it (`BrickRods::GENERATED_RUST`, the same statements), less its one test
+/// of the pivot and of q̈: the row `generated-prepared-untested`, beside
+/// `generated-prepared-equal`, is what the test costs per call.
+#[inline(always)]
+fn prepared_untested(
+    s: &BrickRods,
+    prepared: &lagrangian::runtime::Prepared,
+    q: &V3,
+    v: &V3,
+    u: &V2,
+) -> Result<(V3, V3), lagrangian::runtime::MassMatrixError> {
+    let theta1: f64 = q[1];
+    let theta2: f64 = q[2];
+    let (tmp0, tmp1) = theta1.sin_cos();
+    let (tmp2, tmp3) = theta2.sin_cos();
+    let l: f64 = s.l;
+    let f1: f64 = u[0];
+    let f2: f64 = u[1];
+    let theta1_dot: f64 = v[1];
+    let theta2_dot: f64 = v[2];
+    let prepared0: f64 = prepared.0[0];
+    let prepared2: f64 = prepared.0[2];
+    let prepared3: f64 = prepared.0[3];
+    let tmp11: f64 = f2 * tmp3;
+    let tmp12: f64 = f1 * tmp1;
+    let ldl2: f64 = 0.5 * prepared2 * tmp1;
+    let ldl3: f64 = ldl2 * prepared.0[4];
+    let ldl6: f64 = 0.5 * prepared2 * tmp3;
+    let ldl7: f64 = ldl6 * prepared.0[5];
+    let ldl8: f64 = prepared0 - ldl2 * ldl3 - ldl6 * ldl7;
+    let ldl10: f64 = 0.5 * l * (f1 - prepared3 * tmp0);
+    let ldl11: f64 = 0.5 * l * (f2 - prepared3 * tmp2);
+    let ldl12: f64 = tmp11
+        + tmp12
+        + 0.5 * prepared2 * (theta2_dot * theta2_dot * tmp2 + theta1_dot * theta1_dot * tmp0)
+        - ldl3 * ldl10
+        - ldl7 * ldl11;
+    let ldl13: f64 = ldl10 * prepared.0[4];
+    let ldl14: f64 = ldl11 * prepared.0[5];
+    let ldl15: f64 = ldl12 / ldl8;
+    let ldl16: f64 = ldl14 - ldl7 * ldl15;
+    let ldl17: f64 = ldl13 - ldl3 * ldl15;
+    Ok((
+        V3::new(ldl15, ldl17, ldl16),
+        V3::new(tmp11 + tmp12, 0.5 * l * f1, 0.5 * l * f2),
+    ))
 }
 
 /// `runs` runs of the 20 s brick-rod simulation of `benches/integrator.rs`
