@@ -82,6 +82,23 @@ fn brick_rod(which: &str, iterations: usize) {
         .collect();
     // Once, as the integrators do per run.
     let prepared = generated.prepared_values();
+    if which == "generated-prepared-untested" {
+        // The copy of the generated statements must still be them: the
+        // same bits as the generated call at every state (else the row
+        // measures something else; the count of a 0-call run includes this).
+        for (q, v, u) in &states {
+            let copy = prepared_untested(&generated, &prepared, q, v, u).ok();
+            let made = generated
+                .accelerations_and_forces_prepared(&prepared, 0.0, q, v, u)
+                .ok();
+            let bits =
+                |x: Option<(V3, V3)>| x.map(|(a, f)| (a.map(f64::to_bits), f.map(f64::to_bits)));
+            if bits(copy) != bits(made) {
+                eprintln!("generated-prepared-untested: the copy is no longer the generated code");
+                std::process::exit(1);
+            }
+        }
+    }
     for i in 0..iterations {
         let (q, v, u) = &states[i % states.len()];
         let (q, v, u) = (black_box(q), black_box(v), black_box(u));
