@@ -437,53 +437,10 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         S: System<N, M>,
         I: Input<N, M>,
     {
-        let mut out = *y;
-        self.eval_into(t, t_input, y, &mut out)?;
-        Ok(out)
-    }
-
-    /// [`Rhs::eval`] written into `out` (left as it was on an error), so a
-    /// method's stage array is filled without a copy through the `Result`.
-    /// Fails with [`SimError::NonFiniteState`] when `y` is not finite.
-    #[inline]
-    pub fn eval_into<const N: usize, const M: usize>(
-        &mut self,
-        t: f64,
-        t_input: f64,
-        y: &State<N>,
-        out: &mut State<N>,
-    ) -> Result<(), SimError>
-    where
-        S: System<N, M>,
-        I: Input<N, M>,
-    {
         if !y.is_finite() {
             return Err(non_finite_state(t, y));
         }
-        self.eval_unchecked_into(t, t_input, y, out)
-    }
-
-    /// [`Rhs::eval_into`] without testing `y` first, for a method that
-    /// tests its stages where that is cheap (DOPRI5: the error norm, which
-    /// any non-finite stage makes non-finite, and the accepted step). A
-    /// failure of the input or of the solve is still attributed to a
-    /// non-finite `y` when `y` is one, as [`Rhs::eval_into`] would, so the
-    /// errors are the same; with a finite `y` the results are the same
-    /// bits. A non-finite `y` that the system maps to finite values is not
-    /// reported here: the caller must test what it accepts.
-    #[inline(always)]
-    pub fn eval_unchecked_into<const N: usize, const M: usize>(
-        &mut self,
-        t: f64,
-        t_input: f64,
-        y: &State<N>,
-        out: &mut State<N>,
-    ) -> Result<(), SimError>
-    where
-        S: System<N, M>,
-        I: Input<N, M>,
-    {
-        self.stage_into(t, t_input, None, y, out)
+        self.stage(t, t_input, None, y)
     }
 
     /// The input that every stage of a step from (t, y) may share: when
@@ -532,8 +489,16 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         Ok(out)
     }
 
-    /// [`Rhs::eval_unchecked_into`] with the input `u` when given (from
-    /// [`Rhs::step_input`], already tested), else evaluated at `t_input`.
+    /// y' at time `t` written into `out` (left as it was on an error), with
+    /// the input `u` when given (from [`Rhs::step_input`], already tested),
+    /// else evaluated at `t_input`; without testing `y` first, for a method
+    /// that tests its stages where that is cheap (DOPRI5: the error norm,
+    /// which any non-finite stage makes non-finite, and the accepted step).
+    /// A failure of the input or of the solve is still attributed to a
+    /// non-finite `y` when `y` is one, as [`Rhs::eval`] would, so the errors
+    /// are the same; with a finite `y` the results are the same bits. A
+    /// non-finite `y` that the system maps to finite values is not reported
+    /// here: the caller must test what it accepts.
     #[inline(always)]
     pub fn stage_into<const N: usize, const M: usize>(
         &mut self,
