@@ -308,7 +308,12 @@ where
     /// terminal event or at `t_end` it takes none and returns
     /// [`StopReason::End`]. Errors carry the time and state (the stepper
     /// should not be stepped further after one).
-    #[inline]
+    ///
+    /// Always inlined (into [`Stepper::run`] and a caller's own loop): the
+    /// thrust sweep's `run`, monomorphized in `lagrangian-jobs`, called it
+    /// out of line, its `Result` through memory; inlined, 3–6 % more
+    /// simulations per second (`BENCHMARKS.md`).
+    #[inline(always)]
     pub fn step(&mut self) -> Result<StopReason, SimError> {
         self.hits.clear();
         self.due.0 = self.due.1;
