@@ -39,9 +39,8 @@ impl<const N: usize> State<N> {
     #[inline(always)]
     pub fn combine<const K: usize>(&self, h: f64, a: &[f64; K], k: [&State<N>; K]) -> State<N> {
         State {
-            q: SVector::from_fn(|i, _| mix(self.q[i], h, a, |j| k[j].q[i])),
-            v: SVector::from_fn(|i, _| mix(self.v[i], h, a, |j| k[j].v[i])),
             w: mix(self.w, h, a, |j| k[j].w),
+            ..self.combine_stage(h, a, k)
         }
     }
 
