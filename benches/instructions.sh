@@ -29,7 +29,7 @@ printf "%-38s %s\n" evaluator "instructions/call"
 for e in generated hand generated-combined hand-combined generated-accelerations hand-accelerations \
     generated-accelerations-and-forces generated-accelerations-equal hand-closed-rhs \
     closed-form-rod-accelerations-and-forces \
-    generated-accelerations-and-forces-prepared generated-prepared-equal \
+    generated-accelerations-and-forces-prepared generated-prepared-equal generated-deferred-equal \
     generated-call hand-call generated-combined-call hand-combined-call; do
     row "$e" "$N"
 done

@@ -62,8 +62,35 @@ fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
         let plain = s.accelerations_and_forces(t, &q, &v, &u);
         let prepared = s.accelerations_and_forces_prepared(&p, t, &q, &v, &u);
         assert_eq!(bits(&plain), bits(&prepared), "{name}, state {k}");
+        deferred_agrees(&format!("{name}, state {k}"), s, &p, t, &q, &v, &u);
     }
     300
+}
+
+/// `accelerations_and_forces_deferred` against the tested prepared call:
+/// the same bits where that succeeds; where it fails, its error or a q̈
+/// that is not all finite (which DOPRI5's error norm sees). Returns whether
+/// the tested call failed.
+fn deferred_agrees<S: System<N, M>, const N: usize, const M: usize>(
+    what: &str,
+    s: &S,
+    p: &Prepared,
+    t: f64,
+    q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+    u: &SVector<f64, M>,
+) -> bool {
+    let prepared = s.accelerations_and_forces_prepared(p, t, q, v, u);
+    let deferred = s.accelerations_and_forces_deferred(p, t, q, v, u);
+    match (&prepared, &deferred) {
+        (Ok(_), _) => assert_eq!(bits(&prepared), bits(&deferred), "{what}: deferred"),
+        (Err(e), Err(d)) => assert_eq!(e, d, "{what}: deferred"),
+        (Err(_), Ok((a, _))) => assert!(
+            !a.iter().all(|x| x.is_finite()),
+            "{what}: the deferred q̈ {a:?} is finite where the tested call fails"
+        ),
+    }
+    prepared.is_err()
 }
 
 #[test]
@@ -164,6 +191,44 @@ fn a_failed_prepared_pivot_gives_the_plain_error() {
             s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u),
             "mr = {mr}"
         );
+        assert!(deferred_agrees(
+            &format!("mr = {mr}"),
+            &s,
+            &p,
+            0.0,
+            &q,
+            &v,
+            &u
+        ));
+    }
+    // The pivot that depends on q (the brick's, after the rods'): negative
+    // with a negative brick mass, infinite with an infinite one, NaN with
+    // a NaN one; the deferred call's poisoned q̈₀ in each case.
+    for mb in [-10.0, f64::INFINITY, f64::NAN] {
+        let s = BrickRods {
+            mb,
+            ..BrickRods::default()
+        };
+        let p = s.prepared_values();
+        let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
+        assert!(plain.is_err(), "mb = {mb}");
+        assert_eq!(
+            plain,
+            s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u),
+            "mb = {mb}"
+        );
+        assert!(deferred_agrees(
+            &format!("mb = {mb}"),
+            &s,
+            &p,
+            0.0,
+            &q,
+            &v,
+            &u
+        ));
+        // The inherent call: no `Result`, it does not test.
+        let (a, _) = s.accelerations_and_forces_deferred(&p, 0.0, &q, &v, &u);
+        assert!(a[0].is_nan(), "mb = {mb}: q̈ = {a:?}");
     }
     let s = BrickRods::default();
     let p = s.prepared_values();
@@ -278,4 +343,58 @@ fn a_run_with_prepared_values_is_the_plain_run_to_the_bit() {
         }
         assert_eq!(sa, sb);
     }
+}
+
+/// A run that meets an indefinite M(q) inside a step: a brick of negative
+/// mass −mr, whose pivot mb + 2mr − Σ (mr l/2 cos θᵢ)²/(J + mr l²/4) is
+/// positive with the rods near horizontal and negative near vertical; the
+/// rods start at 1.2 rad swinging down at 3 rad/s, and a first step of
+/// 0.3 s puts its last stages past the vertical. (Left to find its own
+/// steps, the run slows down onto the singular configuration and ends with
+/// a step below its floor instead.) DOPRI5's stages go through the deferred
+/// call (no test per evaluation), so the failure shows first as a norm that
+/// is not finite and the stages are evaluated again through the tested
+/// call: the run must end in the error the plain system's run gives, at the
+/// same stage time and state.
+#[test]
+fn an_indefinite_mass_matrix_mid_run_is_the_plain_runs_error() {
+    let s = BrickRods {
+        mb: -0.5,
+        mr: 0.5,
+        ..BrickRods::default()
+    };
+    let input = BangCoastBang::new(0.1, 1.0, 1.0).expect("profile");
+    let (q0, v0) = (
+        SVector::from([0.0, 1.2, 1.2]),
+        SVector::from([0.0, -3.0, -3.0]),
+    );
+    let solver = Solver::builder()
+        .method(lagrangian::runtime::integrate::Method::Dopri5 {
+            rtol: 1e-10,
+            atol: 1e-12,
+            initial_step: Some(0.3),
+            max_step: None,
+        })
+        .t_span(0.0, 20.0)
+        .output_dt(0.01)
+        .build()
+        .expect("valid solver");
+    const { assert!(BrickRods::DEFERS_TEST && !Plain::DEFERS_TEST) };
+    let a = solver
+        .solve_collect(&s, &input, q0, v0)
+        .expect_err("the run meets an indefinite M");
+    let b = solver
+        .solve_collect(&Plain(s), &input, q0, v0)
+        .expect_err("the plain run meets an indefinite M");
+    assert!(
+        matches!(
+            a,
+            lagrangian::runtime::integrate::SimError::MassMatrix {
+                source: MassMatrixError::NotPositiveDefinite,
+                ..
+            }
+        ),
+        "{a}"
+    );
+    assert_eq!(a.to_string(), b.to_string());
 }

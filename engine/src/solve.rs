@@ -430,7 +430,15 @@ impl SpdSolve {
         fail: &TokenStream,
         prefix: &str,
     ) -> (TokenStream, Vec<TokenStream>) {
-        self.render_steps(mass, forcing, fail, prefix, &|_| true, &|_| None, false)
+        self.render_steps(
+            mass,
+            forcing,
+            fail,
+            prefix,
+            &|_| true,
+            &|_| None,
+            Test::Pivots,
+        )
     }
 
     /// Which steps read only what is known before a run, given which
@@ -531,10 +539,8 @@ impl SpdSolve {
     /// [`SpdSolve::render`] of the steps `keep` selects (by index), the
     /// others' slots read as `given(slot)`: the part of a run's prepared
     /// values (with `keep` the steps of [`SpdSolve::parameter_steps`]) or
-    /// the rest, reading them. Only the pivots of kept steps are tested.
-    /// With `test_solution`, the one test after the straight line also
-    /// requires every value of the solution finite (so a caller that would
-    /// test them next pays one branch for both).
+    /// the rest, reading them. Only the pivots of kept steps are tested,
+    /// as `test` says.
     #[allow(clippy::too_many_arguments)]
     pub fn render_steps(
         &self,
@@ -544,7 +550,7 @@ impl SpdSolve {
         prefix: &str,
         keep: &dyn Fn(usize) -> bool,
         given: &dyn Fn(usize) -> Option<TokenStream>,
-        test_solution: bool,
+        test: Test,
     ) -> (TokenStream, Vec<TokenStream>) {
         // A large plan: one array `prefix[k]` instead of a `let` per slot
         // (see ARRAY_SLOTS).
@@ -640,9 +646,40 @@ impl SpdSolve {
         // integer instructions each on x86-64.
         // With the solution's values in the same sum when asked: still one
         // branch (a failure of either leaves by the same path).
-        let sol: Vec<TokenStream> = self.solution.iter().map(|&k| slot(k)).collect();
-        let mut finite_values = pivots.clone();
-        if test_solution {
+        let mut sol: Vec<TokenStream> = self.solution.iter().map(|&k| slot(k)).collect();
+        if pivots.is_empty() {
+            // Nothing to test but the solution.
+        } else if test == Test::Deferred {
+            // No branch: p = Σ (d − d) = +0 when every d > 0 (and finite),
+            // NaN otherwise (a NaN d fails `d > 0`, an infinite one makes
+            // d − d NaN), and x₀ − p is x₀ to the bit (−0 − +0 = −0) or
+            // NaN. A select, not a jump: LLVM writes it as a compare and
+            // a mask. x₀'s own slot keeps its value for the later steps that
+            // read it, so only the returned x₀ waits for p.
+            let mut poison = format_ident!("{}_poison", prefix);
+            poison.set_span(Span::mixed_site());
+            let (positive, zero) = match pivots.as_slice() {
+                [d] => (quote!(#d > 0.0), quote!(#d - #d)),
+                _ => (
+                    chain(
+                        pivots.iter().map(|d| quote!((#d > 0.0))).collect(),
+                        &quote!(&),
+                    ),
+                    finite_sum(&pivots),
+                ),
+            };
+            out.extend(quote! {
+                let #poison: f64 = if #positive { #zero } else { ::core::f64::NAN };
+            });
+            let first = sol[0].clone();
+            sol[0] = quote!((#first - #poison));
+        }
+        let mut finite_values = if test == Test::Deferred {
+            Vec::new()
+        } else {
+            pivots.clone()
+        };
+        if test == Test::PivotsAndSolution {
             finite_values.extend(sol.iter().cloned());
         }
         if !finite_values.is_empty() {
@@ -658,6 +695,23 @@ impl SpdSolve {
         }
         (out, sol)
     }
+}
+
+/// What [`SpdSolve::render_steps`] tests after the straight line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Test {
+    /// Every pivot positive and finite; a failure runs `fail`.
+    Pivots,
+    /// The pivots, and every value of the solution finite, in one branch
+    /// (a caller that would test the solution next pays one for both).
+    PivotsAndSolution,
+    /// No test and no branch: a failed pivot makes the solution's first
+    /// value NaN instead, so the solution is all finite exactly when
+    /// [`Test::PivotsAndSolution`] would pass, and is then the same to the
+    /// bit. For a caller that tests what it computes from the solution
+    /// anyway (an integrator's error norm) and asks the tested call which
+    /// failure it was only when that test fails. `fail` is not used.
+    Deferred,
 }
 
 /// Most slots a rendered plan binds as `let`s past [`LET_COORDINATES`]

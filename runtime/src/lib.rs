@@ -26,5 +26,6 @@ pub mod trajectory;
 // `linearize` and `modal`, the modules they serve).
 pub use sample::Sample;
 pub use system::{
-    Jacobians, MassMatrixError, PREPARED_CAPACITY, Prepared, System, solve_failure, solve_spd,
+    Jacobians, MassMatrixError, PREPARED_CAPACITY, Prepared, System, all_finite, cold,
+    solve_failure, solve_spd,
 };

@@ -44,6 +44,12 @@ pub trait System<const N: usize, const M: usize> {
     const COORDINATES: [&'static str; N];
     /// Names of the inputs, in declaration order.
     const INPUTS: [&'static str; M];
+    /// Whether [`System::accelerations_and_forces_deferred`] leaves its test
+    /// to the caller (it is then not the tested call): DOPRI5 evaluates a
+    /// step's stages again through the tested call only for such a system,
+    /// when their error norm is not finite. `false` by default; `true` for
+    /// `#[lagrangian]` systems with prepared values.
+    const DEFERS_TEST: bool = false;
 
     /// The mass matrix M = ∂²L/∂q̇∂q̇ (symmetric).
     fn mass_matrix(&self, t: f64, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
@@ -169,6 +175,31 @@ pub trait System<const N: usize, const M: usize> {
     ) -> Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError> {
         let _ = prepared;
         self.accelerations_and_forces(t, q, v, u)
+    }
+
+    /// [`System::accelerations_and_forces_prepared`] with its test left to
+    /// the caller: where that call succeeds, the same values to the bit;
+    /// where it fails, either the same error or `Ok` with a q̈ of which a
+    /// value is not finite (never a finite wrong answer). A caller that
+    /// tests q̈, or values computed from every part of it, and calls
+    /// [`System::accelerations_and_forces_prepared`] when that test fails,
+    /// learns every error it would have. DOPRI5 does: its error norm is that
+    /// test, once per step instead of once per evaluation.
+    ///
+    /// The default is the tested call. `#[lagrangian]` systems with
+    /// prepared values give their solve without its branch: a pivot of M
+    /// that is not positive and finite makes q̈₀ NaN. Such a system sets
+    /// [`System::DEFERS_TEST`].
+    #[inline]
+    fn accelerations_and_forces_deferred(
+        &self,
+        prepared: &Prepared,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        u: &SVector<f64, M>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError> {
+        self.accelerations_and_forces_prepared(prepared, t, q, v, u)
     }
 
     /// The Jacobians ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q_k at (t, q, q̇, u).
@@ -367,6 +398,30 @@ pub fn solve_failure<const N: usize>(
     } else {
         MassMatrixError::NonFinite
     }
+}
+
+/// Whether every aᵢ is finite: Σ (aᵢ − aᵢ) = 0, which holds exactly when
+/// none is infinite or NaN (one comparison, where `is_finite` on each is a
+/// bit test apiece).
+#[inline(always)]
+pub fn all_finite<const N: usize>(a: &SVector<f64, N>) -> bool {
+    // From the first term, not from 0.0 + …: one addition fewer.
+    let mut terms = a
+        .iter()
+        .map(|&x| crate::integrate::state::zero_if_finite(x));
+    match terms.next() {
+        Some(first) => terms.fold(first, |z, x| z + x) == 0.0,
+        None => true,
+    }
+}
+
+/// `f()`, out of line and marked cold: the failure path of a generated
+/// `accelerations_and_forces_prepared`, kept out of the integrators' loops.
+#[doc(hidden)]
+#[cold]
+#[inline(never)]
+pub fn cold<T>(f: impl FnOnce() -> T) -> T {
+    f()
 }
 
 #[cfg(test)]

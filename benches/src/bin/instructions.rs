@@ -17,7 +17,9 @@
 //! that closed form assumes; `generated-accelerations-and-forces-prepared`
 //! and `generated-prepared-equal`, what the integrators call, reading the
 //! values `prepared_values` computed once, on the states of the one and the
-//! other; `closed-form-rod-accelerations-and-forces`, the hand-written
+//! other; `generated-deferred-equal`, the prepared call without its test
+//! (`accelerations_and_forces_deferred`, what DOPRI5's stages call), on the
+//! equal-thrust states; `closed-form-rod-accelerations-and-forces`, the hand-written
 //! closed form with two thrusts and Q and no checks (`ClosedFormRod`), on
 //! the equal-thrust states; `generated-call`, `hand-call`,
 //! `generated-combined-call` and `hand-combined-call` are the M + f ones
@@ -68,7 +70,7 @@ fn brick_rod(which: &str, iterations: usize) {
             // Equal thrusts where the hand-written closed form is compared,
             // which assumes them.
             let u = if which == "hand-closed-rhs"
-                || which == "generated-prepared-untested"
+                || which == "generated-deferred-equal"
                 || which == "closed-form-rod-accelerations-and-forces"
                 || which == "generated-accelerations-equal"
                 || which == "generated-prepared-equal"
@@ -82,23 +84,6 @@ fn brick_rod(which: &str, iterations: usize) {
         .collect();
     // Once, as the integrators do per run.
     let prepared = generated.prepared_values();
-    if which == "generated-prepared-untested" {
-        // The copy of the generated statements must still be them: the
-        // same bits as the generated call at every state (else the row
-        // measures something else; the count of a 0-call run includes this).
-        for (q, v, u) in &states {
-            let copy = prepared_untested(&generated, &prepared, q, v, u).ok();
-            let made = generated
-                .accelerations_and_forces_prepared(&prepared, 0.0, q, v, u)
-                .ok();
-            let bits =
-                |x: Option<(V3, V3)>| x.map(|(a, f)| (a.map(f64::to_bits), f.map(f64::to_bits)));
-            if bits(copy) != bits(made) {
-                eprintln!("generated-prepared-untested: the copy is no longer the generated code");
-                std::process::exit(1);
-            }
-        }
-    }
     for i in 0..iterations {
         let (q, v, u) = &states[i % states.len()];
         let (q, v, u) = (black_box(q), black_box(v), black_box(u));
@@ -153,12 +138,16 @@ fn brick_rod(which: &str, iterations: usize) {
                 let y = [q[0], q[1], q[2], v[0], v[1], v[2]];
                 black_box(black_box(&rod).rhs(u[0], black_box(&y)));
             }
-            // The generated prepared call's text without its one test (of
-            // the pivot and q̈): what the tests cost.
-            "generated-prepared-untested" => {
-                black_box(
-                    prepared_untested(black_box(&generated), black_box(&prepared), q, v, u).ok(),
-                );
+            // The generated prepared call without its one test (of the
+            // pivot and q̈), as DOPRI5 calls it: what the test costs.
+            "generated-deferred-equal" => {
+                black_box(black_box(&generated).accelerations_and_forces_deferred(
+                    black_box(&prepared),
+                    0.0,
+                    q,
+                    v,
+                    u,
+                ));
             }
             // The same closed form with two thrusts and Q, as the
             // integrators' `System` (`ClosedFormRod`), without checks: the
@@ -245,55 +234,6 @@ fn npendulum<const N: usize, S: System<N, 0> + From<ClosedPendulum<N>>>(
             other => unknown(other),
         }
     }
-}
-
-/// `BrickRods::accelerations_and_forces_prepared` as `#[lagrangian]` writes
-/// it (`BrickRods::GENERATED_RUST`, the same statements), less its one test
-/// of the pivot and of q̈: the row `generated-prepared-untested`, beside
-/// `generated-prepared-equal`, is what the test costs per call.
-#[inline(always)]
-fn prepared_untested(
-    s: &BrickRods,
-    prepared: &lagrangian::runtime::Prepared,
-    q: &V3,
-    v: &V3,
-    u: &V2,
-) -> Result<(V3, V3), lagrangian::runtime::MassMatrixError> {
-    let theta1: f64 = q[1];
-    let theta2: f64 = q[2];
-    let (tmp0, tmp1) = theta1.sin_cos();
-    let (tmp2, tmp3) = theta2.sin_cos();
-    let l: f64 = s.l;
-    let f1: f64 = u[0];
-    let f2: f64 = u[1];
-    let theta1_dot: f64 = v[1];
-    let theta2_dot: f64 = v[2];
-    let prepared0: f64 = prepared.0[0];
-    let prepared2: f64 = prepared.0[2];
-    let prepared3: f64 = prepared.0[3];
-    let tmp11: f64 = f2 * tmp3;
-    let tmp12: f64 = f1 * tmp1;
-    let ldl2: f64 = 0.5 * prepared2 * tmp1;
-    let ldl3: f64 = ldl2 * prepared.0[4];
-    let ldl6: f64 = 0.5 * prepared2 * tmp3;
-    let ldl7: f64 = ldl6 * prepared.0[5];
-    let ldl8: f64 = prepared0 - ldl2 * ldl3 - ldl6 * ldl7;
-    let ldl10: f64 = 0.5 * l * (f1 - prepared3 * tmp0);
-    let ldl11: f64 = 0.5 * l * (f2 - prepared3 * tmp2);
-    let ldl12: f64 = tmp11
-        + tmp12
-        + 0.5 * prepared2 * (theta2_dot * theta2_dot * tmp2 + theta1_dot * theta1_dot * tmp0)
-        - ldl3 * ldl10
-        - ldl7 * ldl11;
-    let ldl13: f64 = ldl10 * prepared.0[4];
-    let ldl14: f64 = ldl11 * prepared.0[5];
-    let ldl15: f64 = ldl12 / ldl8;
-    let ldl16: f64 = ldl14 - ldl7 * ldl15;
-    let ldl17: f64 = ldl13 - ldl3 * ldl15;
-    Ok((
-        V3::new(ldl15, ldl17, ldl16),
-        V3::new(tmp11 + tmp12, 0.5 * l * f1, 0.5 * l * f2),
-    ))
 }
 
 /// `runs` runs of the 20 s brick-rod simulation of `benches/integrator.rs`

@@ -20,7 +20,7 @@ use crate::print::Style;
 /// removes its variable from what it returns, and the derivation refuses a
 /// declaration with one left (`derive.rs`).
 const INTEGRATED_AWAY: &str = "integration variables are integrated away in lowering";
-use crate::solve::SpdSolve;
+use crate::solve::{SpdSolve, Test};
 
 /// The most operations (M and f's program and the solve) of an
 /// `accelerations_and_forces`, the integrators' right-hand side, that is
@@ -463,11 +463,17 @@ impl Derived {
                                 quote!(#id.0[#x])
                             })
                         },
-                        true,
+                        Test::Deferred,
                     ),
-                    None => {
-                        plan.render_steps(&mass, &forcing, &fail, "ldl", &|_| true, &|_| None, true)
-                    }
+                    None => plan.render_steps(
+                        &mass,
+                        &forcing,
+                        &fail,
+                        "ldl",
+                        &|_| true,
+                        &|_| None,
+                        Test::PivotsAndSolution,
+                    ),
                 };
                 let s = columns(&sol, n);
                 let both = sigs.call(None, by_name("mass_matrix_and_forcing").args);
@@ -479,32 +485,38 @@ impl Derived {
                 } else {
                     acc
                 };
-                let solved = quote! {
-                    #label: {
-                        // Ends with one test: the pivots positive, they and
-                        // q̈ finite (Σ (a − a) = 0 exactly when every a is).
-                        #solve
-                        return ::core::result::Result::Ok(#ok);
-                    }
-                };
-                let failure = quote! {
-                    ::core::result::Result::Err(#krate::__private::solve_failure(
-                        self.mass_matrix_and_forcing(#both),
-                    ))
-                };
-                if plan.writes_array() {
-                    // A large system: the failure path goes after the
-                    // bindings' scope, not inside it, so the inlined
-                    // `mass_matrix_and_forcing`'s `let`s do not nest in
-                    // this function's (rustc's DWARF writer recurses once
-                    // per nested scope; see `solve::ARRAY_SLOTS`).
-                    tail = Some(failure);
-                    solved
+                if prep.is_some() {
+                    // `accelerations_and_forces_deferred`: no test, no
+                    // failure path (see `Test::Deferred`).
+                    quote!({ #solve #ok })
                 } else {
-                    quote!({
-                        #solved
-                        #failure
-                    })
+                    let solved = quote! {
+                        #label: {
+                            // Ends with one test: the pivots positive, they and
+                            // q̈ finite (Σ (a − a) = 0 exactly when every a is).
+                            #solve
+                            return ::core::result::Result::Ok(#ok);
+                        }
+                    };
+                    let failure = quote! {
+                        ::core::result::Result::Err(#krate::__private::solve_failure(
+                            self.mass_matrix_and_forcing(#both),
+                        ))
+                    };
+                    if plan.writes_array() {
+                        // A large system: the failure path goes after the
+                        // bindings' scope, not inside it, so the inlined
+                        // `mass_matrix_and_forcing`'s `let`s do not nest in
+                        // this function's (rustc's DWARF writer recurses once
+                        // per nested scope; see `solve::ARRAY_SLOTS`).
+                        tail = Some(failure);
+                        solved
+                    } else {
+                        quote!({
+                            #solved
+                            #failure
+                        })
+                    }
                 }
             }
             Returns::MatrixVector => {
@@ -536,10 +548,15 @@ impl Derived {
             }
             Returns::Jacobians => unreachable!("`jacobians` is composed, not rendered"),
         };
-        let ret = sigs.returns(method.returns);
-        let fname = match prep {
-            Some(_) => format_ident!("{}_prepared", method.name),
-            None => format_ident!("{}", method.name),
+        let (ret, fname) = match prep {
+            Some(_) => (
+                sigs.deferred_returns(method.returns),
+                format_ident!("{}_deferred", method.name),
+            ),
+            None => (
+                sigs.returns(method.returns),
+                format_ident!("{}", method.name),
+            ),
         };
         let doc = doc_attrs(doc, true);
         let inline = if plan.is_some() && always_inline {

@@ -130,10 +130,12 @@ impl Derived {
             slots: &slots,
             ident,
         };
-        let doc = "`accelerations_and_forces` reading `prepared`, from `prepared_values` (with the\n\
-                   parameters `self` has now): the same values to the bit and the same errors,\n\
-                   without recomputing what depends on the parameters alone.";
-        let rhs = self.function(
+        let doc = "`accelerations_and_forces_prepared` without its test: the same values to the bit\n\
+                   where that call succeeds; where it fails, a q̈ with a value that is not finite (NaN\n\
+                   in q̈₀ when a pivot of M is not positive and finite) instead of the error. For a\n\
+                   caller that tests what it computes from q̈ anyway (an integrator's error norm) and\n\
+                   asks `accelerations_and_forces_prepared` which failure it was when that test fails.";
+        let deferred = self.function(
             method,
             doc,
             &main,
@@ -147,14 +149,42 @@ impl Derived {
         let values = self.prepared_values_fn(&hoisted, plan, &pre_steps, &slots, &layout, ntri);
         let Signatures { krate, .. } = sigs;
         let trait_params = sigs.params(method.args, Side::Trait, true, Ident::clone);
+        let inherent_params = sigs.params(method.args, Side::Inherent, true, Ident::clone);
         let call = sigs.call(Some(quote!(self, prepared)), method.args);
+        let plain = sigs.call(None, method.args);
         let ret = sigs.returns(method.returns);
         let inline_attr = if always_inline {
             quote!(#[inline(always)])
         } else {
             quote!(#[inline])
         };
+        let prepared_doc = doc_attrs(
+            "`accelerations_and_forces` reading `prepared`, from `prepared_values` (with the\n\
+             parameters `self` has now): the same values to the bit and the same errors,\n\
+             without recomputing what depends on the parameters alone. The deferred call, then\n\
+             its one test (q̈ finite); a failure asks the plain call which error it is.",
+            true,
+        );
+        let out = Ident::new("values", Span::mixed_site());
+        let rhs = quote! {
+            #deferred
+            #prepared_doc
+            #inline_attr
+            pub fn accelerations_and_forces_prepared(
+                &self,
+                prepared: &#krate::__private::Prepared,
+                #inherent_params
+            ) -> #ret {
+                let #out = Self::accelerations_and_forces_deferred(#call);
+                if #krate::__private::all_finite(&#out.0) {
+                    ::core::result::Result::Ok(#out)
+                } else {
+                    #krate::__private::cold(|| self.accelerations_and_forces(#plain))
+                }
+            }
+        };
         let forward = quote! {
+            const DEFERS_TEST: bool = true;
             #[inline]
             fn prepared_values(&self) -> #krate::__private::Prepared {
                 Self::prepared_values(self)
@@ -166,6 +196,14 @@ impl Derived {
                 #trait_params
             ) -> #ret {
                 Self::accelerations_and_forces_prepared(#call)
+            }
+            #inline_attr
+            fn accelerations_and_forces_deferred(
+                &self,
+                prepared: &#krate::__private::Prepared,
+                #trait_params
+            ) -> #ret {
+                ::core::result::Result::Ok(Self::accelerations_and_forces_deferred(#call))
             }
         };
         Some((quote!(#values #rhs), forward))
@@ -241,7 +279,7 @@ impl Derived {
             "ldl",
             &|i| pre_steps[i],
             &|_| None,
-            false,
+            crate::solve::Test::Pivots,
         );
         let slot_names = slots.iter().map(|&k| {
             let mut id = format_ident!("ldl{}", k);

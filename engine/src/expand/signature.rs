@@ -180,6 +180,18 @@ impl Signatures {
         }
     }
 
+    /// The return type of a method's `_deferred` twin (see
+    /// `Test::Deferred`): its value without the `Result`.
+    pub(super) fn deferred_returns(&self, r: Returns) -> TokenStream {
+        let Signatures { na, nl, .. } = self;
+        let vector = quote!(#na::SVector<f64, #nl>);
+        match r {
+            Returns::Accelerations => vector,
+            Returns::AccelerationsAndForces => quote!((#vector, #vector)),
+            other => self.returns(other),
+        }
+    }
+
     /// `impl System<N, K> for Name`: the methods of the table the impl
     /// forwards (those forwarded only when derived if `derived`), each with
     /// the body `body(method)` (`#[inline(always)]` where `always(method)`,

@@ -271,15 +271,28 @@ impl<const N: usize> Dopri5<N> {
             }
             let (span, lands) = run.landing(t, h, start_is_switch);
             let h_step = span.h();
-            let err = match stages(run, options, &span, u.as_ref(), y, st) {
+            // The stages through the deferred right-hand side (no test of
+            // q̈ per evaluation; see below); when the error norm is not
+            // finite and the system defers its test, once more through the
+            // tested one, which reports what failed, or gives the same
+            // values (then the same norm).
+            let err = match stages::<S, I, N, M, true>(run, options, &span, u.as_ref(), y, st) {
+                Ok(err) if S::DEFERS_TEST && !err.is_finite() => {
+                    stages_tested(run, options, &span, u.as_ref(), y, st)
+                }
+                other => other,
+            };
+            let err = match err {
                 Ok(err) => err,
                 // Non-finite stages: reject and shrink, like a huge error.
                 Err(SimError::NonFiniteState { .. }) => f64::INFINITY,
                 Err(e) => return Err(e),
             };
-            // The stages are not tested one by one as they are evaluated: a
-            // non-finite k₁, k₃ … k₇ makes the error norm NaN or infinite (a
-            // rejection, step ÷ 5), and so does a non-finite k₂, which is not
+            // The stages are not tested one by one as they are evaluated
+            // (neither their states nor, with a deferred right-hand side,
+            // their q̈): a non-finite k₁, k₃ … k₇ makes the error norm NaN or
+            // infinite (the tested stages again, then a rejection, step ÷ 5,
+            // or the solve's error), and so does a non-finite k₂, which is not
             // in the norm: its q̈ enters k₃'s first half, k₃.q = y₃.v =
             // y.v + h(a₃₁k₁.v + a₃₂k₂.v) with a₃₂ ≠ 0, and k₂.q = y₂.v is
             // finite with y and k₁ (overflow aside, as below); k₂'s power is
@@ -364,9 +377,14 @@ impl<const N: usize> Dopri5<N> {
 /// forwarded: about 12 % of the brick-rod's 20 s run in time, measured
 /// (`BENCHMARKS.md`).
 ///
+/// With `DEFERRED`, through [`Rhs::stage_deferred`]: a failed solve gives
+/// a stage with a value that is not finite, so a norm that is not finite;
+/// [`Dopri5::step`] then evaluates the stages again without it.
+///
 /// [`Rhs::step_input`]: super::Rhs::step_input
+/// [`Rhs::stage_deferred`]: super::Rhs::stage_deferred
 #[inline]
-fn stages<S, I, const N: usize, const M: usize>(
+fn stages<S, I, const N: usize, const M: usize, const DEFERRED: bool>(
     run: &mut Run<'_, S, I>,
     options: &Options,
     span: &Span,
@@ -380,31 +398,60 @@ where
 {
     let (t, h) = (span.t, span.h());
     let rhs = &mut run.rhs;
+    // A macro, not a closure: LLVM left the closure out of line.
+    macro_rules! stage {
+        ($t:expr, $t_input:expr, $y:expr) => {
+            if DEFERRED {
+                rhs.stage_deferred($t, $t_input, u, $y)
+            } else {
+                rhs.stage($t, $t_input, u, $y)
+            }
+        };
+    }
     let k1 = st.k[0];
     let y2 = y.combine_stage(h * A21, &[1.0], [&k1]);
-    let k2 = rhs.stage(t + C2 * h, t + C2 * h, u, &y2)?;
+    let k2 = stage!(t + C2 * h, t + C2 * h, &y2)?;
     st.k[1] = k2;
     let y3 = y.combine_stage(h, &[A31, A32], [&k1, &k2]);
-    let k3 = rhs.stage(t + C3 * h, t + C3 * h, u, &y3)?;
+    let k3 = stage!(t + C3 * h, t + C3 * h, &y3)?;
     st.k[2] = k3;
     let y4 = y.combine_stage(h, &[A41, A42, A43], [&k1, &k2, &k3]);
-    let k4 = rhs.stage(t + C4 * h, t + C4 * h, u, &y4)?;
+    let k4 = stage!(t + C4 * h, t + C4 * h, &y4)?;
     st.k[3] = k4;
     let y5 = y.combine_stage(h, &[A51, A52, A53, A54], [&k1, &k2, &k3, &k4]);
-    let k5 = rhs.stage(t + C5 * h, t + C5 * h, u, &y5)?;
+    let k5 = stage!(t + C5 * h, t + C5 * h, &y5)?;
     st.k[4] = k5;
     let y6 = y.combine_stage(h, &[A61, A62, A63, A64, A65], [&k1, &k2, &k3, &k4, &k5]);
-    let k6 = rhs.stage(span.t_new, span.input_at_end(), u, &y6)?;
+    let k6 = stage!(span.t_new, span.input_at_end(), &y6)?;
     st.k[5] = k6;
     let y_new = y.combine(h, &[A71, A73, A74, A75, A76], [&k1, &k3, &k4, &k5, &k6]);
     st.y_new = y_new;
-    let k7 = rhs.stage(span.t_new, span.input_at_end(), u, &y_new)?;
+    let k7 = stage!(span.t_new, span.input_at_end(), &y_new)?;
     st.k[6] = k7;
     let local = Stages {
         y_new,
         k: [k1, k2, k3, k4, k5, k6, k7],
     };
     Ok(options.error_norm(h, &local, y))
+}
+
+/// [`stages`] through the tested right-hand side, out of line: the rare
+/// attempt whose deferred stages gave a norm that is not finite.
+#[cold]
+#[inline(never)]
+fn stages_tested<S, I, const N: usize, const M: usize>(
+    run: &mut Run<'_, S, I>,
+    options: &Options,
+    span: &Span,
+    u: Option<&SVector<f64, M>>,
+    y: &State<N>,
+    st: &mut Stages<N>,
+) -> Result<f64, SimError>
+where
+    S: System<N, M> + ?Sized,
+    I: Input<N, M> + ?Sized,
+{
+    stages::<S, I, N, M, false>(run, options, span, u, y, st)
 }
 
 /// `RCONT` of `dopri5.f`: the coefficients of the order-4 dense output.

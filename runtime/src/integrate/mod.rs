@@ -63,7 +63,7 @@ mod gauss_legendre;
 mod kind;
 pub mod radau5;
 mod rk4;
-mod state;
+pub(crate) mod state;
 mod stats;
 pub mod stepper;
 
@@ -463,7 +463,7 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
             return Ok(None);
         }
         let u = self.input.input(t_input, &y.q, &y.v);
-        if !all_finite(&u) {
+        if !crate::all_finite(&u) {
             return Err(input_failure(t, y, &u));
         }
         Ok(Some(u))
@@ -485,7 +485,30 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         I: Input<N, M>,
     {
         let mut out = *y;
-        self.stage_into(t, t_input, u, y, &mut out)?;
+        self.stage_into_with::<N, M, false>(t, t_input, u, y, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Rhs::stage`] through [`System::accelerations_and_forces_deferred`]:
+    /// a failed solve may come back as a derivative with a value that is
+    /// not finite instead of an error. For a method that tests a value
+    /// computed from every stage (DOPRI5's error norm) and evaluates the
+    /// stages again with [`Rhs::stage`] when that test fails, to report
+    /// what it would have.
+    #[inline(always)]
+    pub fn stage_deferred<const N: usize, const M: usize>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        u: Option<&SVector<f64, M>>,
+        y: &State<N>,
+    ) -> Result<State<N>, SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
+        let mut out = *y;
+        self.stage_into_with::<N, M, true>(t, t_input, u, y, &mut out)?;
         Ok(out)
     }
 
@@ -512,21 +535,41 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         S: System<N, M>,
         I: Input<N, M>,
     {
+        self.stage_into_with::<N, M, false>(t, t_input, u, y, out)
+    }
+
+    /// [`Rhs::stage_into`], through the deferred call when `DEFERRED`.
+    #[inline(always)]
+    fn stage_into_with<const N: usize, const M: usize, const DEFERRED: bool>(
+        &mut self,
+        t: f64,
+        t_input: f64,
+        u: Option<&SVector<f64, M>>,
+        y: &State<N>,
+        out: &mut State<N>,
+    ) -> Result<(), SimError>
+    where
+        S: System<N, M>,
+        I: Input<N, M>,
+    {
         let u = match u {
             Some(u) => *u,
             None => {
                 let u = self.input.input(t_input, &y.q, &y.v);
-                if !all_finite(&u) {
+                if !crate::all_finite(&u) {
                     return Err(input_failure(t, y, &u));
                 }
                 u
             }
         };
         self.stats.rhs_evaluations += 1;
-        match self
-            .system
-            .accelerations_and_forces_prepared(&self.prepared, t, &y.q, &y.v, &u)
-        {
+        let (system, prepared) = (self.system, &self.prepared);
+        let values = if DEFERRED {
+            system.accelerations_and_forces_deferred(prepared, t, &y.q, &y.v, &u)
+        } else {
+            system.accelerations_and_forces_prepared(prepared, t, &y.q, &y.v, &u)
+        };
+        match values {
             Ok((a, forces)) => {
                 *out = State {
                     q: y.v,
@@ -538,12 +581,6 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
             Err(source) => Err(solve_failure(t, y, source)),
         }
     }
-}
-
-/// Whether every uᵢ is finite: Σ (uᵢ − uᵢ) = 0 (see `State::is_finite`).
-#[inline(always)]
-fn all_finite<const M: usize>(u: &SVector<f64, M>) -> bool {
-    u.iter().fold(0.0, |z, &x| z + state::zero_if_finite(x)) == 0.0
 }
 
 /// [`SimError::NonFiniteState`] at (t, y).
