@@ -9,7 +9,7 @@ pub use nalgebra;
 pub mod __private {
     pub use lagrangian_runtime::constraint::{Constrained, Motion, RANK_TOLERANCE, solve_kkt};
     pub use lagrangian_runtime::{
-        Jacobians, MassMatrixError, Prepared, System, all_finite, cold, solve_failure, solve_spd,
+        Jacobians, MassMatrixError, Prepared, System, cold, solve_failure, solve_spd,
     };
     pub use nalgebra;
 }

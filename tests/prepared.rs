@@ -203,7 +203,9 @@ fn a_failed_prepared_pivot_gives_the_plain_error() {
     }
     // The pivot that depends on q (the brick's, after the rods'): negative
     // with a negative brick mass, infinite with an infinite one, NaN with
-    // a NaN one; the deferred call's poisoned q̈₀ in each case.
+    // a NaN one; the deferred call's q̈₀ NaN in each case (its one pivot is
+    // tested by a select that makes q̈₀ NaN; with several, a branch to an
+    // all-NaN q̈).
     for mb in [-10.0, f64::INFINITY, f64::NAN] {
         let s = BrickRods {
             mb,

@@ -14,9 +14,11 @@
 //! and, in group `brick_rod_rhs_x64`, the right-hand sides alone over the 64
 //! states of `brick_rod_states` (both thrusts set to the state's first
 //! input): the generated `BrickRods::accelerations` (M, f and the
-//! written-out LDLᵀ solve) and `accelerations_and_forces_prepared` (what the
+//! written-out LDLᵀ solve), `accelerations_and_forces_prepared` (what the
 //! integrators call: q̈ and Q, the values of the parameters alone computed
-//! once) against the hand-written closed-form `Rod::rhs`.
+//! once) and `accelerations_and_forces_deferred` (the same without its test,
+//! what DOPRI5's stages call) against the hand-written closed-form
+//! `Rod::rhs`.
 //!
 //! The hand-written loops integrate phase by phase, so every method lands on
 //! the four switch times. Before measuring, the three final states are
@@ -217,6 +219,22 @@ fn bench(c: &mut Criterion) {
                         black_box(u),
                     )
                     .expect("positive definite");
+                black_box(a);
+            }
+        })
+    });
+    // What DOPRI5's stages call: the same without its test (the error
+    // norm of the step is that test).
+    group.bench_function("generated_accelerations_and_forces_deferred", |b| {
+        b.iter(|| {
+            for (q, v, u) in &states {
+                let a = black_box(&generated).accelerations_and_forces_deferred(
+                    black_box(&prepared),
+                    0.0,
+                    black_box(q),
+                    black_box(v),
+                    black_box(u),
+                );
                 black_box(a);
             }
         })

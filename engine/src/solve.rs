@@ -536,6 +536,15 @@ impl SpdSolve {
         (0..self.slots).filter(|&k| defined[k] && read[k]).collect()
     }
 
+    /// How many pivots the steps `keep` selects test.
+    pub fn pivots_of(&self, keep: &dyn Fn(usize) -> bool) -> usize {
+        self.steps
+            .iter()
+            .enumerate()
+            .filter(|&(i, step)| keep(i) && matches!(step, Step::Pivot { .. } | Step::Check { .. }))
+            .count()
+    }
+
     /// [`SpdSolve::render`] of the steps `keep` selects (by index), the
     /// others' slots read as `given(slot)`: the part of a run's prepared
     /// values (with `keep` the steps of [`SpdSolve::parameter_steps`]) or
@@ -710,7 +719,11 @@ pub enum Test {
     /// [`Test::PivotsAndSolution`] would pass, and is then the same to the
     /// bit. For a caller that tests what it computes from the solution
     /// anyway (an integrator's error norm) and asks the tested call which
-    /// failure it was only when that test fails. `fail` is not used.
+    /// failure it was only when that test fails. `fail` is not used. For a
+    /// plan of one pivot: with several, every pivot is live until the
+    /// select and the 7-coordinate flexible brick-rod's right-hand side
+    /// spilled its registers (586 instructions against 428 with
+    /// [`Test::Pivots`]'s branch).
     Deferred,
 }
 

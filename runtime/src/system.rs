@@ -187,9 +187,9 @@ pub trait System<const N: usize, const M: usize> {
     /// test, once per step instead of once per evaluation.
     ///
     /// The default is the tested call. `#[lagrangian]` systems with
-    /// prepared values give their solve without its branch: a pivot of M
-    /// that is not positive and finite makes q̈₀ NaN. Such a system sets
-    /// [`System::DEFERS_TEST`].
+    /// prepared values give their solve with its pivots tested but not q̈:
+    /// a pivot of M that is not positive and finite makes q̈ NaN. Such a
+    /// system sets [`System::DEFERS_TEST`].
     #[inline]
     fn accelerations_and_forces_deferred(
         &self,
@@ -416,7 +416,7 @@ pub fn all_finite<const N: usize>(a: &SVector<f64, N>) -> bool {
 }
 
 /// `f()`, out of line and marked cold: the failure path of a generated
-/// `accelerations_and_forces_prepared`, kept out of the integrators' loops.
+/// `accelerations_and_forces_deferred`, kept out of the integrators' loops.
 #[doc(hidden)]
 #[cold]
 #[inline(never)]

@@ -448,6 +448,20 @@ impl Derived {
                         .map_or_else(|| quote!(0.0), |k| outs[k].clone())
                 };
                 let forcing = |i: usize| outs[ntri + i].clone();
+                // The deferred call (with `prep`) leaves q̈'s test to its
+                // caller; its pivots are tested by a select when there is
+                // one (no branch: a failure makes q̈₀ NaN), by the branch of
+                // the others when there are more (a failure returns NaN).
+                let deferred = prep.is_some_and(|p| p.deferred);
+                let kept_pivots = match prep {
+                    Some(p) => plan.pivots_of(&|i| !p.pre_steps[i]),
+                    None => plan.pivots_of(&|_| true),
+                };
+                let deferred_test = match (deferred, kept_pivots) {
+                    (true, 1) => Test::Deferred,
+                    (true, _) => Test::Pivots,
+                    (false, _) => Test::PivotsAndSolution,
+                };
                 let (solve, sol) = match prep {
                     // The steps of the prepared values are done: their
                     // slots are read from `prepared`, their pivots tested.
@@ -463,7 +477,7 @@ impl Derived {
                                 quote!(#id.0[#x])
                             })
                         },
-                        Test::Deferred,
+                        deferred_test,
                     ),
                     None => plan.render_steps(
                         &mass,
@@ -472,7 +486,7 @@ impl Derived {
                         "ldl",
                         &|_| true,
                         &|_| None,
-                        Test::PivotsAndSolution,
+                        deferred_test,
                     ),
                 };
                 let s = columns(&sol, n);
@@ -485,38 +499,56 @@ impl Derived {
                 } else {
                     acc
                 };
-                if prep.is_some() {
-                    // `accelerations_and_forces_deferred`: no test, no
-                    // failure path (see `Test::Deferred`).
-                    quote!({ #solve #ok })
+                // The deferred call (with `prep`) returns its value, not a
+                // `Result`: on a failed pivot, q̈ (and Q) NaN, which its
+                // caller's test of q̈ sees.
+                let value = if deferred {
+                    ok.clone()
                 } else {
-                    let solved = quote! {
-                        #label: {
-                            // Ends with one test: the pivots positive, they and
-                            // q̈ finite (Σ (a − a) = 0 exactly when every a is).
-                            #solve
-                            return ::core::result::Result::Ok(#ok);
-                        }
-                    };
-                    let failure = quote! {
+                    quote!(::core::result::Result::Ok(#ok))
+                };
+                let solved = quote! {
+                    #label: {
+                        // Ends with one test: the pivots positive, they and
+                        // q̈ finite (Σ (a − a) = 0 exactly when every a is);
+                        // in the deferred call the pivots alone.
+                        #solve
+                        return #value;
+                    }
+                };
+                let failure = match deferred {
+                    // Out of line, as the others' `solve_failure`.
+                    true => {
+                        let nan = quote!(#na::SVector::<f64, #nl>::from_element(::core::f64::NAN));
+                        let nan = if method.returns == Returns::AccelerationsAndForces {
+                            quote!((#nan, #nan))
+                        } else {
+                            nan
+                        };
+                        quote!(#krate::__private::cold(|| #nan))
+                    }
+                    false => quote! {
                         ::core::result::Result::Err(#krate::__private::solve_failure(
                             self.mass_matrix_and_forcing(#both),
                         ))
-                    };
-                    if plan.writes_array() {
-                        // A large system: the failure path goes after the
-                        // bindings' scope, not inside it, so the inlined
-                        // `mass_matrix_and_forcing`'s `let`s do not nest in
-                        // this function's (rustc's DWARF writer recurses once
-                        // per nested scope; see `solve::ARRAY_SLOTS`).
-                        tail = Some(failure);
-                        solved
-                    } else {
-                        quote!({
-                            #solved
-                            #failure
-                        })
-                    }
+                    },
+                };
+                if deferred && (deferred_test == Test::Deferred || kept_pivots == 0) {
+                    // No branch to fail by (see `Test::Deferred`).
+                    quote!({ #solve #ok })
+                } else if plan.writes_array() {
+                    // A large system: the failure path goes after the
+                    // bindings' scope, not inside it, so the inlined
+                    // `mass_matrix_and_forcing`'s `let`s do not nest in
+                    // this function's (rustc's DWARF writer recurses once
+                    // per nested scope; see `solve::ARRAY_SLOTS`).
+                    tail = Some(failure);
+                    solved
+                } else {
+                    quote!({
+                        #solved
+                        #failure
+                    })
                 }
             }
             Returns::MatrixVector => {
@@ -549,9 +581,13 @@ impl Derived {
             Returns::Jacobians => unreachable!("`jacobians` is composed, not rendered"),
         };
         let (ret, fname) = match prep {
-            Some(_) => (
+            Some(p) if p.deferred => (
                 sigs.deferred_returns(method.returns),
                 format_ident!("{}_deferred", method.name),
+            ),
+            Some(_) => (
+                sigs.returns(method.returns),
+                format_ident!("{}_prepared", method.name),
             ),
             None => (
                 sigs.returns(method.returns),

@@ -49,6 +49,9 @@ pub(super) struct Prep<'a> {
     pub slots: &'a [usize],
     /// The `prepared` argument.
     pub ident: Ident,
+    /// `accelerations_and_forces_deferred` (q̈ untested) rather than
+    /// `accelerations_and_forces_prepared`.
+    pub deferred: bool,
 }
 
 /// The binding of prepared value `k`.
@@ -123,65 +126,58 @@ impl Derived {
         let dropped: Vec<usize> = (0..ntri + n).filter(|&k| !read[k] && known(k)).collect();
         let main = hoisted.main_without(&dropped);
         let ident = Ident::new("prepared", Span::mixed_site());
-        let prep = Prep {
+        let prep = |deferred: bool| Prep {
             hoisted: &hoisted,
             inline: &inline,
             pre_steps: &pre_steps,
             slots: &slots,
-            ident,
+            ident: ident.clone(),
+            deferred,
         };
-        let doc = "`accelerations_and_forces_prepared` without its test: the same values to the bit\n\
-                   where that call succeeds; where it fails, a q̈ with a value that is not finite (NaN\n\
-                   in q̈₀ when a pivot of M is not positive and finite) instead of the error. For a\n\
-                   caller that tests what it computes from q̈ anyway (an integrator's error norm) and\n\
-                   asks `accelerations_and_forces_prepared` which failure it was when that test fails.";
-        let deferred = self.function(
-            method,
-            doc,
-            &main,
+        let deferred_doc = "`accelerations_and_forces_prepared` without its test of q̈: the same values to\n\
+                   the bit where that call succeeds; where it fails, a q̈ with a value that is not\n\
+                   finite (NaN in q̈ when a pivot of M is not positive and finite) instead of the\n\
+                   error. For a caller that tests what it computes from q̈ anyway (an integrator's\n\
+                   error norm) and asks `accelerations_and_forces_prepared` which failure it was\n\
+                   when that test fails.";
+        let prepared_doc = "`accelerations_and_forces` reading `prepared`, from `prepared_values` (with the\n\
+                   parameters `self` has now): the same values to the bit and the same errors,\n\
+                   without recomputing what depends on the parameters alone.";
+        // Both rendered in full: the prepared call as the deferred one and a
+        // test of its q̈ was 413 instructions per brick-rod call against 393
+        // (and about 25 % slower), its result through memory.
+        let solve = || {
             Some(Solve {
                 plan,
                 always_inline,
-            }),
+            })
+        };
+        let deferred = self.function(
+            method,
+            deferred_doc,
+            &main,
+            solve(),
             sigs,
-            Some(&prep),
+            Some(&prep(true)),
         );
+        let tested = self.function(
+            method,
+            prepared_doc,
+            &main,
+            solve(),
+            sigs,
+            Some(&prep(false)),
+        );
+        let rhs = quote!(#deferred #tested);
         let values = self.prepared_values_fn(&hoisted, plan, &pre_steps, &slots, &layout, ntri);
         let Signatures { krate, .. } = sigs;
         let trait_params = sigs.params(method.args, Side::Trait, true, Ident::clone);
-        let inherent_params = sigs.params(method.args, Side::Inherent, true, Ident::clone);
         let call = sigs.call(Some(quote!(self, prepared)), method.args);
-        let plain = sigs.call(None, method.args);
         let ret = sigs.returns(method.returns);
         let inline_attr = if always_inline {
             quote!(#[inline(always)])
         } else {
             quote!(#[inline])
-        };
-        let prepared_doc = doc_attrs(
-            "`accelerations_and_forces` reading `prepared`, from `prepared_values` (with the\n\
-             parameters `self` has now): the same values to the bit and the same errors,\n\
-             without recomputing what depends on the parameters alone. The deferred call, then\n\
-             its one test (q̈ finite); a failure asks the plain call which error it is.",
-            true,
-        );
-        let out = Ident::new("values", Span::mixed_site());
-        let rhs = quote! {
-            #deferred
-            #prepared_doc
-            #inline_attr
-            pub fn accelerations_and_forces_prepared(
-                &self,
-                prepared: &#krate::__private::Prepared,
-                #inherent_params
-            ) -> #ret {
-                let #out = Self::accelerations_and_forces_deferred(#call);
-                if #krate::__private::all_finite(&#out.0) {
-                    ::core::result::Result::Ok(#out)
-                } else {
-                    #krate::__private::cold(|| self.accelerations_and_forces(#plain))
-                }
-            }
         };
         let forward = quote! {
             const DEFERS_TEST: bool = true;

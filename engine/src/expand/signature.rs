@@ -180,8 +180,8 @@ impl Signatures {
         }
     }
 
-    /// The return type of a method's `_deferred` twin (see
-    /// `Test::Deferred`): its value without the `Result`.
+    /// The return type of a method's `_deferred` twin (which leaves its
+    /// test of q̈ to the caller): its value without the `Result`.
     pub(super) fn deferred_returns(&self, r: Returns) -> TokenStream {
         let Signatures { na, nl, .. } = self;
         let vector = quote!(#na::SVector<f64, #nl>);
