@@ -178,59 +178,34 @@ fn a_failed_prepared_pivot_gives_the_plain_error() {
     let q = SVector::from([0.1, 0.2, -0.3]);
     let v = SVector::from([0.0, 0.5, 0.1]);
     let u = SVector::from([1.0, 1.0]);
-    for mr in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        let s = BrickRods {
-            mr,
-            ..BrickRods::default()
-        };
+    // The rods' constant pivots (a massless rod, a negative, NaN or
+    // infinite rod mass), then the pivot that depends on q (the brick's,
+    // after the rods'): negative with a negative brick mass, infinite with
+    // an infinite one, NaN with a NaN one. The deferred call's q̈₀ is NaN in
+    // each case (the brick-rod's one tested pivot is tested by a select
+    // that makes q̈₀ NaN; with several, a branch gives an all-NaN q̈).
+    let rods = [0.0, -1.0, f64::NAN, f64::INFINITY].map(|mr| BrickRods {
+        mr,
+        ..BrickRods::default()
+    });
+    let bricks = [-10.0, f64::INFINITY, f64::NAN].map(|mb| BrickRods {
+        mb,
+        ..BrickRods::default()
+    });
+    for s in rods.iter().chain(&bricks) {
+        let what = format!("mr = {}, mb = {}", s.mr, s.mb);
         let p = s.prepared_values();
         let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
-        assert!(plain.is_err(), "mr = {mr}");
+        assert!(plain.is_err(), "{what}");
         assert_eq!(
             plain,
             s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u),
-            "mr = {mr}"
+            "{what}"
         );
-        assert!(deferred_agrees(
-            &format!("mr = {mr}"),
-            &s,
-            &p,
-            0.0,
-            &q,
-            &v,
-            &u
-        ));
-    }
-    // The pivot that depends on q (the brick's, after the rods'): negative
-    // with a negative brick mass, infinite with an infinite one, NaN with
-    // a NaN one; the deferred call's q̈₀ NaN in each case (its one pivot is
-    // tested by a select that makes q̈₀ NaN; with several, a branch to an
-    // all-NaN q̈).
-    for mb in [-10.0, f64::INFINITY, f64::NAN] {
-        let s = BrickRods {
-            mb,
-            ..BrickRods::default()
-        };
-        let p = s.prepared_values();
-        let plain = s.accelerations_and_forces(0.0, &q, &v, &u);
-        assert!(plain.is_err(), "mb = {mb}");
-        assert_eq!(
-            plain,
-            s.accelerations_and_forces_prepared(&p, 0.0, &q, &v, &u),
-            "mb = {mb}"
-        );
-        assert!(deferred_agrees(
-            &format!("mb = {mb}"),
-            &s,
-            &p,
-            0.0,
-            &q,
-            &v,
-            &u
-        ));
+        assert!(deferred_agrees(&what, s, &p, 0.0, &q, &v, &u));
         // The inherent call: no `Result`, it does not test.
         let (a, _) = s.accelerations_and_forces_deferred(&p, 0.0, &q, &v, &u);
-        assert!(a[0].is_nan(), "mb = {mb}: q̈ = {a:?}");
+        assert!(a[0].is_nan(), "{what}: q̈ = {a:?}");
     }
     let s = BrickRods::default();
     let p = s.prepared_values();

@@ -249,7 +249,8 @@ impl<const N: usize> Dopri5<N> {
                     return Err(super::non_finite_state(t, y));
                 }
                 let (input_time, k0) = (start.input_at_start(), &mut st.k[0]);
-                run.rhs.stage_into(t, input_time, u.as_ref(), y, k0)?;
+                run.rhs
+                    .stage_into::<N, M, false>(t, input_time, u.as_ref(), y, k0)?;
             }
         }
         self.first = First::Fsal;

@@ -485,7 +485,7 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         I: Input<N, M>,
     {
         let mut out = *y;
-        self.stage_into_with::<N, M, false>(t, t_input, u, y, &mut out)?;
+        self.stage_into::<N, M, false>(t, t_input, u, y, &mut out)?;
         Ok(out)
     }
 
@@ -508,7 +508,7 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
         I: Input<N, M>,
     {
         let mut out = *y;
-        self.stage_into_with::<N, M, true>(t, t_input, u, y, &mut out)?;
+        self.stage_into::<N, M, true>(t, t_input, u, y, &mut out)?;
         Ok(out)
     }
 
@@ -521,26 +521,11 @@ impl<S: ?Sized, I: ?Sized> Rhs<'_, S, I> {
     /// non-finite `y` when `y` is one, as [`Rhs::eval`] would, so the errors
     /// are the same; with a finite `y` the results are the same bits. A
     /// non-finite `y` that the system maps to finite values is not reported
-    /// here: the caller must test what it accepts.
+    /// here: the caller must test what it accepts. Through
+    /// [`System::accelerations_and_forces_deferred`] when `DEFERRED` (see
+    /// [`Rhs::stage_deferred`]).
     #[inline(always)]
-    pub fn stage_into<const N: usize, const M: usize>(
-        &mut self,
-        t: f64,
-        t_input: f64,
-        u: Option<&SVector<f64, M>>,
-        y: &State<N>,
-        out: &mut State<N>,
-    ) -> Result<(), SimError>
-    where
-        S: System<N, M>,
-        I: Input<N, M>,
-    {
-        self.stage_into_with::<N, M, false>(t, t_input, u, y, out)
-    }
-
-    /// [`Rhs::stage_into`], through the deferred call when `DEFERRED`.
-    #[inline(always)]
-    fn stage_into_with<const N: usize, const M: usize, const DEFERRED: bool>(
+    pub fn stage_into<const N: usize, const M: usize, const DEFERRED: bool>(
         &mut self,
         t: f64,
         t_input: f64,
