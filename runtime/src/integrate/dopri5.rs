@@ -276,9 +276,14 @@ impl<const N: usize> Dopri5<N> {
             // q̈ per evaluation; see below); when the error norm is not
             // finite and the system defers its test, once more through the
             // tested one, which reports what failed, or gives the same
-            // values (then the same norm).
+            // values (then the same norm). So too when a later stage's
+            // input, evaluated on the state an untested failure made NaN,
+            // reports that state: the tested stages stop at the failure.
             let err = match stages::<S, I, N, M, true>(run, options, &span, u.as_ref(), y, st) {
                 Ok(err) if S::DEFERS_TEST && !err.is_finite() => {
+                    stages_tested(run, options, &span, u.as_ref(), y, st)
+                }
+                Err(SimError::NonFiniteState { .. }) if S::DEFERS_TEST => {
                     stages_tested(run, options, &span, u.as_ref(), y, st)
                 }
                 other => other,
