@@ -357,23 +357,27 @@ fn an_indefinite_mass_matrix_mid_run_is_the_plain_runs_error() {
         .build()
         .expect("valid solver");
     const { assert!(BrickRods::DEFERS_TEST && !Plain::DEFERS_TEST) };
-    let a = solver
-        .solve_collect(&s, &input, q0, v0)
-        .expect_err("the run meets an indefinite M");
-    let b = solver
-        .solve_collect(&Plain(s), &input, q0, v0)
-        .expect_err("the plain run meets an indefinite M");
-    assert!(
-        matches!(
-            a,
-            lagrangian::runtime::integrate::SimError::MassMatrix {
-                source: MassMatrixError::NotPositiveDefinite,
-                ..
-            }
-        ),
-        "{a}"
-    );
-    assert_eq!(a.to_string(), b.to_string());
+    // The run and the plain system's run end in the same indefinite-M error.
+    let same_error = |input: &dyn lagrangian::runtime::input::Input<3, 2>| {
+        let a = solver
+            .solve_collect(&s, input, q0, v0)
+            .expect_err("the run meets an indefinite M");
+        let b = solver
+            .solve_collect(&Plain(s), input, q0, v0)
+            .expect_err("the plain run meets an indefinite M");
+        assert!(
+            matches!(
+                a,
+                lagrangian::runtime::integrate::SimError::MassMatrix {
+                    source: MassMatrixError::NotPositiveDefinite,
+                    ..
+                }
+            ),
+            "{a}"
+        );
+        assert_eq!(a.to_string(), b.to_string());
+    };
+    same_error(&input);
     // With a feedback input, evaluated at every stage on that stage's state:
     // the stages after the failed pivot read a NaN state, the input reports
     // it, and the step's stages are evaluated again through the tested call
@@ -381,21 +385,5 @@ fn an_indefinite_mass_matrix_mid_run_is_the_plain_runs_error() {
     let feedback = |_t: f64, q: &SVector<f64, 3>, v: &SVector<f64, 3>| {
         SVector::from([-0.1 * q[0] - 0.2 * v[0], 0.0])
     };
-    let a = solver
-        .solve_collect(&s, &feedback, q0, v0)
-        .expect_err("the run meets an indefinite M");
-    let b = solver
-        .solve_collect(&Plain(s), &feedback, q0, v0)
-        .expect_err("the plain run meets an indefinite M");
-    assert!(
-        matches!(
-            a,
-            lagrangian::runtime::integrate::SimError::MassMatrix {
-                source: MassMatrixError::NotPositiveDefinite,
-                ..
-            }
-        ),
-        "{a}"
-    );
-    assert_eq!(a.to_string(), b.to_string());
+    same_error(&feedback);
 }
