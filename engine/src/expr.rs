@@ -335,6 +335,7 @@ impl Graph {
     }
 
     fn intern(&mut self, node: Node) -> Id {
+        crate::work::count_interned();
         if let Some(&id) = self.memo.get(&node) {
             return id;
         }

@@ -27,5 +27,7 @@ pub mod parse;
 pub mod print;
 pub mod solve;
 pub mod urdf;
+#[doc(hidden)]
+pub mod work;
 
 pub use expand::{Derived, expand, expand_checked};

@@ -178,6 +178,7 @@ impl SpdSolve {
         while let Some((_, _, v)) = queue.pop_first() {
             let nbrs: Vec<usize> = std::mem::take(&mut elim[v]).into_iter().collect();
             let d = nbrs.len();
+            crate::work::count_plan_steps(1);
             floor = floor
                 .saturating_add(d.saturating_mul(d.saturating_add(6)))
                 .saturating_add(1);
@@ -185,6 +186,7 @@ impl SpdSolve {
                 return None;
             }
             for &a in &nbrs {
+                crate::work::count_plan_steps(nbrs.len());
                 queue.remove(&key(&elim, a));
                 elim[a].remove(&v);
                 for &b in &nbrs {
@@ -238,6 +240,7 @@ impl SpdSolve {
         for k in 0..n {
             let col = start[k]..start[k + 1];
             for a in col.clone() {
+                crate::work::count_plan_steps(a - col.start);
                 for b in col.start..a {
                     // rows_of[b] < rows_of[a]: entry (rows_of[a], rows_of[b]).
                     products[entry(rows_of[a], rows_of[b])].push((a, b));

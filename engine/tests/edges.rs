@@ -16,17 +16,25 @@ fn item() -> TokenStream {
 /// Expands `attr` in a thread with a 2 MiB stack (rustc gives a proc-macro
 /// more), returning the error messages, or `None` for generated code.
 fn expand(attr: String) -> Option<Vec<String>> {
+    expand_counted(attr).0
+}
+
+/// [`expand`], with the expression nodes the expansion asked for
+/// (`lagrangian_engine::work::interned`, counted on the expanding thread).
+fn expand_counted(attr: String) -> (Option<Vec<String>>, u64) {
     std::thread::Builder::new()
         .stack_size(2 << 20)
         .spawn(move || {
             let attr: TokenStream = attr.parse().expect("attribute tokens");
-            match expand_checked(attr, item()) {
+            let before = lagrangian_engine::work::interned();
+            let out = match expand_checked(attr, item()) {
                 Ok(tokens) => {
                     syn::parse2::<syn::File>(tokens).expect("generated code is a Rust file");
                     None
                 }
                 Err(f) => Some(f.error.into_iter().map(|e| e.to_string()).collect()),
-            }
+            };
+            (out, lagrangian_engine::work::interned() - before)
         })
         .unwrap()
         .join()
@@ -92,9 +100,15 @@ const KINDS: &[&str] = &[
 fn nesting_1000_levels_deep_is_an_error_not_a_stack_overflow() {
     for kind in KINDS {
         let start = Instant::now();
-        let errors = expand(with_potential(&nested(kind, 1000))).expect("an error");
+        let (errors, interned) = expand_counted(with_potential(&nested(kind, 1000)));
+        let errors = errors.expect("an error");
         let took = start.elapsed();
-        assert!(took < Duration::from_secs(2), "{kind}: {took:?}");
+        // Refused while parsing, or at the nested term after a few nodes of
+        // the kinetic energy (measured: 0, or 12 for methods, indexes and
+        // fields); deriving through the nesting would ask for thousands.
+        assert!(interned <= 100, "{kind}: {interned} nodes");
+        // Time only as a hang guard, far above any loaded machine.
+        assert!(took < Duration::from_secs(60), "{kind}: {took:?}");
         if !matches!(*kind, "indexes" | "fields") {
             let msg = format!("expression nested more than {MAX_DEPTH} levels deep");
             assert!(
@@ -274,14 +288,25 @@ fn explosive() -> Vec<String> {
 fn over_budget_is_a_quick_error_that_says_what_to_do() {
     for attr in explosive() {
         let start = Instant::now();
-        let errors = assert_error(attr.clone(), "exceeded the node budget");
+        let (errors, interned) = expand_counted(attr.clone());
+        let errors = errors.expect("an error");
+        assert!(
+            errors
+                .iter()
+                .any(|e| e.contains("exceeded the node budget")),
+            "{errors:#?}"
+        );
         let took = start.elapsed();
+        // Stopped soon after the 5,000 nodes it may create: measured 20,075
+        // and 20,425 nodes asked for (memo hits included), bounded here by
+        // ten times the budget.
+        assert!(interned <= 50_000, "{interned} nodes for {attr}");
         assert!(
             errors.iter().any(|e| e.contains("node_budget = <integer>")),
             "{errors:#?}"
         );
-        assert!(took < Duration::from_secs(20), "{took:?} for {attr}");
-        eprintln!("over budget in {took:?}");
+        // Time only as a hang guard, far above any loaded machine.
+        assert!(took < Duration::from_secs(60), "{took:?} for {attr}");
     }
 }
 

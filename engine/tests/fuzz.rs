@@ -7,6 +7,9 @@ use std::time::Duration;
 use lagrangian_engine_fixtures::fuzz::{Outcome, case, run};
 use proptest::prelude::*;
 
+/// See the bound's comment in `expand_never_panics`.
+const MAX_INTERNED_PER_CASE: u64 = 20_000;
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -15,7 +18,9 @@ proptest! {
     fn expand_never_panics(seed in any::<u64>()) {
         for index in 0..160 {
             let c = case(seed, index);
+            let before = lagrangian_engine::work::interned();
             let (outcome, took) = run(&c);
+            let interned = lagrangian_engine::work::interned() - before;
             if let Outcome::Bug(msg) = outcome {
                 prop_assert!(
                     false,
@@ -24,8 +29,18 @@ proptest! {
                     c.item
                 );
             }
+            // Work, not time: the most expression nodes any case asked for
+            // was 309 (five runs of 10,240 cases, 2026-12-25); 20,000 is
+            // about 65 times that, and a case that iterates or expands
+            // without bound passes it at once.
             prop_assert!(
-                took < Duration::from_secs(5),
+                interned <= MAX_INTERNED_PER_CASE,
+                "seed {seed} index {index}: {interned} nodes asked for\nattr: {}",
+                c.attr
+            );
+            // Time only as a hang guard, far above any loaded machine.
+            prop_assert!(
+                took < Duration::from_secs(60),
                 "seed {seed} index {index} took {took:?}\nattr: {}",
                 c.attr
             );

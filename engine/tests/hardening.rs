@@ -164,8 +164,12 @@ fn emitted_code_is_bounded_before_it_is_built() {
     // UI case `emit_budget`).
     let (attr, item) = diagonal(10_000, quote!(jacobians, emit_budget = 50000,));
     let t = Instant::now();
+    let before = lagrangian_engine::work::interned();
     let got = messages(attr, item);
+    let interned = lagrangian_engine::work::interned() - before;
     let took = t.elapsed();
+    // Refused from the shape alone, before lowering asks for any node.
+    assert_eq!(interned, 0, "nodes asked for before the refusal");
     assert_eq!(got.len(), 1, "{got:#?}");
     assert!(
         got[0].contains("about 100000 operations and entries, more than the emit budget of 50000")
@@ -175,9 +179,8 @@ fn emitted_code_is_bounded_before_it_is_built() {
         "{}",
         got[0]
     );
-    // A debug build refuses it in well under a second; 10 s is a bound
-    // that any machine meets and a quadratic expansion does not.
-    assert!(took < Duration::from_secs(10), "took {took:?}");
+    // Time only as a hang guard, far above any loaded machine.
+    assert!(took < Duration::from_secs(60), "took {took:?}");
 }
 
 #[test]
@@ -229,17 +232,21 @@ fn iteration_limit_is_checked_before_iterating() {
             * (m * i).exp())
     );
     let t = Instant::now();
+    let before = lagrangian_engine::work::interned();
     let got = messages(attr, plain());
+    let interned = lagrangian_engine::work::interned() - before;
     assert_eq!(got.len(), 1, "{got:#?}");
     assert!(
         got[0].contains("take more than 1000000 iterations"),
         "{}",
         got[0]
     );
-    // Lowering 10^6 terms takes seconds in a debug build; a check before
-    // the loop takes microseconds.
+    // A check before the loop asks for the kinetic energy's few nodes
+    // (measured: 22); the first 10^6 terms would be millions.
+    assert!(interned <= 1000, "{interned} nodes asked for");
+    // Time only as a hang guard, far above any loaded machine.
     assert!(
-        t.elapsed() < Duration::from_millis(500),
+        t.elapsed() < Duration::from_secs(60),
         "took {:?}",
         t.elapsed()
     );
@@ -252,14 +259,18 @@ fn iteration_limit_is_checked_before_iterating() {
         potential = m * s[0]
     );
     let t = Instant::now();
+    let before = lagrangian_engine::work::interned();
     let got = messages(attr, plain());
+    let interned = lagrangian_engine::work::interned() - before;
     assert!(
         got[0].contains("take more than 1000000 iterations"),
         "{}",
         got[0]
     );
+    // Measured: 26 nodes.
+    assert!(interned <= 1000, "{interned} nodes asked for");
     assert!(
-        t.elapsed() < Duration::from_millis(500),
+        t.elapsed() < Duration::from_secs(60),
         "took {:?}",
         t.elapsed()
     );

@@ -343,17 +343,21 @@ fn large_sparse_patterns_plan_in_linear_time() {
     ] {
         let t = Instant::now();
         let bound = written_solve_bound(n, lower.len());
+        let before = lagrangian_engine::work::plan_steps();
         let plan = SpdSolve::plan_bounded(n, &lower, bound)
             .unwrap_or_else(|| panic!("{what}: refused under {bound}"));
+        let steps = lagrangian_engine::work::plan_steps() - before;
         let took = t.elapsed();
         println!(
-            "{what} of {n}: {} operations (bound {bound}), planned in {took:?}",
+            "{what} of {n}: {} operations (bound {bound}), {steps} planner steps in {took:?}",
             plan.op_count()
         );
-        // The O(N³) planner took N³ = 10¹² steps here; a linear one takes a
-        // debug build well under a second, and 10 s is a bound any
-        // machine meets.
-        assert!(took < Duration::from_secs(10), "{what}: {took:?}");
+        // The O(N³) planner took N³ = 10¹² steps here; a linear one takes
+        // one per pivot and per pair of its neighbours (measured: n, 2n, 2n
+        // and 6n - 9); an arrow eliminated hub first would take n².
+        assert!(steps <= 10 * n as u64, "{what}: {steps} planner steps");
+        // Time only as a hang guard, far above any loaded machine.
+        assert!(took < Duration::from_secs(60), "{what}: {took:?}");
         if what == "diagonal" {
             // One division per coordinate.
             assert_eq!(plan.op_count(), n);
@@ -383,10 +387,16 @@ fn a_dense_pattern_is_refused_within_its_bound() {
     let bound = written_solve_bound(n, lower.len());
     assert_eq!(bound, 8 * (n + lower.len()));
     let t = Instant::now();
+    let before = lagrangian_engine::work::plan_steps();
     assert_eq!(SpdSolve::plan_bounded(n, &lower, bound), None);
+    let steps = lagrangian_engine::work::plan_steps() - before;
     let took = t.elapsed();
-    println!("dense {n}: refused in {took:?}");
-    assert!(took < Duration::from_secs(10), "{took:?}");
+    println!("dense {n}: refused after {steps} planner steps in {took:?}");
+    // Four pivots of about n² steps each (measured: 1,428,035); the whole
+    // elimination would be n³/3 = 7.2·10⁷. Bounded at a tenth of that.
+    assert!(steps <= (n * n * n / 30) as u64, "{steps} planner steps");
+    // Time only as a hang guard, far above any loaded machine.
+    assert!(took < Duration::from_secs(60), "{took:?}");
     // The bound: 6,000 operations, or 8 per coordinate and entry past it.
     assert_eq!(written_solve_bound(20, 190), MAX_WRITTEN_SOLVE_OPS);
     assert_eq!(written_solve_bound(10_000, 0), 80_000);
