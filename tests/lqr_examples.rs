@@ -8,14 +8,84 @@ mod support;
 use lagrangian_jobs::lqr_brick_rod as brick_rod_example;
 use lagrangian_jobs::lqr_cart_pole as cart_pole_example;
 
-use lagrangian::nalgebra::DMatrix;
-use lagrangian::runtime::lqr::{LqrError, RESIDUAL_TOLERANCE};
+use lagrangian::nalgebra::{Complex, DMatrix};
+use lagrangian::runtime::lqr::{Care, LqrError, RESIDUAL_TOLERANCE};
 use lagrangian_models::brick_rod::BrickRodParams;
 use lagrangian_models::cart_pole::CartPole;
 
 /// Every closed-loop eigenvalue has Re λ at most this (1/s): the slowest
 /// decays at least as e^(−t/5 s).
 const DECAY_RATE: f64 = 0.2;
+
+/// Checks a design from its X alone, not from what `solve_care` reports
+/// (it refuses a residual above [`RESIDUAL_TOLERANCE`] itself, so checking
+/// its own figure against that tolerance cannot fail): X is symmetric, the
+/// Riccati residual recomputed here is at rounding level, K = R⁻¹ Bᵀ X, and
+/// each reported eigenvalue of A − B K is one, found without an eigensolver
+/// (the smallest singular value of A − B K − λ I), their sum the trace and
+/// their product the determinant (by LU).
+fn check_design(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    care: &Care,
+) {
+    let x = &care.x;
+    let n = a.nrows();
+    let asym = (x - x.transpose()).norm() / x.norm();
+    let r_inv = r.clone().try_inverse().expect("R invertible");
+    let xb = x * b;
+    let xgx = &xb * &r_inv * xb.transpose();
+    let atx = a.transpose() * x;
+    let xa = x * a;
+    let scale = atx.norm() + xa.norm() + xgx.norm() + q.norm();
+    let residual = (&atx + &xa - &xgx + q).norm() / scale;
+    let gain = &r_inv * b.transpose() * x;
+    let gain_error = (&gain - &care.gain).norm() / gain.norm();
+    let closed = a - b * &gain;
+    let cl: DMatrix<Complex<f64>> = closed.map(|v| Complex::new(v, 0.0));
+    let worst_singular = care
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|&l| {
+            let shifted = &cl - DMatrix::from_diagonal_element(n, n, l);
+            shifted.singular_values().min() / closed.norm()
+        })
+        .fold(0.0, f64::max);
+    let sum: Complex<f64> = care.closed_loop_eigenvalues.iter().sum();
+    let product: Complex<f64> = care.closed_loop_eigenvalues.iter().product();
+    let det = closed.clone().lu().determinant();
+    println!(
+        "asymmetry {asym:e}, residual {residual:e}, gain {gain_error:e}, \
+         smallest singular value {worst_singular:e}, trace {:e}, determinant {:e}",
+        (sum - closed.trace()).norm() / closed.norm(),
+        (product - det).norm() / det.abs()
+    );
+    assert_eq!(care.closed_loop_eigenvalues.len(), n);
+    // Measured on both designs: X symmetric and K = R⁻¹ Bᵀ X to the bit,
+    // the residual 1.7e-15 and 1.6e-15 (bounded at 1e-13, about 60×), the
+    // singular values 0, the trace to 2.2e-16 and the determinant to 1.5e-14
+    // and 3.4e-15 (bounded at 1e-12, about 70×).
+    assert!(asym < 1e-13, "X asymmetric by {asym:e}");
+    assert!(residual < 1e-13, "recomputed residual {residual:e}");
+    assert!(
+        gain_error < 1e-13,
+        "K differs from R⁻¹ Bᵀ X by {gain_error:e}"
+    );
+    assert!(
+        worst_singular < 1e-12,
+        "not an eigenvalue: {worst_singular:e}"
+    );
+    assert!(
+        (sum - closed.trace()).norm() < 1e-13 * closed.norm(),
+        "{sum}"
+    );
+    assert!(
+        (product - det).norm() < 1e-12 * det.abs(),
+        "{product} against {det}"
+    );
+}
 
 #[test]
 fn cart_pole_settles_upright_with_a_checked_design() {
@@ -47,6 +117,10 @@ fn cart_pole_settles_upright_with_a_checked_design() {
         &Default::default(),
     )
     .unwrap();
+    let q = DMatrix::from_diagonal(&lagrangian::nalgebra::DVector::from_vec(vec![
+        1.0, 10.0, 1.0, 1.0,
+    ]));
+    check_design(&lin.a, &lin.b, &q, &DMatrix::identity(1, 1), lqr.care());
     let closed = &lin.a - &lin.b * lqr.gain();
     let mut mine: Vec<_> = closed.complex_eigenvalues().iter().copied().collect();
     let mut theirs = f.eigenvalues.clone();
@@ -81,6 +155,23 @@ fn lqr_feedback_damps_the_brick_rods_residual_swing() {
     );
     assert!(f.residual < RESIDUAL_TOLERANCE, "{:e}", f.residual);
     assert_eq!(f.eigenvalues.len(), 6);
+    // The design, checked from its X (Q and R are the job's).
+    let system = lagrangian_models::brick_rod::BrickRods::from(p);
+    let tracking = brick_rod_example::tracking(&system, feed_forward(&p).unwrap()).unwrap();
+    let z = Default::default();
+    let lin = lagrangian::runtime::linearize::linearize(&system, 0.0, &z, &z, &Default::default())
+        .unwrap();
+    let q = DMatrix::from_diagonal(&lagrangian::nalgebra::DVector::from_vec(vec![
+        10.0, 10.0, 10.0, 1.0, 1.0, 1.0,
+    ]));
+    check_design(
+        &lin.a,
+        &lin.b,
+        &q,
+        &DMatrix::identity(2, 2),
+        tracking.lqr().care(),
+    );
+    assert_eq!(tracking.lqr().care().closed_loop_eigenvalues, f.eigenvalues);
     assert!(
         f.eigenvalues.iter().all(|l| l.re < 0.0),
         "{:?}",

@@ -74,21 +74,47 @@ fn a_directory_at_a_target_name_is_refused_and_nothing_is_replaced() {
     std::fs::create_dir(&svg).unwrap();
     let before = snapshot(&out);
 
-    let started = Instant::now();
+    // The same names, with a step budget the run cannot finish in: an
+    // output error (not a step-budget one) is a refusal before the run.
+    std::fs::write(
+        &file,
+        "[profile]\nkind = \"bang-coast-bang\"\nthrust = 0.5\nburn = 0.2\ncoast = 0.2\n\
+         [simulation]\nt_end = 1.0\nmax_steps = 1\n",
+    )
+    .unwrap();
     let e = run(&file, &out).unwrap_err();
     let message = e.to_string();
     eprintln!("{message}");
-    assert!(matches!(e, AppError::Output(_)), "{message}");
+    assert!(matches!(e, AppError::Output(_)), "refused first: {message}");
     assert!(message.contains("taken-energy.svg"), "{message}");
     assert!(message.contains("is a directory"), "{message}");
-    assert!(started.elapsed() < Duration::from_secs(5), "refused first");
     assert_eq!(snapshot(&out), before, "the previous set is untouched");
+    // Into a free directory the same scenario gets as far as its run and
+    // stops there: the budget does stop a run that reaches it.
+    let free = temp_path("taken-free");
+    let _cleanup_free = Cleanup(vec![free.clone()]);
+    let e = run(&file, &free).unwrap_err();
+    assert!(matches!(e, AppError::Simulation { .. }), "{e}");
+}
+
+/// Whether this process runs as root (`id -u` is 0).
+fn is_root() -> bool {
+    std::process::Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 
 /// An immutable file among the targets (`chattr +i`, which needs root and a
-/// file system with the flag) is refused and the previous set kept.
+/// file system with the flag) is refused and the previous set kept. CI
+/// (`.ci/run`) runs as root, where the case must run: `chattr` failing there
+/// fails the test. Not as root it cannot run, and says so.
 #[test]
 fn an_immutable_target_is_refused_and_the_previous_set_is_kept() {
+    if !is_root() {
+        eprintln!("not root: `chattr +i` needs root, case not run");
+        return;
+    }
     let (dir, file) = scenario("frozen");
     let out = temp_path("frozen");
     let frozen = out.join("frozen-states.png");
@@ -101,10 +127,11 @@ fn an_immutable_target_is_refused_and_the_previous_set_is_kept() {
             .status()
             .is_ok_and(|s| s.success())
     };
-    if !chattr("+i") {
-        eprintln!("chattr +i is not available here (not root, or no such flag): case not run");
-        return;
-    }
+    assert!(
+        chattr("+i"),
+        "root, yet `chattr +i {}` failed (a file system without the flag?)",
+        frozen.display()
+    );
     struct Unfreeze<F: Fn()>(F);
     impl<F: Fn()> Drop for Unfreeze<F> {
         fn drop(&mut self) {
@@ -190,13 +217,11 @@ fn stale_staging_directories_are_cleaned_at_start() {
     );
 }
 
-/// The child of [`sigint_removes_the_staging_directory`]: a run long enough
-/// to be interrupted, into the directory the parent names.
-#[test]
-fn sigint_child() {
-    let Some(out) = std::env::var_os("OUTPUT_FILES_SIGINT_OUT") else {
-        return;
-    };
+/// The child of [`sigint_removes_the_staging_directory`] (that test, run
+/// again by the parent with `OUTPUT_FILES_SIGINT_OUT` set): a run long
+/// enough to be interrupted, into the directory the parent names.
+#[cfg(unix)]
+fn sigint_child(out: std::ffi::OsString) -> ! {
     let dir = PathBuf::from(std::env::var_os("OUTPUT_FILES_SIGINT_DIR").unwrap());
     let file = dir.join("long.toml");
     std::fs::write(
@@ -216,6 +241,9 @@ fn sigint_child() {
 #[test]
 fn sigint_removes_the_staging_directory() {
     use std::os::unix::process::ExitStatusExt;
+    if let Some(out) = std::env::var_os("OUTPUT_FILES_SIGINT_OUT") {
+        sigint_child(out);
+    }
     for (signal, number) in [("INT", 2), ("TERM", 15)] {
         let out = temp_path("signal");
         let dir = temp_path("signal-scenario");
@@ -224,7 +252,12 @@ fn sigint_removes_the_staging_directory() {
         std::fs::write(out.join("keep.txt"), "not ours").unwrap();
         let _cleanup = Cleanup(vec![out.clone(), dir.clone()]);
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "sigint_child", "--nocapture", "--test-threads=1"])
+            .args([
+                "--exact",
+                "sigint_removes_the_staging_directory",
+                "--nocapture",
+                "--test-threads=1",
+            ])
             .env("OUTPUT_FILES_SIGINT_OUT", &out)
             .env("OUTPUT_FILES_SIGINT_DIR", &dir)
             .stdout(std::process::Stdio::null())
@@ -395,7 +428,6 @@ fn the_sweep_refuses_an_out_that_is_a_file_before_sweeping() {
     std::fs::write(&file, "x").unwrap();
     let mut options = sweep_options(&file);
     options.points = 200;
-    let started = Instant::now();
     let ticks = std::sync::atomic::AtomicUsize::new(0);
     let e = thrust_sweep::run(&options, || {
         ticks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -404,7 +436,6 @@ fn the_sweep_refuses_an_out_that_is_a_file_before_sweeping() {
     let message = e.to_string();
     eprintln!("{message}");
     assert_eq!(ticks.into_inner(), 0, "no point was run");
-    assert!(started.elapsed() < Duration::from_secs(5));
     assert!(message.contains(&file.display().to_string()), "{message}");
     assert!(message.starts_with("output files: "), "{message}");
 }

@@ -41,7 +41,8 @@ fn bits<const N: usize>(r: &Out<N>) -> Result<Vec<u64>, MassMatrixError> {
 
 /// At 300 pseudo-random states, the prepared right-hand side against the
 /// plain one, bit for bit; `expect_prepared`: the system must prepare
-/// something. Returns how many states were compared.
+/// something. Returns at how many states both succeeded (where they fail,
+/// only their errors are compared).
 fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
     name: &str,
     s: &S,
@@ -54,6 +55,7 @@ fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
         "{name}: prepared_values"
     );
     let mut x = numbers(0x9e37_79b9 ^ N as u64);
+    let mut succeeded = 0;
     for k in 0..300 {
         let q = SVector::<f64, N>::from_fn(|_, _| x());
         let v = SVector::<f64, N>::from_fn(|_, _| x());
@@ -63,8 +65,10 @@ fn same_bits<S: System<N, M>, const N: usize, const M: usize>(
         let prepared = s.accelerations_and_forces_prepared(&p, t, &q, &v, &u);
         assert_eq!(bits(&plain), bits(&prepared), "{name}, state {k}");
         deferred_agrees(&format!("{name}, state {k}"), s, &p, t, &q, &v, &u);
+        succeeded += usize::from(plain.is_ok());
     }
-    300
+    println!("{name}: {succeeded} of 300 states succeeded");
+    succeeded
 }
 
 /// `accelerations_and_forces_deferred` against the tested prepared call:
@@ -138,7 +142,9 @@ fn the_prepared_right_hand_side_is_the_plain_one_to_the_bit() {
             true,
         ),
     ];
-    assert!(compared.iter().all(|&c| c == 300));
+    // The bits are compared where both calls succeed: at most states of
+    // every system.
+    assert!(compared.iter().all(|&c| c >= 290), "{compared:?}");
 }
 
 /// A system with nothing worth preparing keeps the plain call (its

@@ -256,6 +256,8 @@ fn double_pendulum_3d_small_oscillations_are_the_planar_frequencies_twice() {
     // a relative error of about 1e-10 in the stiffness (the runtime's
     // DEFAULT_RELATIVE_STEP), half of that in ω.
     let want = [planar[0], planar[0], planar[1], planar[1]];
+    // Four modes (two angles per link), not fewer checked by `zip`.
+    assert_eq!(modal.len(), want.len(), "{modal:?}");
     for (got, want) in modal.iter().zip(want) {
         assert!((got - want).abs() < 1e-8 * want, "{got} against {want}");
     }

@@ -208,6 +208,25 @@ pub(crate) fn run<S: Strategy>(
     if let Err(e) = result {
         panic!("{name}: {e}");
     }
+    // Skipped points must stay the exception: of the values a property
+    // compares, at least 90 % are checked (measured: 92.6 % for `value`,
+    // 93.7 % to 100 % for the others), and at least one per case (measured:
+    // 2.8 to 27.3).
+    let st = stats.borrow();
+    let seen = st.checked + st.not_finite + st.ill_conditioned;
+    if seen > 0 {
+        assert!(
+            st.checked * 10 >= seen * 9,
+            "{name}: only {} of {seen} values checked",
+            st.checked
+        );
+        assert!(
+            st.checked >= st.cases,
+            "{name}: {} values checked in {} cases",
+            st.checked,
+            st.cases
+        );
+    }
 }
 
 pub(crate) fn env_at(p: &Point) -> impl Fn(Sym) -> f64 + '_ {
