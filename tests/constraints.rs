@@ -727,3 +727,108 @@ fn driven_pivot_is_a_rheonomic_constraint() {
     }
     assert!(worst < 1e-8, "angle differs by {worst:e} rad");
 }
+
+/// The documented errors of assembly and of a constrained run that no other
+/// test reaches (issue 29): velocities that the free coordinates cannot
+/// satisfy, settings that are not a run, and an output row whose motion
+/// cannot be solved, each with what, where and when.
+#[test]
+fn velocities_settings_and_motion_errors_say_which() {
+    let p = FourBar::default();
+    let (q, _) = assemble(
+        &p,
+        0.0,
+        &Vector3::new(0.0, 0.5, -1.8),
+        &Vector3::new(1.0, 0.0, 0.0),
+        &[0],
+        1e-13,
+    )
+    .unwrap();
+    // The loop closes with q₀ and q₁ fixed, but two velocity constraints
+    // cannot be met by q̇₂ alone.
+    let e = assemble(&p, 0.5, &q, &Vector3::new(1.0, 0.0, 0.0), &[0, 1], 1e-12).unwrap_err();
+    let AssemblyError::Velocities { t, q: at, source } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(*t, 0.5);
+    assert_eq!(at.as_slice(), q.as_slice());
+    assert!(
+        matches!(source, MassMatrixError::ConstraintRankDeficient { .. }),
+        "{source:?}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("cannot assemble the velocities at t = 0.5 s"),
+        "{e}"
+    );
+    // Settings that are not a run.
+    let motor = |_t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| Vector1::new(1.0);
+    let good = RunSettings {
+        method: Method::Rk4 { dt: 0.01 },
+        t0: 0.0,
+        t_end: 1.0,
+        segment: 0.1,
+        projection: Projection::default(),
+    };
+    for (bad, says) in [
+        (
+            RunSettings { t_end: 0.0, ..good },
+            "need t0 < t_end and a positive segment (t0 = 0, t_end = 0, segment = 0.1)",
+        ),
+        (
+            RunSettings {
+                segment: 0.0,
+                ..good
+            },
+            "segment = 0)",
+        ),
+        (
+            RunSettings {
+                segment: f64::NAN,
+                ..good
+            },
+            "segment = NaN)",
+        ),
+        (
+            RunSettings {
+                segment: 1e-10,
+                ..good
+            },
+            "10000000000 segments: at most 1e9",
+        ),
+    ] {
+        let e = solve_projected(&p, &motor, q, Vector3::zeros(), &bad).unwrap_err();
+        assert!(matches!(e, ConstrainedRunError::Invalid(_)), "{e}");
+        assert!(e.to_string().contains(says), "{e}");
+    }
+    // An input that is NaN from the start: the first row's motion cannot be
+    // solved, at t0 with the (projected) state.
+    let nan = |_t: f64, _q: &Vector3<f64>, _v: &Vector3<f64>| Vector1::new(f64::NAN);
+    let e = solve_projected(
+        &p,
+        &nan,
+        q,
+        Vector3::zeros(),
+        &RunSettings {
+            t0: 0.25,
+            t_end: 1.0,
+            ..good
+        },
+    )
+    .unwrap_err();
+    let ConstrainedRunError::Motion { t, state, source } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(*t, 0.25);
+    assert_eq!(state.len(), 6);
+    assert!(
+        (state[0] - q[0]).abs() < 1e-12 && state[3..] == [0.0; 3],
+        "{state:?}"
+    );
+    assert_eq!(*source, MassMatrixError::NonFinite);
+    assert!(
+        e.to_string()
+            .starts_with("the constrained motion failed at t = 0.25 s"),
+        "{e}"
+    );
+}

@@ -455,6 +455,10 @@ where
 /// `RITZ[N-1][k]`, the k-th frequency with N modes.
 const RITZ: [&[f64]; 6] = include!("data/flexible_ritz.txt");
 
+/// The bound on |ω − ω_Ritz| / ω_Ritz with N modes, `RITZ_BOUND[N-1]`:
+/// about ten times the worst measured (see the test).
+const RITZ_BOUND: [f64; 6] = [2e-15, 1e-13, 2e-12, 5e-12, 3e-11, 2e-10];
+
 #[test]
 fn clamped_free_frequencies_converge_to_euler_bernoulli() {
     let mut p = aluminium();
@@ -497,12 +501,13 @@ fn clamped_free_frequencies_converge_to_euler_bernoulli() {
             assert!(err < *previous, "N = {}, mode {}: {err:e}", n + 1, k + 1);
             *previous = err;
             // And the exact-arithmetic Ritz values of the same basis, to the
-            // rounding of the f64 eigen-solve (measured: 7.2e-12 relative
-            // at N = 6, mode 1, where cond(M_aa) is largest; below 1e-14
-            // for N ≤ 5).
+            // rounding of the f64 eigen-solve, which grows with cond(M_aa).
+            // Measured (2026-12-25), worst relative error per N: 2.0e-16,
+            // 6.4e-15, 1.7e-13, 4.5e-13, 2.3e-12, 1.8e-11 (N = 6, mode 3);
+            // bounded at about ten times each.
             let ritz = RITZ[n][k] * unit;
             assert!(
-                (w[k] - ritz).abs() < 1e-3 * (w[k] - exact[k]) + 2e-11 * ritz,
+                (w[k] - ritz).abs() < RITZ_BOUND[n] * ritz,
                 "N = {}, mode {}: {} against exact Ritz {ritz}",
                 n + 1,
                 k + 1,

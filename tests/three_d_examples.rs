@@ -51,14 +51,17 @@ fn top_steady_precession_at_both_closed_form_rates() {
         );
         // Started exactly on the equilibrium of the θ equation, θ and ψ̇
         // only move by the integrator's error, amplified by the neutral
-        // nutation it excites: 1e-8 is about 1000 RTOL in angle over 100 s.
+        // nutation it excites. Measured (2026-12-25): θ by 0 at the slow
+        // rate and 2.6e-12 rad at the fast one, ψ̇ by 0 and 2.4e-10 rad/s
+        // (4.5e-12 of the rate); bounded at 1e-10 rad and 1e-10 of the rate,
+        // about 40× and 20× the fast rate's figures.
         assert!(
-            r.theta_excursion < 1e-8,
+            r.theta_excursion < 1e-10,
             "theta moved {}",
             r.theta_excursion
         );
         assert!(
-            r.precession_excursion < 1e-8 * omega.abs().max(1.0),
+            r.precession_excursion < 1e-10 * omega.abs().max(1.0),
             "psi_dot moved {}",
             r.precession_excursion
         );

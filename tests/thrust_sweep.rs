@@ -78,7 +78,15 @@ fn swing_free_residual_grows_as_thrust_cubed() {
 fn swing_free_is_infeasible_when_the_distance_is_too_short() {
     let p = BrickRodParams::default();
     // Two one-period burns at 5 N cover a·burn² = (2·5/3)·1.419² ≈ 6.7 m.
-    assert!(run_point(&p, Kind::SwingFree, 5.0, 2.0).is_err());
+    let e = run_point(&p, Kind::SwingFree, 5.0, 2.0).unwrap_err();
+    let thrust_sweep::PointError::Infeasible(why) = &e else {
+        panic!("not Infeasible: {e}")
+    };
+    assert!(
+        why.contains("distance 2 is too short for thrust 5") && why.contains("so coast would be -"),
+        "{why}"
+    );
+    assert_eq!(e.to_string(), format!("infeasible: {why}"));
     let results = sweep(&p, &[2.0], &[5.0], || {}).unwrap();
     assert!(results[0].2.is_none());
 }

@@ -40,12 +40,14 @@ fn relative<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<
     (a - b).amax() / b.amax()
 }
 
-/// The bound of the issue: 1e-12 relative. Both sides evaluate the same
-/// rigid-body dynamics in double precision from the same 6-digit file
-/// values; what is left is round-off of sums of a few hundred terms
-/// (about 1e-15 relative), and the URDF's rpy angles, snapped by the macro
-/// to exact 0 and ±1 where within 4 ulps (a change of at most 4.4e-16).
-const TOLERANCE: f64 = 1e-12;
+/// Both sides evaluate the same rigid-body dynamics in double precision
+/// from the same 6-digit file values; what is left is round-off of sums of
+/// a few hundred terms, and the URDF's rpy angles, snapped by the macro to
+/// exact 0 and ±1 where within 4 ulps (a change of at most 4.4e-16).
+/// Measured (2026-12-25): worst 1.3e-15 relative (the Panda arm's f; M
+/// 5.9e-16, the UR5 4.4e-16 and 5.2e-16, the damped variants alike); the
+/// bound is 15 times that (the issue asked for 1e-12).
+const TOLERANCE: f64 = 2e-14;
 
 fn check<S: System<N, N>, const N: usize>(robot: &S, text: &str, damping: [f64; N]) {
     let all = samples::<N>(text);
