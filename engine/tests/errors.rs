@@ -726,3 +726,79 @@ fn allow_unused_inputs_accepts_an_input_in_no_force() {
         "expected `unused_inputs`",
     );
 }
+
+/// The messages with the line and column (from 1) where each starts.
+fn located(attr: &str) -> Vec<(String, usize, usize)> {
+    let attr: TokenStream = attr.parse().expect("tokens");
+    failure(attr, item())
+        .error
+        .into_iter()
+        .map(|e| {
+            let at = e.span().start();
+            (e.to_string(), at.line, at.column + 1)
+        })
+        .collect()
+}
+
+/// The documented constraint errors that no other case reaches: a
+/// constraint on no coordinate (or velocity), an empty list and a velocity
+/// constraint on an input, each once at its constraint (or the list).
+#[test]
+fn constraints_on_nothing_an_empty_list_and_an_input() {
+    let got = located(
+        "coordinates(x, y),
+         kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+         potential = m * g * y,
+         constraints = [x - l * y, l - 2.0]",
+    );
+    assert_eq!(
+        got,
+        [(
+            "this constraint does not depend on the coordinates, so it constrains nothing"
+                .to_string(),
+            4,
+            36
+        )]
+    );
+    let got = located(
+        "coordinates(x, y),
+         kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+         potential = m * g * y,
+         velocity_constraints = [dt(x) - l * dt(y), m * g]",
+    );
+    assert_eq!(
+        got,
+        [(
+            "this constraint does not depend on the velocities, so it constrains nothing"
+                .to_string(),
+            4,
+            53
+        )]
+    );
+    let got = located(
+        "coordinates(x, y),
+         kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+         potential = m * g * y,
+         constraints = []",
+    );
+    // Refused at the `[]` while lowering it, before the constraint
+    // derivation's own `NoConstraints` message ("the constraint list is
+    // empty ...") could be reached (issue 29, noted for the lead).
+    assert_eq!(got, [("empty vector".to_string(), 4, 24)]);
+    let got = located(
+        "coordinates(x, y),
+         inputs(u),
+         kinetic = 0.5 * m * (dt(x).powi(2) + dt(y).powi(2)),
+         potential = m * g * y,
+         forces = [u, 0.0],
+         velocity_constraints = [dt(x) - u * dt(y)]",
+    );
+    assert_eq!(
+        got,
+        [(
+            "a velocity constraint cannot depend on an input".to_string(),
+            6,
+            34
+        )]
+    );
+}

@@ -320,3 +320,28 @@ fn swing_free_leaves_the_rods_at_rest() {
     assert!((end.q[0] - distance).abs() < 1e-4, "x = {}", end.q[0]);
     assert!(end.v.norm() < 1e-4, "v = {}", end.v);
 }
+
+/// A swing-free burn on a system whose mass matrix at rest is not positive
+/// definite: the modal analysis's error, wrapped and said as such.
+#[test]
+fn swing_free_on_an_indefinite_mass_is_the_modal_error() {
+    let s = HarmonicOscillator {
+        mass: -1.0,
+        stiffness: 1.0,
+    };
+    let err = SwingFree::builder(1.0).build(&s).unwrap_err();
+    let ProfileError::Modal(lagrangian_runtime::linearize::ModalError::MassNotPositiveDefinite {
+        mass,
+    }) = &err
+    else {
+        panic!("not the modal error: {err:?}")
+    };
+    assert!(mass.contains("-1"), "{mass}");
+    assert!(
+        err.to_string().starts_with(
+            "modal analysis at rest failed: mass matrix at the linearization point is not \
+             positive definite"
+        ),
+        "{err}"
+    );
+}

@@ -351,3 +351,33 @@ fn csv_errors_name_the_path() {
     assert!(matches!(err, CsvError::NotAFile { .. }), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A momentum column for a coordinate the system does not have: refused
+/// before any file is created, naming it and the coordinates there are.
+#[test]
+fn csv_momentum_of_an_unknown_coordinate_is_refused_before_writing() {
+    let dir = scratch("unknown-momentum");
+    let path = dir.join("out.csv");
+    let Err(err) = CsvWriter::<3, 2>::create(
+        &path,
+        BrickRod::COORDINATES,
+        BrickRod::INPUTS,
+        &["x", "theta9"],
+    ) else {
+        panic!("accepted a momentum of `theta9`")
+    };
+    let CsvError::UnknownCoordinate { name, available } = &err else {
+        panic!("{err}")
+    };
+    assert_eq!(name, "theta9");
+    assert_eq!(available, &BrickRod::COORDINATES.join(", "));
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "no coordinate `theta9` for a momentum column (coordinates: {})",
+            BrickRod::COORDINATES.join(", ")
+        )
+    );
+    assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+    std::fs::remove_dir_all(dir).unwrap();
+}
