@@ -198,3 +198,31 @@ fn every_joint_kind_agrees_with_the_lagrangian() {
         "three coordinates: the mimic has none"
     );
 }
+
+/// The check that the Newton–Euler forcing agrees with the Lagrangian one
+/// (to 1e-9 of the largest value, at four fixed states) is an internal
+/// error when it fails, never emitted code: fed a forcing off by 1e-6 in
+/// joint 0 through the test hook, the expansion is refused and says where;
+/// off by 1e-13, well inside the check's tolerance, it expands.
+#[test]
+fn a_newton_euler_forcing_that_disagrees_is_an_internal_error() {
+    struct Reset;
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            lagrangian_engine::urdf::rnea::offset_forcing_for_tests(0.0);
+        }
+    }
+    let _reset = Reset;
+    let text = arm("revolute", LINK);
+    lagrangian_engine::urdf::rnea::offset_forcing_for_tests(1e-6);
+    let (msg, _, _) = error("disagrees.urdf", Some(&text), "");
+    assert!(
+        msg.starts_with("internal error: the Newton–Euler forcing of joint 0 (")
+            && msg.contains(") differs from the Lagrangian one ("),
+        "{msg}"
+    );
+    lagrangian_engine::urdf::rnea::offset_forcing_for_tests(1e-13);
+    expanded("agrees.urdf", &text);
+    lagrangian_engine::urdf::rnea::offset_forcing_for_tests(0.0);
+    expanded("exact.urdf", &text);
+}

@@ -241,6 +241,18 @@ pub fn bias(graph: &mut Graph, tree: &Tree, n: usize, g: Id) -> Vec<Id> {
     tau.iter().map(|terms| alg.g.sum(terms)).collect()
 }
 
+thread_local! {
+    static FORCING_OFFSET: std::cell::Cell<f64> = const { std::cell::Cell::new(0.0) };
+}
+
+/// Test hook, not part of the API: adds `offset` to joint 0's Newton–Euler
+/// forcing in later expansions on this thread (0 restores it), so that a
+/// test can feed [`replace_forcing`]'s check a wrong forcing.
+#[doc(hidden)]
+pub fn offset_forcing_for_tests(offset: f64) {
+    FORCING_OFFSET.with(|c| c.set(offset));
+}
+
 /// Replaces the Lagrangian forcing of a URDF robot by τ − b − d∘q̇ from
 /// [`bias`], after checking at random states that the two agree to 1e-9
 /// relative (they are the same dynamics; a disagreement is an internal
@@ -261,6 +273,10 @@ pub fn replace_forcing(
             let mut terms = vec![(u, 1.0), (b[i], -1.0)];
             if tree.damping[i] != 0.0 {
                 terms.push((v, -tree.damping[i]));
+            }
+            let offset = FORCING_OFFSET.with(std::cell::Cell::get);
+            if i == 0 && offset != 0.0 {
+                terms.push((graph.constant(offset), 1.0));
             }
             graph.sum(&terms)
         })
