@@ -118,6 +118,58 @@ pub enum SimError {
         /// The value g returned.
         value: f64,
     },
+    /// A resetting event acted again sooner than its
+    /// [`min_interval`](super::event::Event::min_interval) after its
+    /// previous reset: its resets accumulate (Zeno behaviour, as a bouncing
+    /// ball's impacts do at a finite time), and integrating on would miss
+    /// crossings and leave the state beyond the event's surface.
+    #[error(
+        "event {event} accumulates at t = {} s: its reset acted {resets} times, the last two \
+         {} s apart (at {} s and {} s), below its least interval of {} s; the events have an \
+         accumulation point (Zeno behaviour), past which crossings cannot be located: end the \
+         run there (`Event::stop_at_accumulation`) and continue with a model of the contact \
+         (state {state:?})",
+        num(.t), num(&(.t - .previous)), num(.previous), num(.t), num(.min_interval)
+    )]
+    EventAccumulation {
+        /// The time of the hit that accumulates.
+        t: f64,
+        /// The state at the hit, before its reset, q then q̇.
+        state: Vec<f64>,
+        /// The index of the event, in the order the events were added.
+        event: usize,
+        /// The time of the event's previous reset.
+        previous: f64,
+        /// The least interval it fell below.
+        min_interval: f64,
+        /// How many resets the event made before this hit.
+        resets: u64,
+    },
+    /// A crossing was located on the far side of the event's surface (within
+    /// the event tolerance of the step's start) and reset there, and the
+    /// next step ended with g still on that side: a crossing after the reset
+    /// would not be located, and the state stays beyond the surface (a ball
+    /// below the floor). Typically the last of an accumulation of events
+    /// whose least interval was set to 0.
+    #[error(
+        "event {event}'s guard is violated at t = {} s: the crossing located at {} s was reset \
+         past the surface and g = {g:e} still has its new sign at the end of the next step, so \
+         the crossings that follow cannot be located (an accumulation of events, or a reset \
+         that does not turn the motion back) (state {state:?})",
+        num(.t), num(.reset_at)
+    )]
+    EventGuardViolated {
+        /// The end of the step after the reset.
+        t: f64,
+        /// The state there, q then q̇.
+        state: Vec<f64>,
+        /// The index of the event, in the order the events were added.
+        event: usize,
+        /// The time of the reset.
+        reset_at: f64,
+        /// g at `t`.
+        g: f64,
+    },
     /// [`Stepper::interpolate`](super::stepper::Stepper::interpolate) was
     /// asked for a time outside the last accepted step.
     #[error(
@@ -163,6 +215,8 @@ impl SimError {
             | SimError::ImplicitNotConverged { t, .. }
             | SimError::Sink { t, .. }
             | SimError::EventNotFinite { t, .. }
+            | SimError::EventAccumulation { t, .. }
+            | SimError::EventGuardViolated { t, .. }
             | SimError::OutsideLastStep { t, .. } => Some(*t),
             SimError::InvalidOption { .. } => None,
         }

@@ -31,6 +31,36 @@
 //!
 //! A g that returns NaN or an infinity is [`SimError::EventNotFinite`] with
 //! the time, the state and the event's index.
+//!
+//! **Chattering and Zeno behaviour.** Resets that follow each other ever
+//! faster (a bouncing ball's impacts accumulate at a finite time) cannot be
+//! located one by one: once a flight is shorter than a step, or than the
+//! location tolerance, crossings are missed and the state falls through the
+//! surface. The stepper never integrates past that as if nothing happened.
+//! Two promises:
+//!
+//! - **Accumulation is detected.** A resetting event that acts again less
+//!   than its [`Event::min_interval`] after its previous reset (default
+//!   [`DEFAULT_MIN_INTERVAL_FACTOR`] × the solver's event tolerance, 1e-9 s
+//!   with the default 1e-12 s: below it each flight carries a location error
+//!   of more than 0.1 % of its length, so the sequence of impacts is no
+//!   longer resolved) ends the step with [`SimError::EventAccumulation`]
+//!   (the event, the time and state at the hit, the two reset times and how
+//!   many resets it made), or, with [`Event::stop_at_accumulation`], with a
+//!   terminal stop at that hit
+//!   ([`StopReason::Terminal`](super::stepper::StopReason::Terminal), the
+//!   state at the event before its reset, and
+//!   [`Stepper::accumulated`](super::stepper::Stepper::accumulated) saying
+//!   which event).
+//! - **A guard is never left violated.** When a crossing is located on the
+//!   far side of the surface (the zero is within the tolerance of the
+//!   step's start, so the state at the event already has g's new sign or is
+//!   zero), the reset is applied there; the next accepted step must then
+//!   bring g back to its old sign (a reset that reverses the motion does), or
+//!   the run ends with [`SimError::EventGuardViolated`]: a crossing after
+//!   the reset would not be located. A reset map that itself moves a state
+//!   from the old side to the far side is the model's choice and is not
+//!   checked.
 
 use nalgebra::SVector;
 
@@ -76,7 +106,19 @@ pub struct Event<'a, const N: usize> {
     g: Box<EventFn<'a, N>>,
     direction: Direction,
     action: Action<'a, N>,
+    /// The least time between two resets; `None`: the solver's default.
+    min_interval: Option<f64>,
+    /// Whether an accumulation is a terminal stop rather than an error.
+    stop_at_accumulation: bool,
 }
+
+/// The default least time between two resets of one event, as a multiple of
+/// the solver's event tolerance: 1000 (1e-9 s with the default tolerance of
+/// 1e-12 s). Each located time is within one tolerance of its zero and the
+/// error is passed on to the next flight, so below 1000 tolerances each
+/// flight's length is off by more than 0.1 %: the impacts are no longer
+/// resolved.
+pub const DEFAULT_MIN_INTERVAL_FACTOR: f64 = 1000.0;
 
 impl<'a, const N: usize> Event<'a, N> {
     /// An event at the zeros of g(t, q, q̇), in either direction, recorded.
@@ -85,7 +127,55 @@ impl<'a, const N: usize> Event<'a, N> {
             g: Box::new(g),
             direction: Direction::Either,
             action: Action::Record,
+            min_interval: None,
+            stop_at_accumulation: false,
         }
+    }
+
+    /// The least time, in seconds, between two resets of this event (default
+    /// [`DEFAULT_MIN_INTERVAL_FACTOR`] × the solver's event tolerance): a
+    /// reset sooner than that after the previous one is an accumulation of
+    /// events (Zeno behaviour), [`SimError::EventAccumulation`] or, with
+    /// [`Event::stop_at_accumulation`], a terminal stop. Only resetting
+    /// events are checked. `0.0` turns the check off (the guard check of the
+    /// [module documentation](self) still holds). Must be finite and not
+    /// negative, else [`Stepper::add_event`](super::stepper::Stepper::add_event)
+    /// refuses the event.
+    pub fn min_interval(mut self, seconds: f64) -> Self {
+        self.min_interval = Some(seconds);
+        self
+    }
+
+    /// An accumulation of this event's resets (see [`Event::min_interval`])
+    /// ends the run as a terminal event at the hit that accumulates, with
+    /// the state there before its reset, instead of an error.
+    pub fn stop_at_accumulation(mut self) -> Self {
+        self.stop_at_accumulation = true;
+        self
+    }
+
+    /// The least time between two resets, given the solver's event
+    /// tolerance; an error unless finite and not negative.
+    pub(crate) fn resolve_min_interval(&mut self, index: usize, tol: f64) -> Result<f64, SimError> {
+        let interval = *self
+            .min_interval
+            .get_or_insert(DEFAULT_MIN_INTERVAL_FACTOR * tol);
+        if interval.is_finite() && interval >= 0.0 {
+            Ok(interval)
+        } else {
+            Err(SimError::invalid(
+                "min_interval",
+                format!(
+                    "the least time between two resets of event {index} must be finite and not \
+                     negative, not {interval}"
+                ),
+            ))
+        }
+    }
+
+    /// Whether an accumulation is a terminal stop.
+    pub(crate) fn stops_at_accumulation(&self) -> bool {
+        self.stop_at_accumulation
     }
 
     /// Only sign changes in `direction` are events.
@@ -193,6 +283,8 @@ impl<const N: usize> std::fmt::Debug for Event<'_, N> {
         f.debug_struct("Event")
             .field("direction", &self.direction)
             .field("action", &action)
+            .field("min_interval", &self.min_interval)
+            .field("stop_at_accumulation", &self.stop_at_accumulation)
             .finish_non_exhaustive()
     }
 }
@@ -206,6 +298,16 @@ pub struct EventHit<const N: usize> {
     pub rising: bool,
     /// The time and the state there, on the dense output (before any reset).
     pub sample: Sample<N>,
+}
+
+/// Whether g at `value` is on the far side of a crossing (zero, or of the
+/// sign opposite to `before`, g's nonzero value before the crossing).
+pub(crate) fn past(before: f64, value: f64) -> bool {
+    if before > 0.0 {
+        value <= 0.0
+    } else {
+        value >= 0.0
+    }
 }
 
 /// Most passes of the root finder; with a bisection at least every other

@@ -50,7 +50,7 @@
 use nalgebra::SVector;
 
 use super::dopri5::Dopri5;
-use super::event::{Event, EventHit, locate};
+use super::event::{Event, EventHit, locate, past};
 use super::fixed::Fixed;
 use super::radau5::Radau5State;
 use super::{Run, RunError, SimError, SinkError, Span, State, Stats};
@@ -167,6 +167,16 @@ pub struct Stepper<'a, S: ?Sized, I: ?Sized, const N: usize, const M: usize> {
     /// (time, event, rising) of the crossings of the last step.
     crossings: Vec<(f64, usize, bool)>,
     event_tolerance: f64,
+    /// Each event's least time between two resets.
+    min_interval: Vec<f64>,
+    /// Each event's last reset time (−∞ before the first) and count.
+    resets: Vec<(f64, u64)>,
+    /// A reset applied on the far side of its event's surface: (event,
+    /// reset time, g's sign before the crossing); the next step must bring g
+    /// back to that sign.
+    behind: Option<(usize, f64, f64)>,
+    /// The event whose accumulation stopped the run.
+    accumulated: Option<usize>,
     /// The output times of the last step not yet handed out: indices
     /// `[from, to)`, or for `Output::Steps` whether the current state is one.
     due: (u64, u64),
@@ -204,6 +214,10 @@ where
             hits: Vec::new(),
             crossings: Vec::new(),
             event_tolerance,
+            min_interval: Vec::new(),
+            resets: Vec::new(),
+            behind: None,
+            accumulated: None,
             due: (0, 0),
             due_step: false,
             every_step: false,
@@ -242,16 +256,26 @@ where
         self.last.map(|l| (l.span.t, l.end))
     }
 
+    /// The event whose resets accumulated and ended the run as a terminal
+    /// stop ([`Event::stop_at_accumulation`]); `None` otherwise.
+    pub fn accumulated(&self) -> Option<usize> {
+        self.accumulated
+    }
+
     /// Adds an event and returns its index (as [`EventHit::event`] and
     /// [`SimError::EventNotFinite`] name it). Its g is evaluated at the
     /// current state, so only crossings from here on are events; an error
-    /// when that value is not finite.
+    /// when that value is not finite, or when its
+    /// [`min_interval`](Event::min_interval) is not finite or negative.
     pub fn add_event(&mut self, event: Event<'a, N>) -> Result<usize, SimError> {
         let index = self.events.len();
         let mut event = event;
+        let min_interval = event.resolve_min_interval(index, self.event_tolerance)?;
         let g = event.value(index, self.t, &self.ys[self.cur].q, &self.ys[self.cur].v)?;
         self.events.push(event);
         self.g.push(g);
+        self.min_interval.push(min_interval);
+        self.resets.push((f64::NEG_INFINITY, 0));
         Ok(index)
     }
 
@@ -341,6 +365,7 @@ where
         self.cur = 1 - self.cur;
         let mut reason = StopReason::Step;
         let mut cut = None;
+        let behind = self.behind.take();
         if !self.events.is_empty() {
             cut = self.locate_events(&span)?;
         }
@@ -353,6 +378,9 @@ where
                     .y_new()
                     .unwrap_or_else(|| unreachable!("a step was accepted")),
             };
+        }
+        if let Some(behind) = behind {
+            self.check_guard(behind, cut)?;
         }
         let reached_end = self.t == span.t_new;
         if reached_end && span.end_is_switch {
@@ -481,6 +509,45 @@ where
         self.due = (from, self.run.outputs.index());
     }
 
+    /// After the step that follows a reset on the far side of event i's
+    /// surface (`cut`: what `locate_events` returned for it): g must be back
+    /// on its old side (`before`'s sign) at the state the step ended with,
+    /// else the guard is violated. A step cut short by event i itself (a
+    /// crossing back) passes; one cut short by another event's reset carries
+    /// the check over to the next step.
+    #[inline(never)]
+    fn check_guard(
+        &mut self,
+        (i, reset_at, before): (usize, f64, f64),
+        cut: Option<bool>,
+    ) -> Result<(), SimError> {
+        let by = self.hits.last().map(|h| h.event);
+        let g = match cut {
+            None => self.g[i],
+            Some(_) if by == Some(i) => return Ok(()),
+            Some(false) => {
+                if self.behind.is_none() {
+                    self.behind = Some((i, reset_at, before));
+                }
+                return Ok(());
+            }
+            Some(true) => {
+                let y = self.ys[self.cur];
+                self.events[i].value(i, self.t, &y.q, &y.v)?
+            }
+        };
+        if past(before, g) {
+            return Err(SimError::EventGuardViolated {
+                t: self.t,
+                state: self.ys[self.cur].state_vec(),
+                event: i,
+                reset_at,
+                g,
+            });
+        }
+        Ok(())
+    }
+
     /// g of every event at the current state.
     fn refresh_events(&mut self) -> Result<(), SimError> {
         for (i, event) in self.events.iter_mut().enumerate() {
@@ -551,7 +618,7 @@ where
         }
         self.run.rhs.stats.events += reported as u64;
         let Some(p) = acting else { return Ok(None) };
-        let (t_event, i, _) = self.crossings[p];
+        let (t_event, i, rising) = self.crossings[p];
         let Some(hit) = self.hits.last().copied() else {
             unreachable!("the acting event was reported")
         };
@@ -570,6 +637,30 @@ where
         if self.events[i].is_terminal() {
             self.ys[self.cur] = at_event;
             return Ok(Some(true));
+        }
+        let (previous, count) = self.resets[i];
+        if t_event - previous < self.min_interval[i] {
+            if self.events[i].stops_at_accumulation() {
+                self.ys[self.cur] = at_event;
+                self.accumulated = Some(i);
+                return Ok(Some(true));
+            }
+            return Err(SimError::EventAccumulation {
+                t: t_event,
+                state: at_event.state_vec(),
+                event: i,
+                previous,
+                min_interval: self.min_interval[i],
+                resets: count,
+            });
+        }
+        self.resets[i] = (t_event, count + 1);
+        let before = if rising { -1.0 } else { 1.0 };
+        if past(
+            before,
+            self.events[i].value(i, t_event, &at_event.q, &at_event.v)?,
+        ) {
+            self.behind = Some((i, t_event, before));
         }
         let (q, v) = self.events[i]
             .reset_state(t_event, &at_event.q, &at_event.v)
