@@ -37,7 +37,8 @@ fn solver(method: Method, t_end: f64) -> Solver {
 }
 
 // m(t) = 1 − t/2 reaches zero at t = 2: the error comes from the first stage
-// at or after t = 2, so within one step (0.01) after it, with the stage state.
+// at or after t = 2, so within one step (0.01) after it, with the stage state,
+// and is reported at the last accepted time, at or before 2.
 #[test]
 fn singular_mass_matrix_is_reported_when_it_happens() {
     let system = FnSystem {
@@ -54,12 +55,18 @@ fn singular_mass_matrix_is_reported_when_it_happens() {
             SimError::MassMatrix {
                 t,
                 state,
+                stage_t,
+                stage_state,
                 source: MassMatrixError::NotPositiveDefinite,
             } => {
-                assert!((2.0..=2.01).contains(&t), "t = {t}");
-                assert_eq!(state.len(), 2);
+                // The stage that failed, and the last accepted time before it.
+                assert!((2.0..=2.01).contains(&stage_t), "stage t = {stage_t}");
+                assert!(t <= 2.0 && t <= stage_t, "t = {t}");
+                assert_eq!((state.len(), stage_state.len()), (2, 2));
                 assert!(
-                    message.starts_with("mass matrix is not positive definite at t = 2"),
+                    message.starts_with(
+                        "mass matrix is not positive definite at a stage of the step from t = "
+                    ) && message.contains("the stage at t = 2"),
                     "{message}"
                 );
             }

@@ -213,3 +213,52 @@ fn a_negative_or_nan_least_interval_is_refused() {
         );
     }
 }
+
+// A force that becomes NaN at t = 1 s: the error is reported at the last
+// accepted time (at or before 1 s, the start of the step that met the NaN) with
+// the state there, and names the stage's trial time, at or after 1 s. Before
+// the fix `time()` was the trial time (1.65 s by Radau5: seen failing).
+#[test]
+fn a_failed_stage_is_reported_at_the_last_accepted_time() {
+    const NAN_AFTER_1: FnSystem = FnSystem {
+        mass: |_, _| 1.0,
+        force: |t, _| if t >= 1.0 { f64::NAN } else { -1.0 },
+    };
+    for method in methods() {
+        let solver = Solver::builder()
+            .method(method)
+            .t_span(0.0, 3.0)
+            .build()
+            .unwrap();
+        let mut stepper = solver
+            .stepper(&NAN_AFTER_1, &ZeroInput, V1::new(0.0), V1::new(0.0))
+            .unwrap();
+        let (accepted, err) = loop {
+            let before = stepper.state();
+            match stepper.step() {
+                // Gauss–Legendre's stages are inside the step: it reaches 1 s.
+                Ok(_) => assert!(stepper.t() <= 1.0, "{method:?}: stepped to {}", stepper.t()),
+                Err(e) => break (before, e),
+            }
+        };
+        let time = err.time().unwrap();
+        assert!(time <= 1.0, "{method:?}: reported at {time}: {err}");
+        let message = err.to_string();
+        match err {
+            SimError::MassMatrix {
+                t,
+                state,
+                stage_t,
+                stage_state,
+                source: lagrangian_runtime::MassMatrixError::NonFinite,
+            } => {
+                assert_eq!(t, accepted.t, "{method:?}");
+                assert_eq!(state, vec![accepted.q[0], accepted.v[0]], "{method:?}");
+                assert!(stage_t >= 1.0 && stage_t <= 3.0, "{method:?}: {stage_t}");
+                assert_eq!(stage_state.len(), 2);
+                assert!(message.contains("the last accepted time"), "{message}");
+            }
+            other => panic!("{method:?}: {other:?}"),
+        }
+    }
+}

@@ -378,10 +378,14 @@ fn singular_mass_matrix_is_an_error_with_time_and_state() {
         SimError::MassMatrix {
             t,
             state,
+            stage_t,
+            stage_state,
             source: MassMatrixError::NotPositiveDefinite,
         } => {
-            assert!((2.0..2.5).contains(&t), "t = {t}");
-            assert_eq!(state.len(), 2);
+            // The failed stage, and the last accepted time before it.
+            assert!((2.0..2.5).contains(&stage_t), "stage t = {stage_t}");
+            assert!(t <= 2.0 && t <= stage_t, "t = {t}");
+            assert_eq!((state.len(), stage_state.len()), (2, 2));
         }
         other => panic!("unexpected {other:?}"),
     }

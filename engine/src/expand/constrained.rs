@@ -23,6 +23,8 @@ impl Derived {
         } = sigs;
         let texts = self.constraint_texts();
         let h = lit(c.holonomic);
+        // c = [φ_t; b] identically zero: the constraint forces do no work.
+        let workless = c.bias.iter().all(|&b| self.graph.is_zero(b));
         let methods = METHODS.iter().filter(|m| m.only_with_constraints).map(|m| {
             let fname = format_ident!("{}", m.name);
             let params = sigs.params(m.args, Side::Trait, true, Ident::clone);
@@ -48,6 +50,7 @@ impl Derived {
             impl #krate::__private::Constrained<#nl, #kl, #cl> for #name {
                 const CONSTRAINTS: [&'static str; #cl] = #name::CONSTRAINTS;
                 const HOLONOMIC: usize = #h;
+                const WORKLESS: bool = #workless;
                 #(#methods)*
                 #motion
             }
@@ -57,7 +60,8 @@ impl Derived {
     /// `Constrained::constrained_motion` written out: M's planned LDLᵀ solve
     /// (the plan of `accelerations`) for f and each column of Jᵀ, the
     /// Schur complement S = J M⁻¹ Jᵀ, its Cholesky with the runtime's rank
-    /// test, λ and q̈, straight-line. Any failed check (a pivot of M or S,
+    /// test (each pivot relative to its diagonal entry and to S's largest),
+    /// λ and q̈, straight-line. Any failed check (a pivot of M or S,
     /// a non-finite result) leaves for the runtime's `solve_kkt` on the same
     /// M, f, J and γ, so the error values are the runtime's, word for word.
     /// Nothing (the trait's default, `solve_kkt`) where M has no plan.
@@ -145,8 +149,15 @@ impl Derived {
             body.extend(quote!(let #ra: f64 = 0.0 #(+ #terms)* - #gamma[#al];));
         }
         // Cholesky of S with the runtime's test: the pivot relative to its
-        // diagonal entry must exceed RANK_TOLERANCE.
+        // diagonal entry and to S's largest diagonal entry (the scale of J
+        // in M's metric) must exceed RANK_TOLERANCE.
         let l_id = |a: usize, b: usize| id(format!("kkt_l{a}_{b}"));
+        let scale = id("kkt_scale".into());
+        let diagonal = (0..nc).map(|k| {
+            let skk = s_id(k, k);
+            quote!(.max(#skk))
+        });
+        body.extend(quote!(let #scale: f64 = 0.0f64 #(#diagonal)*;));
         for k in 0..nc {
             let minus = (0..k).map(|p| {
                 let lkp = l_id(k, p);
@@ -156,7 +167,7 @@ impl Derived {
             body.extend(quote! {
                 let #d: f64 = #skk #(#minus)*;
                 if !(#d.is_finite() && #skk > 0.0
-                    && #d / #skk > #krate::__private::RANK_TOLERANCE) {
+                    && #d / #skk.max(#scale) > #krate::__private::RANK_TOLERANCE) {
                     #fail
                 }
                 let #lkk: f64 = #d.sqrt();

@@ -10,9 +10,13 @@ use crate::{Jacobians, MassMatrixError, System};
 /// `system` with its accelerations from [`Constrained::constrained_motion`].
 ///
 /// Everything else (M, f, energies, forces, momenta) is the underlying
-/// system's, so the energy balance of a run measures the unconstrained
-/// forces' work and the constraints' (which is zero for ideal scleronomic
-/// ones). Its [`System::jacobians`] are the unconstrained system's finite
+/// system's, but for the forces the integrators integrate into the work W
+/// ([`System::accelerations_and_forces`]): where the constraints are not
+/// [`WORKLESS`](Constrained::WORKLESS) (c = [φ_t; b] may be nonzero: a
+/// driven constraint), the reaction forces Q_c = −Jᵀ λ are added to Q, so W
+/// is the work of the generalized forces and of the constraint forces, and
+/// the energy balance E − E₀ − W of a run closes; for workless ones Q alone
+/// (their Q_c · q̇ = λ · c is zero). Its [`System::jacobians`] are the unconstrained system's finite
 /// differences of f and M, not of the constrained accelerations: an
 /// implicit integrator that needs them (Radau IIA) converges more slowly on
 /// it, the explicit ones do not read them.
@@ -94,6 +98,25 @@ where
         self.system
             .constrained_motion(t, q, v, u)
             .map(|m| m.accelerations)
+    }
+
+    /// q̈ and the forces whose power the integrators integrate into W: Q,
+    /// plus Q_c = −Jᵀ λ unless the constraints are
+    /// [`WORKLESS`](Constrained::WORKLESS).
+    fn accelerations_and_forces(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        u: &SVector<f64, M>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), MassMatrixError> {
+        let motion = self.system.constrained_motion(t, q, v, u)?;
+        let forces = self.system.generalized_forces(t, q, v, u);
+        if S::WORKLESS {
+            Ok((motion.accelerations, forces))
+        } else {
+            Ok((motion.accelerations, forces + motion.reactions))
+        }
     }
 
     fn jacobians(

@@ -42,6 +42,26 @@ pub enum AssemblyError {
         /// What the factorization reported.
         source: MassMatrixError,
     },
+    /// The tolerance is not a finite positive number (a NaN or +∞ would
+    /// accept any configuration, 0 or a negative one none).
+    #[error(
+        "cannot assemble: the tolerance on max |φ| must be finite and positive, not {tolerance}"
+    )]
+    BadTolerance {
+        /// The tolerance given.
+        tolerance: f64,
+    },
+    /// An argument (`"t"`, `"q_guess"` or `"v_guess"`) has an entry that is
+    /// NaN or infinite.
+    #[error("cannot assemble: {argument}[{index}] = {value} is not finite")]
+    NotFinite {
+        /// The argument's name.
+        argument: &'static str,
+        /// The entry (0 for `t`).
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
     /// A fixed index is not a coordinate.
     #[error("fixed coordinate {index} is out of range: there are {n} coordinates")]
     BadIndex {
@@ -60,7 +80,9 @@ pub enum AssemblyError {
 /// Positions: Levenberg–Marquardt on the free coordinates, which is
 /// Newton's method where the loop closes and converges to the closest
 /// configuration in the least-squares sense where it cannot; then an error
-/// says by how much. `tolerance` bounds max |φᵢ|.
+/// says by how much. `tolerance` bounds max |φᵢ|; it must be finite and
+/// positive ([`AssemblyError::BadTolerance`]), and `t` and the guesses finite
+/// ([`AssemblyError::NotFinite`] names the entry).
 pub fn assemble<S, const N: usize, const M: usize, const C: usize>(
     system: &S,
     t: f64,
@@ -74,6 +96,23 @@ where
 {
     if let Some(&index) = fixed.iter().find(|&&i| i >= N) {
         return Err(AssemblyError::BadIndex { index, n: N });
+    }
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(AssemblyError::BadTolerance { tolerance });
+    }
+    let arguments = [
+        ("t", std::slice::from_ref(&t)),
+        ("q_guess", q_guess.as_slice()),
+        ("v_guess", v_guess.as_slice()),
+    ];
+    for (argument, values) in arguments {
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(AssemblyError::NotFinite {
+                argument,
+                index,
+                value,
+            });
+        }
     }
     let h = S::HOLONOMIC;
     let free_columns = |mut j: nalgebra::SMatrix<f64, C, N>| {

@@ -25,9 +25,13 @@
 //! q̈ = q̈₀ − X λ ([`solve_kkt`]). **Sign convention:** the generalized
 //! reaction forces, the forces the constraints exert on the system, are
 //! Q_c = −Jᵀ λ, so M q̈ = f + Q_c; [`Motion::reactions`] holds them.
-//! Ideal constraints do no work on any motion they allow (Q_c · q̇ =
-//! −λ · J q̇ = λ · c), so for scleronomic constraints the energy balance
-//! E − E₀ − W of the unconstrained forces still holds.
+//! Ideal constraints do no work on any motion they allow when c = 0
+//! (Q_c · q̇ = −λ · J q̇ = λ · c), so for scleronomic constraints the energy
+//! balance E − E₀ − W of the unconstrained forces holds. Where c may be
+//! nonzero (a driven constraint φ(t, q), a velocity constraint with b ≠ 0:
+//! [`Constrained::WORKLESS`] is false), the constraint forces do work, and
+//! [`ConstrainedSystem`] counts it in W: the integrators integrate
+//! (Q + Q_c) · q̇, so E − E₀ − W still closes.
 //!
 //! - [`ConstrainedSystem`] (`adapter.rs`) is a [`System`] whose
 //!   accelerations are the constrained ones, so every integrator runs it;
@@ -53,11 +57,18 @@ pub use run::{
     ConstrainedRow, ConstrainedRunError, ProjectedRun, RunSettings, solve_projected, write_csv,
 };
 
-/// The smallest relative pivot of J M⁻¹ Jᵀ accepted as full rank: the
-/// squared sine of the angle (in the M⁻¹ metric) between a row of J and the
-/// span of the rows before it. Below 1e-12 (an angle under 1e-6 rad) the
-/// multipliers would lose about 12 of their 16 digits; a linkage at a
-/// toggle point has 0.
+/// The smallest relative pivot of S = J M⁻¹ Jᵀ accepted as full rank, in
+/// two senses, both required: relative to its own diagonal entry, the squared
+/// sine of the angle (in the M⁻¹ metric) between a row of J and the span of
+/// the rows before it; and relative to the largest diagonal entry of S,
+/// max_k J_k M⁻¹ J_kᵀ, which lies between ‖J M^{-1/2}‖²/C and
+/// ‖J M^{-1/2}‖² (the size of J in M's metric: the norms of M and J
+/// together), so that a row that has shrunk to round-off (a linkage at a
+/// toggle point has a row of size 1e-16, which is parallel to nothing) is
+/// caught too. Below 1e-12 either way (an angle under 1e-6 rad, or a row 10⁶
+/// times shorter than the longest) the multipliers would lose about 12 of
+/// their 16 digits. Rows that differ in size by more than 10⁶ by their
+/// units alone are refused as well: scale such constraints.
 pub const RANK_TOLERANCE: f64 = 1e-12;
 
 /// A system with C constraints on its motion; see the [module](self).
@@ -66,6 +77,12 @@ pub trait Constrained<const N: usize, const M: usize, const C: usize>: System<N,
     const CONSTRAINTS: [&'static str; C];
     /// How many of the constraints (the first rows) are holonomic.
     const HOLONOMIC: usize;
+    /// Whether c = [φ_t; b] is identically zero, so that the constraint
+    /// forces do no work on any allowed motion (Q_c · q̇ = λ · c = 0). The
+    /// generated impl sets it from the derived c; the default, `false`,
+    /// makes [`ConstrainedSystem`] count the constraint forces' work in W
+    /// (see the [module documentation](self)), which is right for any c.
+    const WORKLESS: bool = false;
 
     /// φ(t, q) for the holonomic rows; 0 for the velocity rows.
     fn constraint_residual(&self, t: f64, q: &SVector<f64, N>) -> SVector<f64, C>;
@@ -123,7 +140,8 @@ pub struct Motion<const N: usize, const C: usize> {
 /// Errors, never NaN: [`MassMatrixError::NotPositiveDefinite`] or
 /// [`MassMatrixError::NonFinite`] from M and f, and
 /// [`MassMatrixError::ConstraintRankDeficient`] when a pivot of S falls
-/// below [`RANK_TOLERANCE`] times its diagonal entry.
+/// below [`RANK_TOLERANCE`] times its diagonal entry or times S's largest
+/// diagonal entry (the scale of J in M's metric; see [`RANK_TOLERANCE`]).
 pub fn solve_kkt<const N: usize, const C: usize>(
     m: SMatrix<f64, N, N>,
     f: SVector<f64, N>,
@@ -203,6 +221,10 @@ fn solve_schur<const C: usize>(
     r: SVector<f64, C>,
 ) -> Result<SVector<f64, C>, MassMatrixError> {
     let rank = |row: usize, pivot: f64| MassMatrixError::ConstraintRankDeficient { row, pivot };
+    // The scale of S: its largest diagonal entry (NaN propagates through
+    // `max` only as the other operand, so a NaN diagonal is caught below at
+    // its own row).
+    let scale = (0..C).fold(0.0f64, |m, k| m.max(s[(k, k)]));
     // The rank check reads the pivots, so the factorization is written out
     // (left-looking Cholesky, C is small).
     let mut l = SMatrix::<f64, C, C>::zeros();
@@ -215,7 +237,9 @@ fn solve_schur<const C: usize>(
         if !(d.is_finite() && diag.is_finite()) {
             return Err(MassMatrixError::NonFinite);
         }
-        let relative = if diag > 0.0 { d / diag } else { 0.0 };
+        // The pivot relative to its own diagonal entry and to S's largest,
+        // the smaller of the two (see RANK_TOLERANCE).
+        let relative = if diag > 0.0 { d / diag.max(scale) } else { 0.0 };
         if relative.partial_cmp(&RANK_TOLERANCE) != Some(std::cmp::Ordering::Greater) {
             return Err(rank(k, relative));
         }

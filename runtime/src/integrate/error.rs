@@ -19,13 +19,26 @@ pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
 #[non_exhaustive]
 pub enum SimError {
     /// The accelerations could not be computed: the mass matrix is singular,
-    /// indefinite, or M or f is not finite.
-    #[error("{source} at t = {} s (state {state:?})", num(.t))]
+    /// indefinite, or M or f is not finite. Reported at the last accepted
+    /// time `t` with the state there, and the trial time and state of the
+    /// stage that failed (an implicit method's trial step may reach far
+    /// past where the failure starts).
+    #[error(
+        "{source} at a stage of the step from t = {} s, the last accepted time (state \
+         {state:?}): the stage at t = {} s (stage state {stage_state:?})",
+        num(.t), num(.stage_t)
+    )]
     MassMatrix {
-        /// Time of the failed evaluation (a stage time inside the step).
+        /// The last accepted time: the start of the step whose stage failed
+        /// (the stage's time when the failure was outside a step).
         t: f64,
-        /// The stage state, q then q̇.
+        /// The state at `t`, q then q̇.
         state: Vec<f64>,
+        /// The time of the failed evaluation (a stage's trial time, at or
+        /// after `t`).
+        stage_t: f64,
+        /// The stage's state, q then q̇.
+        stage_state: Vec<f64>,
         /// What the factorization reported.
         source: MassMatrixError,
     },
@@ -220,6 +233,18 @@ impl SimError {
             | SimError::OutsideLastStep { t, .. } => Some(*t),
             SimError::InvalidOption { .. } => None,
         }
+    }
+
+    /// A failure inside the step from (t, state): [`SimError::MassMatrix`]
+    /// gets the step's start as its last accepted time and state.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn in_step_from(mut self, t0: f64, state0: impl FnOnce() -> Vec<f64>) -> Self {
+        if let SimError::MassMatrix { t, state, .. } = &mut self {
+            *t = t0;
+            *state = state0();
+        }
+        self
     }
 
     pub(crate) fn invalid(option: &'static str, reason: impl Into<String>) -> Self {

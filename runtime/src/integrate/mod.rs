@@ -607,6 +607,8 @@ fn solve_failure<const N: usize>(t: f64, y: &State<N>, source: crate::MassMatrix
     SimError::MassMatrix {
         t,
         state: y.state_vec(),
+        stage_t: t,
+        stage_state: y.state_vec(),
         source,
     }
 }

@@ -347,17 +347,13 @@ where
             return Ok(StopReason::End);
         }
         let (t, start_is_switch) = (self.t, self.start_is_switch);
+        let y0 = &self.ys[self.cur];
         let span = match &mut self.method {
-            MethodState::Fixed(m) => {
-                m.step(&mut self.run, t, &self.ys[self.cur], start_is_switch)?
-            }
-            MethodState::Dopri5(m) => {
-                m.step(&mut self.run, t, &self.ys[self.cur], start_is_switch)?
-            }
-            MethodState::Radau5(m) => {
-                m.step(&mut self.run, t, &self.ys[self.cur], start_is_switch)?
-            }
-        };
+            MethodState::Fixed(m) => m.step(&mut self.run, t, y0, start_is_switch),
+            MethodState::Dopri5(m) => m.step(&mut self.run, t, y0, start_is_switch),
+            MethodState::Radau5(m) => m.step(&mut self.run, t, y0, start_is_switch),
+        }
+        .map_err(|e| e.in_step_from(t, || y0.state_vec()))?;
         self.last = Some(LastStep {
             span,
             end: span.t_new,
