@@ -190,7 +190,9 @@ fn mass_matrix_turning_singular_is_reported_with_its_time() {
                     ..
                 },
             ) => assert!(
-                message.starts_with("mass matrix is not positive definite at t = 2"),
+                message.starts_with(
+                    "mass matrix is not positive definite at a stage of the step from t = "
+                ) && message.contains("the stage at t = 2"),
                 "{message}"
             ),
             (Method::Dopri5 { .. }, SimError::StepSizeTooSmall { .. }) => {
