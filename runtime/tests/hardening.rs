@@ -76,7 +76,7 @@ fn bounce(
 /// parabolas to round-off, so their impacts follow the series until a flight
 /// is shorter than 1e-9 s: within 1e-6 s of t∞ (the located times carry
 /// 1e-12 s each), at a speed below g · 1e-9 s. Radau IIA's dense output
-/// carries about 3e-14 m (2⁻⁴⁵, seen at every one of its impacts) of round-off
+/// carries about 3e-14 m (2⁻⁴⁵, seen at each of its last impacts) of round-off
 /// at the floor, so a step right after a reset can end at q ≤ 0 while the
 /// ball rises: that spurious crossing, 1e-15 s after the reset, is the
 /// accumulation, 7 ms before t∞ where the ball is left with 0.007 m/s: within
@@ -254,7 +254,7 @@ fn a_failed_stage_is_reported_at_the_last_accepted_time() {
             } => {
                 assert_eq!(t, accepted.t, "{method:?}");
                 assert_eq!(state, vec![accepted.q[0], accepted.v[0]], "{method:?}");
-                assert!(stage_t >= 1.0 && stage_t <= 3.0, "{method:?}: {stage_t}");
+                assert!((1.0..=3.0).contains(&stage_t), "{method:?}: {stage_t}");
                 assert_eq!(stage_state.len(), 2);
                 assert!(message.contains("the last accepted time"), "{message}");
             }

@@ -7,7 +7,8 @@
 //! ([`Stepper::set_state`](crate::integrate::stepper::Stepper::set_state)).
 //!
 //! A row is written every [`RunSettings::segment`]: a [`ConstrainedRow`],
-//! the state, the energy balance E − E₀ − W, max |φᵢ| and max |(J q̇ + c)ᵢ|
+//! the state, the energy balance E − E₀ − W (W with the constraint forces'
+//! work where they do any, see [`ConstrainedSystem`]), max |φᵢ| and max |(J q̇ + c)ᵢ|
 //! after the projection, the largest drift a step left since the last row,
 //! the multipliers λ and the reaction forces Q_c = −Jᵀ λ.
 
@@ -48,7 +49,9 @@ pub struct ConstrainedRow<const N: usize, const C: usize> {
     pub q: SVector<f64, N>,
     /// q̇.
     pub v: SVector<f64, N>,
-    /// Work of the generalized forces since the start.
+    /// Work since the start of the generalized forces and, unless the
+    /// constraints are [`WORKLESS`](Constrained::WORKLESS) (a driven
+    /// constraint is not), of the constraint forces.
     pub work: f64,
     /// E = T + V.
     pub energy: f64,
