@@ -55,14 +55,13 @@ fn singular_mass_matrix_is_reported_when_it_happens() {
             SimError::MassMatrix {
                 t,
                 state,
-                stage_t,
-                stage_state,
+                stage,
                 source: MassMatrixError::NotPositiveDefinite,
             } => {
                 // The stage that failed, and the last accepted time before it.
-                assert!((2.0..=2.01).contains(&stage_t), "stage t = {stage_t}");
-                assert!(t <= 2.0 && t <= stage_t, "t = {t}");
-                assert_eq!((state.len(), stage_state.len()), (2, 2));
+                assert!((2.0..=2.01).contains(&stage.t), "stage t = {}", stage.t);
+                assert!(t <= 2.0 && t <= stage.t, "t = {t}");
+                assert_eq!((state.len(), stage.state.len()), (2, 2));
                 assert!(
                     message.starts_with(
                         "mass matrix is not positive definite at a stage of the step from t = "

@@ -248,14 +248,13 @@ fn a_failed_stage_is_reported_at_the_last_accepted_time() {
             SimError::MassMatrix {
                 t,
                 state,
-                stage_t,
-                stage_state,
+                stage,
                 source: lagrangian_runtime::MassMatrixError::NonFinite,
             } => {
                 assert_eq!(t, accepted.t, "{method:?}");
                 assert_eq!(state, vec![accepted.q[0], accepted.v[0]], "{method:?}");
-                assert!((1.0..=3.0).contains(&stage_t), "{method:?}: {stage_t}");
-                assert_eq!(stage_state.len(), 2);
+                assert!((1.0..=3.0).contains(&stage.t), "{method:?}: {}", stage.t);
+                assert_eq!(stage.state.len(), 2);
                 assert!(message.contains("the last accepted time"), "{message}");
             }
             other => panic!("{method:?}: {other:?}"),

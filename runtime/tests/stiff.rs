@@ -378,14 +378,13 @@ fn singular_mass_matrix_is_an_error_with_time_and_state() {
         SimError::MassMatrix {
             t,
             state,
-            stage_t,
-            stage_state,
+            stage,
             source: MassMatrixError::NotPositiveDefinite,
         } => {
             // The failed stage, and the last accepted time before it.
-            assert!((2.0..2.5).contains(&stage_t), "stage t = {stage_t}");
-            assert!(t <= 2.0 && t <= stage_t, "t = {t}");
-            assert_eq!((state.len(), stage_state.len()), (2, 2));
+            assert!((2.0..2.5).contains(&stage.t), "stage t = {}", stage.t);
+            assert!(t <= 2.0 && t <= stage.t, "t = {t}");
+            assert_eq!((state.len(), stage.state.len()), (2, 2));
         }
         other => panic!("unexpected {other:?}"),
     }

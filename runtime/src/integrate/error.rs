@@ -25,8 +25,8 @@ pub enum SimError {
     /// past where the failure starts).
     #[error(
         "{source} at a stage of the step from t = {} s, the last accepted time (state \
-         {state:?}): the stage at t = {} s (stage state {stage_state:?})",
-        num(.t), num(.stage_t)
+         {state:?}): the stage at t = {} s (stage state {:?})",
+        num(.t), num(&.stage.t), .stage.state
     )]
     MassMatrix {
         /// The last accepted time: the start of the step whose stage failed
@@ -34,11 +34,9 @@ pub enum SimError {
         t: f64,
         /// The state at `t`, q then q̇.
         state: Vec<f64>,
-        /// The time of the failed evaluation (a stage's trial time, at or
-        /// after `t`).
-        stage_t: f64,
-        /// The stage's state, q then q̇.
-        stage_state: Vec<f64>,
+        /// The stage whose evaluation failed: its trial time (at or after
+        /// `t`) and state (boxed, so that the error stays small).
+        stage: Box<FailedStage>,
         /// What the factorization reported.
         source: MassMatrixError,
     },
@@ -213,6 +211,16 @@ pub enum SimError {
         /// The sink's error.
         source: SinkError,
     },
+}
+
+/// The stage of a step at which an evaluation failed
+/// ([`SimError::MassMatrix`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FailedStage {
+    /// The stage's trial time.
+    pub t: f64,
+    /// The stage's state, q then q̇.
+    pub state: Vec<f64>,
 }
 
 impl SimError {

@@ -72,7 +72,7 @@ use nalgebra::SVector;
 use crate::{Prepared, Sample, System, input::Input, sink::Sink};
 pub use builder::SolverBuilder;
 use error::Num;
-pub use error::{RunError, SimError, SinkError};
+pub use error::{FailedStage, RunError, SimError, SinkError};
 use state::{State, next_down, next_up};
 pub use stats::Stats;
 use stepper::Stepper;
@@ -607,8 +607,10 @@ fn solve_failure<const N: usize>(t: f64, y: &State<N>, source: crate::MassMatrix
     SimError::MassMatrix {
         t,
         state: y.state_vec(),
-        stage_t: t,
-        stage_state: y.state_vec(),
+        stage: Box::new(error::FailedStage {
+            t,
+            state: y.state_vec(),
+        }),
         source,
     }
 }

@@ -775,8 +775,10 @@ where
     let fail = |source| SimError::MassMatrix {
         t,
         state: y.state_vec(),
-        stage_t: t,
-        stage_state: y.state_vec(),
+        stage: Box::new(super::error::FailedStage {
+            t,
+            state: y.state_vec(),
+        }),
         source,
     };
     let t_input = span.input_at_start();
