@@ -183,8 +183,9 @@ fn err_text(p: &FourBar, q: &Vector3<f64>, v: &Vector3<f64>, tolerance: f64) -> 
 // 1e-10 J, about 40 times that, with |W| itself over 0.1 J.
 #[test]
 fn a_driven_constraint_s_work_is_in_the_energy_balance() {
-    assert!(FourBar::WORKLESS);
-    assert!(!DrivenPendulum::WORKLESS);
+    // The generated impls: the four-bar's c is identically zero, the driven
+    // pendulum's φ_t is not (checked when the test compiles).
+    const { assert!(FourBar::WORKLESS && !DrivenPendulum::WORKLESS) };
     let p = DrivenPendulum {
         m: 0.4,
         l: 0.8,
