@@ -19,13 +19,24 @@ pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
 #[non_exhaustive]
 pub enum SimError {
     /// The accelerations could not be computed: the mass matrix is singular,
-    /// indefinite, or M or f is not finite.
-    #[error("{source} at t = {} s (state {state:?})", num(.t))]
+    /// indefinite, or M or f is not finite. Reported at the last accepted
+    /// time `t` with the state there, and the trial time and state of the
+    /// stage that failed (an implicit method's trial step may reach far
+    /// past where the failure starts).
+    #[error(
+        "{source} at a stage of the step from t = {} s, the last accepted time (state \
+         {state:?}): the stage at t = {} s (stage state {:?})",
+        num(.t), num(&.stage.t), .stage.state
+    )]
     MassMatrix {
-        /// Time of the failed evaluation (a stage time inside the step).
+        /// The last accepted time: the start of the step whose stage failed
+        /// (the stage's time when the failure was outside a step).
         t: f64,
-        /// The stage state, q then q̇.
+        /// The state at `t`, q then q̇.
         state: Vec<f64>,
+        /// The stage whose evaluation failed: its trial time (at or after
+        /// `t`) and state (boxed, so that the error stays small).
+        stage: Box<FailedStage>,
         /// What the factorization reported.
         source: MassMatrixError,
     },
@@ -118,6 +129,58 @@ pub enum SimError {
         /// The value g returned.
         value: f64,
     },
+    /// A resetting event acted again sooner than its
+    /// [`min_interval`](super::event::Event::min_interval) after its
+    /// previous reset: its resets accumulate (Zeno behaviour, as a bouncing
+    /// ball's impacts do at a finite time), and integrating on would miss
+    /// crossings and leave the state beyond the event's surface.
+    #[error(
+        "event {event} accumulates at t = {} s: its reset acted {resets} times, the last two \
+         {} s apart (at {} s and {} s), below its least interval of {} s; the events have an \
+         accumulation point (Zeno behaviour), past which crossings cannot be located: end the \
+         run there (`Event::stop_at_accumulation`) and continue with a model of the contact \
+         (state {state:?})",
+        num(.t), num(&(.t - .previous)), num(.previous), num(.t), num(.min_interval)
+    )]
+    EventAccumulation {
+        /// The time of the hit that accumulates.
+        t: f64,
+        /// The state at the hit, before its reset, q then q̇.
+        state: Vec<f64>,
+        /// The index of the event, in the order the events were added.
+        event: usize,
+        /// The time of the event's previous reset.
+        previous: f64,
+        /// The least interval it fell below.
+        min_interval: f64,
+        /// How many resets the event made before this hit.
+        resets: u64,
+    },
+    /// A crossing was located on the far side of the event's surface (within
+    /// the event tolerance of the step's start) and reset there, and the
+    /// next step ended with g still on that side: a crossing after the reset
+    /// would not be located, and the state stays beyond the surface (a ball
+    /// below the floor). Typically the last of an accumulation of events
+    /// whose least interval was set to 0.
+    #[error(
+        "event {event}'s guard is violated at t = {} s: the crossing located at {} s was reset \
+         past the surface and g = {g:e} still has its new sign at the end of the next step, so \
+         the crossings that follow cannot be located (an accumulation of events, or a reset \
+         that does not turn the motion back) (state {state:?})",
+        num(.t), num(.reset_at)
+    )]
+    EventGuardViolated {
+        /// The end of the step after the reset.
+        t: f64,
+        /// The state there, q then q̇.
+        state: Vec<f64>,
+        /// The index of the event, in the order the events were added.
+        event: usize,
+        /// The time of the reset.
+        reset_at: f64,
+        /// g at `t`.
+        g: f64,
+    },
     /// [`Stepper::interpolate`](super::stepper::Stepper::interpolate) was
     /// asked for a time outside the last accepted step.
     #[error(
@@ -150,6 +213,16 @@ pub enum SimError {
     },
 }
 
+/// The stage of a step at which an evaluation failed
+/// ([`SimError::MassMatrix`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FailedStage {
+    /// The stage's trial time.
+    pub t: f64,
+    /// The stage's state, q then q̇.
+    pub state: Vec<f64>,
+}
+
 impl SimError {
     /// The time at which the error happened, if it happened during the run
     /// (`None` for invalid options).
@@ -163,9 +236,23 @@ impl SimError {
             | SimError::ImplicitNotConverged { t, .. }
             | SimError::Sink { t, .. }
             | SimError::EventNotFinite { t, .. }
+            | SimError::EventAccumulation { t, .. }
+            | SimError::EventGuardViolated { t, .. }
             | SimError::OutsideLastStep { t, .. } => Some(*t),
             SimError::InvalidOption { .. } => None,
         }
+    }
+
+    /// A failure inside the step from (t, state): [`SimError::MassMatrix`]
+    /// gets the step's start as its last accepted time and state.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn in_step_from(mut self, t0: f64, state0: impl FnOnce() -> Vec<f64>) -> Self {
+        if let SimError::MassMatrix { t, state, .. } = &mut self {
+            *t = t0;
+            *state = state0();
+        }
+        self
     }
 
     pub(crate) fn invalid(option: &'static str, reason: impl Into<String>) -> Self {
