@@ -69,6 +69,37 @@ fn resolve(path: &str) -> PathBuf {
     }
 }
 
+/// The largest URDF file read: 64 MiB, far above the robots of
+/// `example-robot-data` (the Panda's is 15 kB) and above what a mesh-free
+/// description of thousands of links takes, so that `urdf = "/dev/zero"` or
+/// a runaway generated file is an error instead of reading until memory
+/// runs out.
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// The text of the file at `path`, at most [`MAX_URDF_BYTES`] long and UTF-8.
+fn read_limited(path: &std::path::Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(MAX_URDF_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_URDF_BYTES {
+        return Err(std::io::Error::other(format!(
+            "the file is longer than the {} MiB a URDF file may have",
+            MAX_URDF_BYTES >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "the file is not UTF-8 text (byte {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
 /// Replaces `urdf = ".."` by the declaration the file describes, keeping the
 /// attribute's other settings (`crate`, `jacobians`, budgets). Returns the
 /// absolute path of the file read, for the generated code to depend on.
@@ -102,7 +133,7 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<(PathBuf, Tree)>> {
     }
     let written = decl.path.value();
     let path = resolve(&written);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = read_limited(&path).map_err(|e| {
         syn::Error::new(
             span,
             format!("cannot read the URDF file `{}`: {e}", path.display()),

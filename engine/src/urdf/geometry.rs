@@ -125,3 +125,77 @@ pub(super) const NO_MASS: Inertial = Inertial {
     com: [0.0; 3],
     inertia: [[0.0; 3]; 3],
 };
+
+/// The eigenvalues of a symmetric matrix, ascending, by cyclic Jacobi
+/// rotations (converged to rounding: each sweep squares the off-diagonal
+/// size, and 3×3 needs a handful).
+pub(super) fn symmetric_eigenvalues(m: &M3) -> V3 {
+    let mut a = *m;
+    for _ in 0..32 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        let diag = a[0][0].abs() + a[1][1].abs() + a[2][2].abs();
+        if off <= f64::EPSILON * f64::EPSILON * diag || off == 0.0 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // The rotation in the (p, q) plane that zeroes a[p][q].
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + theta.hypot(1.0));
+            let c = 1.0 / t.hypot(1.0);
+            let s = t * c;
+            let mut b = a;
+            for k in 0..3 {
+                b[k][p] = c * a[k][p] - s * a[k][q];
+                b[k][q] = s * a[k][p] + c * a[k][q];
+            }
+            let mut r = b;
+            for k in 0..3 {
+                r[p][k] = c * b[p][k] - s * b[q][k];
+                r[q][k] = s * b[p][k] + c * b[q][k];
+            }
+            a = r;
+        }
+    }
+    let mut e = [a[0][0], a[1][1], a[2][2]];
+    e.sort_by(f64::total_cmp);
+    e
+}
+
+/// `x` rounded to six significant digits, for a message.
+fn six_digits(x: f64) -> f64 {
+    format!("{x:.5e}").parse().unwrap_or(x)
+}
+
+/// Why a symmetric 3×3 matrix cannot be the inertia tensor of a body
+/// about a point, if it cannot: a negative diagonal entry, a negative
+/// principal moment, or principal moments that break the triangle
+/// inequality I₁ + I₂ ≥ I₃ (every mass element adds r² − x² ≥ 0 to each).
+/// Each test allows `tol` times the trace, for the digits a file rounds
+/// to; a zero tensor (a point mass) passes.
+pub(super) fn inertia_defect(m: &M3, tol: f64) -> Option<String> {
+    let trace = m[0][0] + m[1][1] + m[2][2];
+    for (i, axis) in ["ixx", "iyy", "izz"].iter().enumerate() {
+        if m[i][i] < 0.0 {
+            return Some(format!("negative moment of inertia {axis} = {}", m[i][i]));
+        }
+    }
+    let slack = tol * trace;
+    let [a, b, c] = symmetric_eigenvalues(m);
+    let [pa, pb, pc] = [a, b, c].map(six_digits);
+    if a < -slack {
+        return Some(format!(
+            "the inertia tensor is not positive semi-definite (principal moments {pa}, {pb}, \
+             {pc}; tolerance {tol:e} of the trace)"
+        ));
+    }
+    if a + b < c - slack {
+        return Some(format!(
+            "the principal moments {pa}, {pb}, {pc} violate the triangle inequality \
+             ({pa} + {pb} < {pc}; tolerance {tol:e} of the trace): no body has them"
+        ));
+    }
+    None
+}

@@ -1,7 +1,12 @@
 //! Reading a URDF file (roxmltree) into links and joints, every error with
 //! its line.
 
-use super::geometry::{Inertial, Pose, V3, rpy, snap};
+use super::geometry::{Inertial, Pose, V3, inertia_defect, rpy, snap};
+
+/// The tolerance of the inertia checks, times the tensor's trace: 1e-6,
+/// what rounding each moment to six significant digits can cost a sum of
+/// two of them (a thin rod's I₁ + I₂ = I₃ exactly, written to six digits).
+pub(super) const INERTIA_TOLERANCE: f64 = 1e-6;
 
 /// A joint type as the dynamics see it (`continuous` is `Revolute`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,12 +59,40 @@ pub(super) fn at(line: u32, message: impl Into<String>) -> FileError {
     }
 }
 
-pub(super) fn line_of(doc: &roxmltree::Document, node: roxmltree::Node) -> u32 {
-    doc.text_pos_at(node.range().start).row
+/// The line numbers of a text: where each line starts, found in one pass,
+/// so the line of an element is a binary search (roxmltree's
+/// `text_pos_at` rescans the text from its start at every call, which made
+/// a file of many elements quadratic to read).
+pub(super) struct Lines {
+    /// Byte offset of the start of each line, the first 0.
+    starts: Vec<usize>,
+}
+
+impl Lines {
+    pub(super) fn new(text: &str) -> Lines {
+        let mut starts = vec![0];
+        starts.extend(
+            text.bytes()
+                .enumerate()
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i + 1),
+        );
+        Lines { starts }
+    }
+
+    /// The 1-based line of byte offset `pos`.
+    pub(super) fn row(&self, pos: usize) -> u32 {
+        let line = self.starts.partition_point(|&s| s <= pos);
+        u32::try_from(line).unwrap_or(u32::MAX)
+    }
+}
+
+pub(super) fn line_of(doc: &Lines, node: roxmltree::Node) -> u32 {
+    doc.row(node.range().start)
 }
 
 pub(super) fn numbers<const K: usize>(
-    doc: &roxmltree::Document,
+    doc: &Lines,
     node: roxmltree::Node,
     attr: &str,
     default: [f64; K],
@@ -99,7 +132,7 @@ pub(super) fn numbers<const K: usize>(
 }
 
 pub(super) fn number(
-    doc: &roxmltree::Document,
+    doc: &Lines,
     node: roxmltree::Node,
     attr: &str,
     default: Option<f64>,
@@ -121,10 +154,7 @@ pub(super) fn child<'a, 'i>(
     node.children().find(|c| c.has_tag_name(tag))
 }
 
-pub(super) fn name_of(
-    doc: &roxmltree::Document,
-    node: roxmltree::Node,
-) -> Result<String, FileError> {
+pub(super) fn name_of(doc: &Lines, node: roxmltree::Node) -> Result<String, FileError> {
     node.attribute("name").map(str::to_owned).ok_or_else(|| {
         at(
             line_of(doc, node),
@@ -133,7 +163,7 @@ pub(super) fn name_of(
     })
 }
 
-pub(super) fn pose(doc: &roxmltree::Document, node: roxmltree::Node) -> Result<Pose, FileError> {
+pub(super) fn pose(doc: &Lines, node: roxmltree::Node) -> Result<Pose, FileError> {
     match child(node, "origin") {
         None => Ok(Pose::IDENTITY),
         Some(o) => {
@@ -148,11 +178,12 @@ pub(super) fn pose(doc: &roxmltree::Document, node: roxmltree::Node) -> Result<P
 }
 
 pub(super) fn read_robot(text: &str) -> Result<Robot, FileError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
+    let xml = roxmltree::Document::parse(text).map_err(|e| {
         let pos = e.pos();
         at(pos.row, format!("not well-formed XML: {e}"))
     })?;
-    let root = doc.root_element();
+    let doc = Lines::new(text);
+    let root = xml.root_element();
     if !root.has_tag_name("robot") {
         return Err(at(
             line_of(&doc, root),
@@ -199,10 +230,14 @@ pub(super) fn read_robot(text: &str) -> Result<Robot, FileError> {
                         v[k] = number(&doc, t, key, None)?;
                     }
                     let [ixx, ixy, ixz, iyy, iyz, izz] = v;
+                    let inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
+                    if let Some(why) = inertia_defect(&inertia, INERTIA_TOLERANCE) {
+                        return Err(at(line_of(&doc, t), format!("link `{name}`: {why}")));
+                    }
                     let local = Inertial {
                         mass,
                         com: [0.0; 3],
-                        inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                        inertia,
                     };
                     Some(local.moved(&frame))
                 }
@@ -245,11 +280,16 @@ pub(super) fn read_robot(text: &str) -> Result<Robot, FileError> {
                 None => [1.0, 0.0, 0.0],
             };
             if kind != Kind::Fixed {
-                let n = axis.iter().map(|x| x * x).sum::<f64>().sqrt();
-                if n == 0.0 {
+                // Scaled by its largest entry first, so `1e200 0 0` (whose
+                // squares overflow) and `1e-200 0 0` (whose squares
+                // underflow) are the x axis.
+                let big = axis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                if big == 0.0 {
                     return Err(at(line, format!("joint `{name}`: the axis is zero")));
                 }
-                axis = axis.map(|x| snap(x / n));
+                let scaled = axis.map(|x| x / big);
+                let n = scaled.iter().map(|x| x * x).sum::<f64>().sqrt();
+                axis = scaled.map(|x| snap(x / n));
             }
             // [lower, upper, effort, velocity]; unbounded where the file
             // gives none, and a continuous joint's position always is.
@@ -324,4 +364,19 @@ pub(super) fn read_robot(text: &str) -> Result<Robot, FileError> {
         }
     }
     Ok(Robot { links, joints })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Lines;
+
+    #[test]
+    fn lines_agree_with_roxmltree() {
+        let text = "<a>\n<b/>\n\n<c>\r\n<d/></c>\n</a>";
+        let doc = roxmltree::Document::parse(text).expect("xml");
+        let lines = Lines::new(text);
+        for pos in 0..=text.len() {
+            assert_eq!(lines.row(pos), doc.text_pos_at(pos).row, "{pos}");
+        }
+    }
 }

@@ -1,0 +1,223 @@
+//! Hardening, second pass (issue 29, items 4–7, the engine's parts): bad
+//! and extreme input to URDF import, rotations, user functions and
+//! integrals. Each test failed before its fix (see the commit messages).
+
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use lagrangian_engine::{expand, expand_checked};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+// ---------------------------------------------------------------- helpers
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lagrangian-hardening2-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// The error messages of an expansion (empty if it succeeded).
+fn messages(attr: TokenStream, item: TokenStream) -> Vec<String> {
+    match expand_checked(attr, item) {
+        Ok(_) => Vec::new(),
+        Err(f) => f.error.into_iter().map(|e| e.to_string()).collect(),
+    }
+}
+
+/// The one error of an expansion, with its (line, column) in the tokens.
+fn one_error(attr: TokenStream, item: TokenStream) -> (String, usize, usize) {
+    let Err(f) = expand_checked(attr, item) else {
+        panic!("expected an error");
+    };
+    let all: Vec<syn::Error> = f.error.into_iter().collect();
+    assert_eq!(
+        all.len(),
+        1,
+        "{:?}",
+        all.iter().map(|e| e.to_string()).collect::<Vec<_>>()
+    );
+    let at = all[0].span().start();
+    (all[0].to_string(), at.line, at.column)
+}
+
+fn urdf_attr(path: &std::path::Path) -> TokenStream {
+    format!("urdf = {:?}", path.to_str().expect("utf-8 path"))
+        .parse()
+        .expect("tokens")
+}
+
+fn urdf_item() -> TokenStream {
+    "pub struct R { pub g: f64 }".parse().expect("tokens")
+}
+
+/// The expansion of `urdf = <file holding text>`: Ok(code) or the messages.
+fn urdf_expand(name: &str, text: &str) -> Result<String, Vec<String>> {
+    let path = dir().join(name);
+    std::fs::write(&path, text).expect("write");
+    let out = expand_checked(urdf_attr(&path), urdf_item())
+        .map(|t| t.to_string())
+        .map_err(|f| {
+            f.error
+                .into_iter()
+                .map(|e| e.to_string().replace(path.to_str().unwrap(), "FILE"))
+                .collect()
+        });
+    let _ = std::fs::remove_file(&path);
+    out
+}
+
+fn robot(body: &str) -> String {
+    format!("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n{body}\n</robot>\n")
+}
+
+fn inertial(ixx: &str, ixy: &str, iyy: &str, izz: &str) -> String {
+    format!(
+        "<inertial><mass value=\"1\"/>\n<inertia ixx=\"{ixx}\" ixy=\"{ixy}\" ixz=\"0\" \
+         iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/></inertial>"
+    )
+}
+
+/// A one-joint arm: link `arm` (its `<inertia>` on line 5) on joint
+/// `shoulder` about `axis`.
+fn arm(inertial: &str, axis: &str) -> String {
+    robot(&format!(
+        "<link name=\"base\"/>\n<link name=\"arm\">{inertial}</link>\n\
+         <joint name=\"shoulder\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/>\
+         <axis xyz=\"{axis}\"/></joint>"
+    ))
+}
+
+// ------------------------------------------------------------ 5. URDF reads
+
+/// `urdf = "/dev/zero"` read until memory ran out; now the read stops past
+/// `MAX_URDF_BYTES` with a message saying so, at the literal.
+#[test]
+#[cfg(unix)]
+fn an_endless_urdf_file_is_refused_at_the_size_limit() {
+    let (msg, ..) = one_error(urdf_attr(std::path::Path::new("/dev/zero")), urdf_item());
+    assert_eq!(
+        msg,
+        "cannot read the URDF file `/dev/zero`: the file is longer than the 64 MiB a URDF \
+         file may have"
+    );
+    assert_eq!(lagrangian_engine::urdf::MAX_URDF_BYTES, 64 << 20);
+}
+
+/// A 20 MB file of mostly irrelevant elements (one `<material>` per line,
+/// each element's line looked up) with a joint error on its last line.
+/// The lines used to be found by rescanning the text from its start for
+/// every element: quadratic, 103 s killed at 20 MB. Now one index of line
+/// starts: the expansion must report the right line (so the lookups are
+/// right far into the file) and finish well within a hang guard of 120 s
+/// (measured: see the commit; the guard is time only as a bound on a hang,
+/// the quadratic reading took minutes).
+#[test]
+fn a_large_urdf_file_is_read_in_linear_time() {
+    let filler = "<material name=\"m\"><color rgba=\"0.1 0.2 0.3 1\"/></material>\n";
+    let count = 20_000_000 / filler.len();
+    let mut body = String::with_capacity(20_100_000);
+    body.push_str(&format!(
+        "<link name=\"base\"/>\n<link name=\"arm\">{}</link>\n",
+        inertial("1", "0", "1", "1").replace('\n', " ")
+    ));
+    for _ in 0..count {
+        body.push_str(filler);
+    }
+    body.push_str(
+        "<joint name=\"shoulder\" type=\"planar\"><parent link=\"base\"/>\
+         <child link=\"arm\"/></joint>",
+    );
+    let text = robot(&body);
+    assert!(text.len() > 20_000_000, "{}", text.len());
+    // The joint is on line 2 (`<robot>`) + 2 (the links) + count + 1.
+    let joint_line = 3 + 2 + count;
+    let (send, receive) = mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = send.send(urdf_expand("large.urdf", &text));
+    });
+    let out = receive
+        .recv_timeout(Duration::from_secs(120))
+        .expect("the 20 MB file expanded within the hang guard");
+    let msgs = out.expect_err("a planar joint is an error");
+    assert_eq!(
+        msgs,
+        vec![format!(
+            "FILE:{joint_line}: joint `shoulder`: type `planar` is not supported (the base is \
+             fixed; declare a free body by hand with `rigid_body`)"
+        )]
+    );
+}
+
+// ---------------------------------------------- 6. physically impossible data
+
+#[test]
+fn a_negative_moment_of_inertia_is_refused_at_its_line() {
+    let msgs = urdf_expand("neg.urdf", &arm(&inertial("-1", "0", "1", "1"), "0 0 1")).unwrap_err();
+    assert_eq!(
+        msgs,
+        vec!["FILE:5: link `arm`: negative moment of inertia ixx = -1"]
+    );
+}
+
+#[test]
+fn an_indefinite_inertia_is_refused_at_its_line() {
+    // Diagonal 1, 1, 1 with ixy = 2: principal moments −1, 1, 3.
+    let msgs = urdf_expand("indef.urdf", &arm(&inertial("1", "2", "1", "1"), "0 0 1")).unwrap_err();
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert!(
+        msgs[0].starts_with(
+            "FILE:5: link `arm`: the inertia tensor is not positive semi-definite \
+             (principal moments -1, 1, 3; tolerance 1e-6 of the trace)"
+        ),
+        "{msgs:?}"
+    );
+}
+
+#[test]
+fn an_inertia_against_the_triangle_inequality_is_refused() {
+    // 1 + 1 < 3: no distribution of mass has these moments.
+    let msgs = urdf_expand("tri.urdf", &arm(&inertial("1", "0", "1", "3"), "0 0 1")).unwrap_err();
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert!(
+        msgs[0].starts_with("FILE:5: link `arm`: the principal moments 1, 1, 3 violate"),
+        "{msgs:?}"
+    );
+}
+
+#[test]
+fn inertias_at_the_edge_of_possible_are_accepted() {
+    // A thin rod (0, 1, 1), written to six digits (1 + 0.000000 vs
+    // 1.000001: within the tolerance of 1e-6 of the trace), a flat plate
+    // (1, 2, 3), and a point mass (zero tensor).
+    for (n, i) in [
+        ("rod", inertial("0", "0", "1", "1.000001")),
+        ("plate", inertial("1", "0", "2", "3")),
+        ("point", inertial("0", "0", "0", "0")),
+    ] {
+        let name = format!("{n}.urdf");
+        // A point mass on its own joint axis would have no inertia about
+        // it: the arm gets an offset centre of mass.
+        let text = arm(&i, "0 0 1").replace(
+            "<mass value=\"1\"/>",
+            "<origin xyz=\"0.5 0 0\"/><mass value=\"1\"/>",
+        );
+        if let Err(m) = urdf_expand(&name, &text) {
+            panic!("{n}: {m:?}");
+        }
+    }
+}
+
+/// `<axis xyz="1e200 0 0"/>`: the squares overflowed, the axis became 0/∞
+/// and the expansion ended in an internal error with no file or line. Now
+/// scaled first: the same expansion as `1 0 0`.
+#[test]
+fn a_huge_or_tiny_urdf_axis_is_normalized_without_overflow() {
+    let i = inertial("1", "0", "1", "1");
+    let unit = urdf_expand("x.urdf", &arm(&i, "1 0 0")).expect("unit axis");
+    for axis in ["1e200 0 0", "1e-200 0 0", "1e300 0 0"] {
+        let got = urdf_expand("x.urdf", &arm(&i, axis)).unwrap_or_else(|m| panic!("{m:?}"));
+        assert_eq!(got, unit, "{axis}");
+    }
+}
