@@ -195,6 +195,7 @@ impl<'a> Lowerer<'a> {
     /// Binds a top-level `let`, shared by the declarations after it.
     pub fn bind_global(&mut self, name: &syn::Ident, value: Value) -> syn::Result<()> {
         self.check_fresh(name)?;
+        self.check_not_builtin(name, &value)?;
         let value = named(value, name);
         self.globals.insert(name.to_string(), value);
         Ok(())
@@ -206,6 +207,24 @@ impl<'a> Lowerer<'a> {
             return Err(syn::Error::new(
                 name.span(),
                 format!("`{s}` is already declared; every name must be unique (no shadowing)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A user function may not take the name of a built-in one: calls
+    /// would silently go to it instead (`let sin = |s| s`), where every
+    /// other shadowing is an error. Other values may (`let norm = ..`
+    /// replaces nothing: a call `norm(v)` still reaches the built-in).
+    fn check_not_builtin(&self, name: &syn::Ident, value: &Value) -> syn::Result<()> {
+        let s = name.to_string();
+        if matches!(value, Value::Function(_)) && builtins::builtin(&s).is_some() {
+            return Err(syn::Error::new(
+                name.span(),
+                format!(
+                    "`{s}` is already declared: it is a built-in function; every name must be \
+                     unique (no shadowing)"
+                ),
             ));
         }
         Ok(())

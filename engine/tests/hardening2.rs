@@ -221,3 +221,129 @@ fn a_huge_or_tiny_urdf_axis_is_normalized_without_overflow() {
         assert_eq!(got, unit, "{axis}");
     }
 }
+
+// ------------------------------------------------------ 7. the smaller ones
+
+fn item() -> TokenStream {
+    quote!(
+        pub struct S {
+            pub m: f64,
+            pub l: f64,
+        }
+    )
+}
+
+/// `f` calls `g`, which calls `f`: reported as "`g` calls itself" before.
+#[test]
+fn mutual_recursion_names_the_cycle() {
+    let msgs = messages(
+        quote!(
+            coordinates(x),
+            let f = |v| g(v) * 2.0,
+            let g = |v| f(v) + 1.0,
+            kinetic = 0.5 * m * g(dt(x)),
+        ),
+        item(),
+    );
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert!(
+        msgs[0].starts_with(
+            "user functions call each other in a cycle, `g` → `f` → `g`: a user function \
+             cannot be recursive, directly or through others"
+        ),
+        "{msgs:?}"
+    );
+    // A function calling itself keeps its own message.
+    let msgs = messages(
+        quote!(
+            coordinates(x),
+            let f = |v| f(v) + 1.0,
+            kinetic = 0.5 * m * f(dt(x)),
+        ),
+        item(),
+    );
+    assert!(msgs[0].starts_with("`f` calls itself"), "{msgs:?}");
+}
+
+/// `let sin = |s| s` replaced the built-in silently; now the error of
+/// every other shadowing, at the name, at the top level and in a block.
+#[test]
+fn a_user_function_named_like_a_builtin_is_refused() {
+    let msgs = messages(
+        quote!(
+            coordinates(x),
+            let sin = |s| s,
+            kinetic = 0.5 * m * dt(x).powi(2),
+            potential = m * sin(x),
+        ),
+        item(),
+    );
+    assert_eq!(
+        msgs,
+        vec![
+            "`sin` is already declared: it is a built-in function; every name must be unique \
+             (no shadowing)"
+        ]
+    );
+    let msgs = messages(
+        quote!(
+            coordinates(x),
+            kinetic = {
+                let norm = |v| v * 2.0;
+                0.5 * m * norm(dt(x)) * dt(x)
+            },
+        ),
+        item(),
+    );
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert!(
+        msgs[0].starts_with("`norm` is already declared: it is a built-in function"),
+        "{msgs:?}"
+    );
+    // A value (not a function) of such a name replaces nothing: a call of
+    // `norm` still reaches the built-in, so it stays allowed.
+    assert_eq!(
+        messages(
+            quote!(
+                coordinates(x),
+                let norm = 2.0,
+                kinetic = 0.5 * m * norm * dt(x).powi(2),
+            ),
+            item(),
+        ),
+        Vec::<String>::new()
+    );
+}
+
+/// `s.powi(100000)` in an exact integral was refused as "not a whole
+/// number"; now the exponent and the limit.
+#[test]
+fn a_huge_whole_exponent_in_an_integral_gives_the_limit() {
+    let msgs = messages(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * integral(0.0..l, |s| (s / l).powi(100000)) * dt(x).powi(2),
+        ),
+        item(),
+    );
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert!(
+        msgs[0].starts_with(
+            "this integrand is not a polynomial in `s` that can be integrated exactly: it \
+             raises an expression in `s` to the power 100000, above the largest exponent \
+             integrated exactly, 64;"
+        ),
+        "{msgs:?}"
+    );
+    // 64 itself is exact.
+    assert_eq!(
+        messages(
+            quote!(
+                coordinates(x),
+                kinetic = 0.5 * m * integral(0.0..l, |s| (s / l).powi(64)) * dt(x).powi(2),
+            ),
+            item(),
+        ),
+        Vec::<String>::new()
+    );
+}

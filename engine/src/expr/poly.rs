@@ -21,6 +21,10 @@ pub enum NotPolynomial {
     Power,
     /// Its degree exceeds the bound given.
     Degree(usize),
+    /// It raises an expression in the symbol to a whole power above the
+    /// largest exponent a product keeps (64): `s.powi(100000)`, held as a
+    /// general power.
+    Exponent(u64),
 }
 
 impl Graph {
@@ -130,7 +134,12 @@ impl Graph {
                     return Ok(None);
                 }
                 return Err(match node {
-                    Node::Pow(..) => NotPolynomial::Power,
+                    Node::Pow(_, e) => match self.as_const(e) {
+                        Some(k) if k >= 0.0 && k.fract() == 0.0 => {
+                            NotPolynomial::Exponent(k as u64)
+                        }
+                        _ => NotPolynomial::Power,
+                    },
                     _ => NotPolynomial::Function,
                 });
             }

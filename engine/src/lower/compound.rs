@@ -61,6 +61,7 @@ impl Lowerer<'_> {
                     }
                     let v = named(self.value(&init.expr)?, ident);
                     self.check_fresh(ident)?;
+                    self.check_not_builtin(ident, &v)?;
                     self.scopes
                         .last_mut()
                         .expect("block scope")

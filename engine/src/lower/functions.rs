@@ -186,17 +186,31 @@ impl Lowerer<'_> {
         }
     }
 
-    /// The error for a call of `name` inside the body of `name` itself.
+    /// The error for a call of `name` inside the body of `name` itself, or
+    /// of a function that `name` is calling (a cycle `g` → `f` → `g`,
+    /// named in full).
     pub(super) fn recursive_call(&self, name: &syn::Ident) -> Option<syn::Error> {
         let n = name.to_string();
-        self.calling.contains(&n).then(|| {
-            syn::Error::new(
-                name.span(),
-                format!(
-                    "`{n}` calls itself: a user function cannot be recursive (its name is \
-                     declared only after its body); write the repetition with `sum` or `scan`"
-                ),
+        let first = self.calling.iter().position(|c| *c == n)?;
+        let through = &self.calling[first + 1..];
+        let message = if through.is_empty() {
+            format!(
+                "`{n}` calls itself: a user function cannot be recursive (its name is \
+                 declared only after its body); write the repetition with `sum` or `scan`"
             )
-        })
+        } else {
+            let cycle: Vec<String> = std::iter::once(&n)
+                .chain(through)
+                .chain(std::iter::once(&n))
+                .map(|c| format!("`{c}`"))
+                .collect();
+            format!(
+                "user functions call each other in a cycle, {}: a user function cannot be \
+                 recursive, directly or through others (a name is declared only after its \
+                 body); write the repetition with `sum` or `scan`",
+                cycle.join(" → ")
+            )
+        };
+        Some(syn::Error::new(name.span(), message))
     }
 }

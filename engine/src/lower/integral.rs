@@ -238,6 +238,10 @@ fn not_polynomial(body: &Expr, s: &syn::Ident, why: NotPolynomial) -> syn::Error
                 "it divides by `{s}`, or raises an expression in `{s}` to a power that is not a whole number"
             )
         }
+        NotPolynomial::Exponent(k) => format!(
+            "it raises an expression in `{s}` to the power {k}, above the largest exponent \
+             integrated exactly, {MAX_POLYNOMIAL_DEGREE}"
+        ),
         NotPolynomial::Degree(d) => {
             format!("its degree in `{s}` exceeds {MAX_POLYNOMIAL_DEGREE} (found {d} or more)")
         }
