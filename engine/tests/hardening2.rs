@@ -347,3 +347,129 @@ fn a_huge_whole_exponent_in_an_integral_gives_the_limit() {
         Vec::<String>::new()
     );
 }
+
+// ---------------------------------------------- 4. rotations that are not
+
+/// Lowers `e` with coordinates `a`, `b` and parameters `k`, `n` (values
+/// 2 and 3), and its values at a = 0.7, b = −0.4.
+fn rotation_values(e: TokenStream) -> Result<Vec<f64>, String> {
+    use lagrangian_engine::expr::{Graph, Sym};
+    use lagrangian_engine::lower::{Lowerer, Value};
+    let mut g = Graph::new();
+    let mut d = lagrangian_engine::diff::Differentiator::new();
+    let mut globals = std::collections::HashMap::new();
+    for (i, n) in ["a", "b"].iter().enumerate() {
+        globals.insert(n.to_string(), Value::Scalar(g.sym(Sym::Coord(i as u32))));
+    }
+    for (i, n) in ["k", "n"].iter().enumerate() {
+        globals.insert(n.to_string(), Value::Scalar(g.sym(Sym::Param(i as u32))));
+    }
+    let e: syn::Expr = syn::parse2(e).expect("expression");
+    let ids = match Lowerer::new(&mut g, &mut d, globals, 2).lower(&e) {
+        Ok(Value::Matrix(m)) => m.entries,
+        Ok(Value::Vector(v)) => v,
+        Ok(Value::Scalar(x)) => vec![x],
+        Ok(_) => panic!("not a value"),
+        Err(e) => return Err(e.to_string()),
+    };
+    let env = |s: Sym| match s {
+        Sym::Coord(i) => [0.7, -0.4][i as usize],
+        Sym::Param(i) => [2.0, 3.0][i as usize],
+        _ => 0.0,
+    };
+    let all = g.eval_all(&ids, &env);
+    Ok(ids.iter().map(|x| all[x.0 as usize]).collect())
+}
+
+fn close(a: &[f64], b: &[f64], tol: f64) {
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert!((x - y).abs() <= tol, "{a:?} vs {b:?}");
+    }
+}
+
+/// `rot_axis([2, 0, 0], a)` was not a rotation (entries up to 4, the
+/// inertia 4×); a literal axis is now divided by its norm at expansion:
+/// the same values to the bit as the unit axis, which are rot_x's.
+#[test]
+fn a_literal_axis_of_any_length_is_normalized() {
+    let unit = rotation_values(quote!(rot_axis([1.0, 0.0, 0.0], a))).unwrap();
+    assert_eq!(
+        rotation_values(quote!(rot_axis([2.0, 0.0, 0.0], a))).unwrap(),
+        unit
+    );
+    assert_eq!(
+        rotation_values(quote!(rot_axis([1e300, 0.0, 0.0], a))).unwrap(),
+        unit
+    );
+    // 1 ulp of cos: the two forms of the same rotation.
+    close(&unit, &rotation_values(quote!(rot_x(a))).unwrap(), 1e-16);
+    // A skew literal: RᵀR = I to rounding (3 ulps of the entries, which
+    // are at most 1), and R fixes the axis.
+    let rtr = rotation_values(quote!(
+        rot_axis([3.0, 0.0, 4.0], a).transpose() * rot_axis([3.0, 0.0, 4.0], a)
+    ))
+    .unwrap();
+    close(&rtr, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], 4e-16);
+    close(
+        &rotation_values(quote!(rot_axis([3.0, 0.0, 4.0], a) * [0.6, 0.0, 0.8])).unwrap(),
+        &[0.6, 0.0, 0.8],
+        2e-16,
+    );
+}
+
+/// `rot_axis([0, 0, 0], a)` was silently the identity; `rot_quat(0, 0, 0,
+/// 0)` the identity too: both are errors at the call.
+#[test]
+fn a_zero_axis_or_quaternion_is_refused() {
+    let e = rotation_values(quote!(rot_axis([0.0, 0.0, 0.0], a))).unwrap_err();
+    assert_eq!(e, "the axis of `rot_axis` is zero: it has no direction");
+    let e = rotation_values(quote!(rot_quat(0.0, 0.0, 0.0, 0.0))).unwrap_err();
+    assert_eq!(
+        e,
+        "the quaternion of `rot_quat` is zero: it has no direction"
+    );
+}
+
+/// An axis of parameters is divided by its norm in the generated code:
+/// `rot_axis([k, n, 0], a)` with k = 2, n = 3 is the rotation about
+/// (2, 3, 0)/√13 (before: the entries of a matrix 13× too large).
+#[test]
+fn an_axis_of_parameters_is_normalized_in_the_equations() {
+    let r = 13f64.sqrt();
+    let (x, y) = (2.0 / r, 3.0 / r);
+    let got = rotation_values(quote!(rot_axis([k, n, 0.0], a))).unwrap();
+    let want = rotation_values(quote!(rot_axis([#x, #y, 0.0], a))).unwrap();
+    // Different roundings of the same unit axis: 2 ulps.
+    close(&got, &want, 4.5e-16);
+    let rtr = rotation_values(quote!(
+        rot_axis([k, n, 0.0], a).transpose() * rot_axis([k, n, 0.0], a)
+    ))
+    .unwrap();
+    close(
+        &rtr,
+        &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        4.5e-16,
+    );
+}
+
+/// `rot_quat` of a quaternion of norm 2 gave a matrix with entries up to
+/// −7 (the inertia 16×); now the rotation of q / |q|, literal or of
+/// parameters: (0, 0, 0, 2) is a half turn about z, (k, 0, 0, n) the
+/// turn by 2 atan2(n, k) about z.
+#[test]
+fn a_quaternion_of_any_norm_is_normalized() {
+    let half = rotation_values(quote!(rot_quat(0.0, 0.0, 0.0, 2.0))).unwrap();
+    assert_eq!(half, [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0]);
+    let got = rotation_values(quote!(rot_quat(k, 0.0, 0.0, n))).unwrap();
+    let angle = 2.0 * 3f64.atan2(2.0);
+    let want = rotation_values(quote!(rot_z(#angle))).unwrap();
+    // 1 − 2z² against cos of the angle: a few ulps of 1.
+    close(&got, &want, 1e-15);
+    // A moving quaternion (coordinates) is used as given: a free body's
+    // quaternion coordinates are kept unit by the model, not here.
+    // (a, a, 0, 0) at a = 0.7: R[1][1] = 1 − 2 x² = 0.02, where q / |q|
+    // would give 0.
+    let moving = rotation_values(quote!(rot_quat(a, a, 0.0, 0.0))).unwrap();
+    assert!((moving[4] - 0.02).abs() < 1e-15, "{moving:?}");
+}

@@ -430,8 +430,10 @@ impl Lowerer<'_> {
         Value::Matrix(m)
     }
 
-    /// `rot_axis(k, a)` = I cos a + sin a [k]ₓ + (1 − cos a) k kᵀ, for a unit
-    /// vector k; with ω = ȧ k in both axes when k is fixed.
+    /// `rot_axis(k, a)` = I cos a + sin a [k]ₓ + (1 − cos a) k kᵀ, for the
+    /// unit vector k / |k| (see [`Self::unit`]; an axis that moves is
+    /// checked to give a rotation instead); with ω = ȧ k in both axes when
+    /// k is fixed.
     pub(super) fn rot_axis(&mut self, k: &[Id], a: Id, at: &Expr) -> syn::Result<Value> {
         if k.len() != 3 {
             return Err(syn::Error::new_spanned(
@@ -442,6 +444,7 @@ impl Lowerer<'_> {
                 ),
             ));
         }
+        let k = &self.unit(k, "the axis of `rot_axis`", at)?;
         let (c, s) = (self.g.func(Func::Cos, a), self.g.func(Func::Sin, a));
         let one = self.g.constant(1.0);
         let omc = self.g.sub(one, c);
@@ -483,9 +486,51 @@ impl Lowerer<'_> {
         Ok(Value::Matrix(m))
     }
 
-    /// `rot_quat(w, x, y, z)`: the rotation of a unit quaternion, with
-    /// ω_body = 2 vec(q̄ ⊗ q̇) and ω_space = 2 vec(q̇ ⊗ q̄).
-    pub(super) fn rot_quat(&mut self, q: [Id; 4]) -> Value {
+    /// `v / |v|` for an axis or quaternion `v` free of time, coordinates,
+    /// velocities and inputs, so that `rot_axis` and `rot_quat` are
+    /// rotations whatever length it is given with: a literal one divided
+    /// by its norm now (a zero one is an error at `at`; one within 4 ulps
+    /// of unit length is kept as written, so unit axes give the same
+    /// nodes as before), one of parameters divided by its norm in the
+    /// generated code (a zero field then makes M NaN, which the runtime
+    /// reports as not finite). A `v` that moves is returned as given.
+    fn unit(&mut self, v: &[Id], what: &str, at: &dyn quote::ToTokens) -> syn::Result<Vec<Id>> {
+        let moving = Kinds::TIME | Kinds::COORD | Kinds::VEL | Kinds::INPUT;
+        if v.iter().any(|&x| self.g.kinds(x).has(moving)) {
+            return Ok(v.to_vec());
+        }
+        let values: Option<Vec<f64>> = v.iter().map(|&x| self.g.as_const(x)).collect();
+        if let Some(values) = values {
+            // Scaled by the largest entry, so no square overflows.
+            let big = values.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            if big == 0.0 || !big.is_finite() {
+                return Err(syn::Error::new_spanned(
+                    at,
+                    format!(
+                        "{what} is {}: it has no direction",
+                        if big == 0.0 { "zero" } else { "not finite" }
+                    ),
+                ));
+            }
+            let scaled: Vec<f64> = values.iter().map(|x| x / big).collect();
+            let n = scaled.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if (n * big - 1.0).abs() <= 4.0 * f64::EPSILON {
+                return Ok(v.to_vec());
+            }
+            return Ok(scaled.iter().map(|x| self.g.constant(x / n)).collect());
+        }
+        let squares: Vec<(Id, f64)> = v.iter().map(|&x| (self.g.powi(x, 2), 1.0)).collect();
+        let n2 = self.g.sum(&squares);
+        let n = self.g.func(Func::Sqrt, n2);
+        Ok(v.iter().map(|&x| self.g.div(x, n)).collect())
+    }
+
+    /// `rot_quat(w, x, y, z)`: the rotation of the unit quaternion
+    /// q / |q| (see [`Self::unit`]), with ω_body = 2 vec(q̄ ⊗ q̇) and
+    /// ω_space = 2 vec(q̇ ⊗ q̄).
+    pub(super) fn rot_quat(&mut self, q: [Id; 4], at: &dyn quote::ToTokens) -> syn::Result<Value> {
+        let u = self.unit(&q, "the quaternion of `rot_quat`", at)?;
+        let q = [u[0], u[1], u[2], u[3]];
         let [w, x, y, z] = q;
         let g = &mut *self.g;
         let mut p = |a: Id, b: Id| g.mul(a, b);
@@ -532,7 +577,7 @@ impl Lowerer<'_> {
             let chain = vec![factor_of(&m)];
             Box::new(Frame { space, body, chain })
         });
-        Value::Matrix(m)
+        Ok(Value::Matrix(m))
     }
 
     fn skew_of(&mut self, v: &[Id]) -> Matrix {
@@ -729,7 +774,7 @@ impl Lowerer<'_> {
                 for (i, a) in args.iter().enumerate() {
                     q[i] = self.scalar_value(a)?;
                 }
-                self.rot_quat(q)
+                self.rot_quat(q, whole)?
             }
             L::BodyAngularVelocity => self.angular_velocity(name, args[0], whole, true)?,
             L::SpaceAngularVelocity => self.angular_velocity(name, args[0], whole, false)?,
