@@ -52,6 +52,12 @@ pub const FIGURE: &str = "flexible-tip-deflection";
 /// The counterpart bang-coast-bang's burn, as a fraction of the swing-free
 /// burn.
 pub const COUNTERPART_BURN: f64 = 0.7;
+/// The largest peak tip deflection, as a fraction of the rod length, the
+/// summary takes the flexible model at its word for: the assumed modes are
+/// those of small deflections (w ≪ l, the foreshortening and the rod's
+/// axial stretch left out), so past 10 % of l its figures describe no rod,
+/// and the summary and stderr say so.
+pub const SMALL_DEFLECTION_RATIO: f64 = 0.1;
 
 /// The flexible files of `job`, in the order written.
 pub(super) fn output_names(job: &Job) -> Vec<String> {
@@ -407,23 +413,55 @@ pub struct FlexibleSummary {
     pub bending_stiffness: f64,
     /// The first clamped-free Euler–Bernoulli frequency of a rod (Hz).
     pub first_frequency_hz: f64,
+    /// The rod length (m), for [`FlexibleSummary::warnings`].
+    pub rod_length: f64,
     /// One per profile: bang-coast-bang, swing-free.
     pub runs: Vec<FlexibleRun>,
 }
 
 impl FlexibleSummary {
-    /// The summary of the flexible runs of `flexible`.
+    /// The summary of the flexible runs of `flexible`; its
+    /// [`FlexibleSummary::warnings`] are also written to stderr.
     pub fn new(scenario: &Scenario, flexible: &Flexible, runs: Vec<FlexibleRun>) -> Self {
         let p = flexible.params(&scenario.parameters);
-        FlexibleSummary {
+        let summary = FlexibleSummary {
             modes: flexible.modes,
             material: flexible.describe(),
             rod_mass: p.rod_mass(),
             bending_stiffness: p.bending_stiffness(),
             first_frequency_hz: p.euler_bernoulli_frequency(CLAMPED_FREE_BETA_L[0])
                 / std::f64::consts::TAU,
+            rod_length: p.l,
             runs,
+        };
+        for w in summary.warnings() {
+            eprintln!("{w}");
         }
+        summary
+    }
+
+    /// One warning per run whose peak tip deflection exceeds
+    /// [`SMALL_DEFLECTION_RATIO`] of the rod length: the small-deflection
+    /// model no longer holds there (`[flexible] youngs_modulus = 1.0` bends
+    /// a 1 m rod by 106.7 m).
+    pub fn warnings(&self) -> Vec<String> {
+        self.runs
+            .iter()
+            .filter(|r| !(r.peak_tip_deflection <= SMALL_DEFLECTION_RATIO * self.rod_length))
+            .map(|r| {
+                format!(
+                    "warning: flexible {}: the peak tip deflection {:.3e} m is {:.3} times the \
+                     rod length {} m, above the {} the small-deflection model holds to: its \
+                     figures are not those of a real rod (stiffen the material or lower the \
+                     thrust)",
+                    r.kind,
+                    r.peak_tip_deflection,
+                    r.peak_tip_deflection / self.rod_length,
+                    self.rod_length,
+                    SMALL_DEFLECTION_RATIO
+                )
+            })
+            .collect()
     }
 }
 
@@ -518,6 +556,10 @@ impl fmt::Display for FlexibleSummary {
             f,
             "  right-hand-side evaluations",
             each(&|r| r.stats.rhs_evaluations.to_string()),
-        )
+        )?;
+        for w in self.warnings() {
+            writeln!(f, "{w}")?;
+        }
+        Ok(())
     }
 }
