@@ -146,6 +146,16 @@ mod tests {
         assert_eq!(fraction(0.16666666666666669), Some((1, 6)));
         assert_eq!(fraction((1.0 / 3.0) * (1.0 / 5.0)), Some((1, 15)));
         assert_eq!(fraction(0.333333333333), None);
+        // Nested integrals (issue 29): 1/21 7.8 ulps off, a denominator
+        // above 1000, and 31/30 whose double is 279/270's, in lowest terms.
+        assert_eq!(fraction(0.04761904761904767), Some((1, 21)));
+        assert_eq!(fraction(0.07363636363636364), Some((81, 1100)));
+        assert_eq!(fraction(-0.07363636363636364), Some((-81, 1100)));
+        assert_eq!(fraction(279.0 / 270.0), Some((31, 30)));
+        // Still no fraction: π and e to their digits, and 1/21 far off.
+        assert_eq!(fraction(std::f64::consts::E), None);
+        assert_eq!(fraction(0.0476190476190), None);
+        assert_eq!(fraction(0.047619047619050), None);
     }
 
     #[test]

@@ -473,3 +473,85 @@ fn a_quaternion_of_any_norm_is_normalized() {
     let moving = rotation_values(quote!(rot_quat(a, a, 0.0, 0.0))).unwrap();
     assert!((moving[4] - 0.02).abs() < 1e-15, "{moving:?}");
 }
+
+// ------------------------------------------ 7. fractions of nested integrals
+
+/// The numbers of `text` that print with 12 or more digits after the
+/// point: floats where a fraction belongs.
+fn long_floats(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let b = text.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit()
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
+        {
+            let start = i;
+            while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+                i += 1;
+            }
+            let num = &text[start..i];
+            if num.split('.').nth(1).is_some_and(|f| f.len() >= 12) {
+                out.push(num.to_string());
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// A beam w(s) = a (s/l)² + b (s/l)³ on a slider whose foreshortening
+/// u(s) = −½ ∫₀ˢ w′(r)² dr enters the kinetic energy inside the integral
+/// over the beam: every coefficient is a rational number (a polynomial
+/// integrated twice), and used to print as `279/270`, `0.04761904761904767`
+/// (1/21) and `0.07363636363636364` (81/1100).
+#[test]
+fn nested_integrals_print_exact_reduced_fractions() {
+    let d = lagrangian_engine::Derived::new(
+        quote!(
+            coordinates(x, a, b),
+            let w = |r| a * (r / l).powi(2) + b * (r / l).powi(3),
+            let u = |s| -0.5 * integral(0.0..s, |r| diff(w(r), r).powi(2)),
+            kinetic = 0.5 * mu * integral(0.0..l, |s| (dt(x) + dt(u(s))).powi(2) + dt(w(s)).powi(2)),
+            potential = 0.5 * ei * integral(0.0..l, |s| diff(w(s), s, 2).powi(2)),
+        ),
+        quote!(
+            pub struct Beam {
+                pub mu: f64,
+                pub l: f64,
+                pub ei: f64,
+            }
+        ),
+    )
+    .unwrap_or_else(|f| panic!("{}", f.error));
+    let text = d.equations_text(lagrangian_engine::print::Style::Text);
+    assert_eq!(long_floats(&text), Vec::<String>::new(), "{text}");
+    // Every fraction in lowest terms.
+    let gcd = |mut a: u64, mut b: u64| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    let b = text.as_bytes();
+    for (i, _) in text.match_indices('/') {
+        let digits = |range: &mut dyn Iterator<Item = usize>| -> String {
+            let mut v: Vec<u8> = range
+                .map_while(|j| b[j].is_ascii_digit().then_some(b[j]))
+                .collect();
+            if v.is_empty() {
+                return String::new();
+            }
+            v.shrink_to_fit();
+            String::from_utf8(v).unwrap()
+        };
+        let den = digits(&mut (i + 1..b.len()));
+        let mut num = digits(&mut (0..i).rev());
+        num = num.chars().rev().collect();
+        if let (Ok(p), Ok(q)) = (num.parse::<u64>(), den.parse::<u64>()) {
+            assert_eq!(gcd(p, q), 1, "{p}/{q} in {text}");
+        }
+    }
+    assert!(text.contains("31/30*b_dot/l"), "{text}");
+}

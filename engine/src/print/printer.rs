@@ -21,31 +21,71 @@ pub(super) struct Printer<'a> {
     pub shared: &'a Shared,
 }
 
-/// A coefficient as a fraction `p/q` with small `q`: if it is one exactly,
-/// or if it is a product of such fractions that round-off moved off the
-/// nearest double (`0.16666666666666669` for 1/6, from `1/2 · 1/3`): a
-/// number whose shortest decimal form has 15 or more digits and lies within
-/// 4 ulps of `p/q`. A number written with fewer digits (`9.81`, `0.3`) is
+/// The largest denominator printed: 10⁴ (the nested integrals of a beam
+/// give 81/1100).
+const MAX_DENOMINATOR: i64 = 10_000;
+
+/// How far off the nearest double of `p/q` round-off may have moved a
+/// coefficient for it still to print as `p/q`: 32 ε |k|. A coefficient
+/// of nested integrals is the result of a dozen roundings (1/21 came out
+/// as `0.04761904761904767`, 7.8 ulps off); a number of 15 or more digits
+/// that is no fraction lies this close to one with q ≤ 10⁴ with
+/// probability about 4·10⁻⁷.
+const NEAR_ULPS: f64 = 32.0;
+
+fn gcd(mut a: i64, mut b: i64) -> i64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a.abs()
+}
+
+/// A coefficient as a fraction `p/q` in lowest terms with small `q`: if it
+/// is one exactly (q ≤ 1000), or if it is a fraction that round-off moved
+/// off the nearest double (`0.16666666666666669` for 1/6, from `1/2 ·
+/// 1/3`): a number whose shortest decimal form has 15 or more digits and
+/// lies within [`NEAR_ULPS`] of `p/q`, q ≤ [`MAX_DENOMINATOR`], found
+/// among the convergents of its continued fraction (the best
+/// approximations: the first within the tolerance has the smallest
+/// denominator). A number written with fewer digits (`9.81`, `0.3`) is
 /// printed as written.
 pub(super) fn fraction(k: f64) -> Option<(i64, i64)> {
     for q in 1..=1000i64 {
         let p = k * q as f64;
         if p.abs() < 1e9 && p == p.round() && (p.round() / q as f64) == k {
-            return Some((p as i64, q));
+            let (p, d) = (p as i64, gcd(p as i64, q));
+            return Some((p / d, q / d));
         }
     }
     let digits = format!("{:e}", k.abs())
         .split('e')
         .next()
         .map_or(0, |m| m.bytes().filter(u8::is_ascii_digit).count());
-    if !k.is_finite() || digits < 15 {
+    if !k.is_finite() || digits < 15 || k.abs() >= 1e9 {
         return None;
     }
-    (1..=1000i64).find_map(|q| {
-        let p = (k * q as f64).round();
-        let near = p.abs() < 1e9 && (p / q as f64 - k).abs() <= 4.0 * f64::EPSILON * k.abs();
-        near.then_some((p as i64, q))
-    })
+    // Convergents h/q of k's continued fraction.
+    let (mut h0, mut h1) = (0.0_f64, 1.0_f64);
+    let (mut q0, mut q1) = (1.0_f64, 0.0_f64);
+    let mut x = k.abs();
+    for _ in 0..40 {
+        let a = x.floor();
+        let (h, q) = (a * h1 + h0, a * q1 + q0);
+        if q > MAX_DENOMINATOR as f64 {
+            return None;
+        }
+        if (h / q - k.abs()).abs() <= NEAR_ULPS * f64::EPSILON * k.abs() {
+            let p = if k < 0.0 { -(h as i64) } else { h as i64 };
+            return Some((p, q as i64));
+        }
+        (h0, h1, q0, q1) = (h1, h, q1, q);
+        let r = x - a;
+        if r == 0.0 {
+            return None;
+        }
+        x = 1.0 / r;
+    }
+    None
 }
 
 impl Printer<'_> {
