@@ -555,3 +555,75 @@ fn nested_integrals_print_exact_reduced_fractions() {
     }
     assert!(text.contains("31/30*b_dot/l"), "{text}");
 }
+
+// ------------------------------------------- 5. memory at the node budget
+
+/// A URDF chain of `n` revolute links, alternating z and y axes (as in
+/// `engine/examples/urdf_chain.rs`).
+fn chain(n: usize) -> String {
+    let mut s = String::from("<link name=\"l0\"/>\n");
+    for k in 1..=n {
+        s.push_str(&format!(
+            "<link name=\"l{k}\"><inertial><origin xyz=\"0.05 0 0\"/><mass value=\"1\"/>\
+             <inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.002\"/>\
+             </inertial></link>\n<joint name=\"j{k}\" type=\"revolute\"><parent link=\"l{}\"/>\
+             <child link=\"l{k}\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"0 {} {}\"/></joint>\n",
+            k - 1,
+            k % 2,
+            1 - k % 2
+        ));
+    }
+    robot(&s)
+}
+
+/// A 2,000-link chain reached 6.5 GB (5.7 GB for this chain) before the
+/// node budget stopped it: the side table of rotated vectors grew as N³.
+/// The expansion runs in a child process (this test binary again, this
+/// test alone) whose peak resident memory (`VmHWM`) it prints; it must end
+/// at the node budget below 2 GB (measured 0.77 GB, README).
+#[test]
+#[cfg(target_os = "linux")]
+fn a_long_urdf_chain_stops_at_the_node_budget_in_bounded_memory() {
+    const CHILD: &str = "LAGRANGIAN_HARDENING2_CHAIN_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        let msgs = urdf_expand("chain.urdf", &chain(2000)).expect_err("over the node budget");
+        let status = std::fs::read_to_string("/proc/self/status").expect("status");
+        let hwm = status
+            .lines()
+            .find(|l| l.starts_with("VmHWM:"))
+            .expect("VmHWM");
+        println!(
+            "CHAIN {hwm} | {} errors, the first: {}",
+            msgs.len(),
+            msgs[0]
+        );
+        return;
+    }
+    let out = std::process::Command::new(std::env::current_exe().expect("test binary"))
+        .args([
+            "--exact",
+            "a_long_urdf_chain_stops_at_the_node_budget_in_bounded_memory",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD, "1")
+        .output()
+        .expect("run the child");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.contains("CHAIN "))
+        .unwrap_or_else(|| panic!("no report: {text} {}", String::from_utf8_lossy(&out.stderr)));
+    assert!(
+        line.contains("the derivation exceeded the node budget of 2000000 expression nodes"),
+        "{line}"
+    );
+    let kb: u64 = line
+        .split("VmHWM:")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|k| k.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    eprintln!("peak resident memory of the 2,000-link chain: {kb} kB");
+    assert!(kb < 2_000_000, "{kb} kB at the node budget: {line}");
+}

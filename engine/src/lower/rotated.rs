@@ -67,10 +67,22 @@ pub(super) struct Rotated {
     terms: Vec<Term>,
 }
 
+/// The most rotation factors the side table holds, summed over the chains
+/// of every term it records: 2·10⁶ (72 MB of factors). A body k links down
+/// a serial chain has a position of k terms whose chains are 1 … k long,
+/// so the table grows as N³: a 2,000-link URDF chain reached 5.7 GB before
+/// the node budget stopped it. Past this bound vectors are no longer
+/// recorded (they lower entry by entry, as vectors no rotation took part
+/// in), so the table's memory is bounded and the node budget bounds the
+/// rest; every system of the examples and tests stays far below it.
+pub const MAX_ROTATED_FACTORS: usize = 2_000_000;
+
 /// The side table: structures of the vectors lowered so far, by entries.
 #[derive(Debug, Default)]
 pub struct RotatedVectors {
     known: HashMap<Vec<Id>, Rotated>,
+    /// Σ of the chain lengths of the terms in `known`.
+    factors: usize,
 }
 
 impl Lowerer<'_> {
@@ -96,7 +108,14 @@ impl Lowerer<'_> {
     /// Records that `entries` is `s`.
     fn note(&mut self, entries: &[Id], s: Rotated) {
         if s.terms.iter().any(|t| !t.chain.is_empty()) {
-            self.rotated.known.insert(entries.to_vec(), s);
+            let factors: usize = s.terms.iter().map(|t| t.chain.len()).sum();
+            if self.rotated.factors + factors > MAX_ROTATED_FACTORS {
+                return;
+            }
+            if let Some(old) = self.rotated.known.insert(entries.to_vec(), s) {
+                self.rotated.factors -= old.terms.iter().map(|t| t.chain.len()).sum::<usize>();
+            }
+            self.rotated.factors += factors;
         }
     }
 
