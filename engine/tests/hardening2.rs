@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use lagrangian_engine::{expand, expand_checked};
+use lagrangian_engine::expand_checked;
 use proc_macro2::TokenStream;
 use quote::quote;
 

@@ -447,7 +447,10 @@ impl FlexibleSummary {
     pub fn warnings(&self) -> Vec<String> {
         self.runs
             .iter()
-            .filter(|r| !(r.peak_tip_deflection <= SMALL_DEFLECTION_RATIO * self.rod_length))
+            .filter(|r| {
+                r.peak_tip_deflection.is_nan()
+                    || r.peak_tip_deflection > SMALL_DEFLECTION_RATIO * self.rod_length
+            })
             .map(|r| {
                 format!(
                     "warning: flexible {}: the peak tip deflection {:.3e} m is {:.3} times the \
