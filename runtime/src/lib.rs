@@ -8,6 +8,7 @@ pub mod constraint;
 pub mod csv;
 pub mod input;
 pub mod integrate;
+pub mod kinematics;
 pub mod linearize;
 pub mod lqr;
 pub mod modal;
