@@ -20,6 +20,8 @@
 //! urdf = "robots/ur5.urdf",      // the whole declaration from a robot file (see `crate::urdf`)
 //! lock(finger_joint),            // with `urdf`: movable joints held at zero
 //! floating_base,                 // with `urdf`: the root link moves freely
+//! outputs(tip, tool = frame(R, p)), // kinematics outputs (see `crate::expand` outputs)
+//! frame(tool, wrist_3_link, [0.0, 0.0, 0.1], [0.0, 0.0, 0.0]), // with `urdf`: a tool frame
 //! ```
 //!
 //! At the edges: a literal too large for `f64` is an error; `powi` takes an
@@ -111,6 +113,8 @@ mod kw {
     syn::custom_keyword!(urdf);
     syn::custom_keyword!(lock);
     syn::custom_keyword!(floating_base);
+    syn::custom_keyword!(outputs);
+    syn::custom_keyword!(frame);
 }
 
 /// The length of an indexed name: `theta[5]` or `theta[N]`.
@@ -185,6 +189,132 @@ pub struct Decl {
     pub expr: Expr,
 }
 
+/// One entry of `outputs(...)`: `name` (a `let` or any name in scope) or
+/// `name = expr`.
+#[derive(Debug, Clone)]
+pub struct OutputDecl {
+    /// The output's name, and of its generated methods.
+    pub name: Ident,
+    /// Its expression; `None` for `name` alone, which is the expression `name`.
+    pub expr: Option<Expr>,
+}
+
+impl OutputDecl {
+    /// The expression: the one given, or the name itself.
+    pub fn expression(&self) -> Expr {
+        match &self.expr {
+            Some(e) => e.clone(),
+            None => {
+                let name = &self.name;
+                syn::parse_quote!(#name)
+            }
+        }
+    }
+}
+
+impl Parse for OutputDecl {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let name: Ident = input.parse()?;
+        let expr = if input.peek(Token![=]) {
+            input.parse::<Token![=]>()?;
+            Some(input.parse()?)
+        } else {
+            None
+        };
+        Ok(OutputDecl { name, expr })
+    }
+}
+
+/// `frame(name, link, [x, y, z], [roll, pitch, yaw])` with `urdf`: a tool
+/// frame fixed to a link, placed as a URDF `<origin xyz rpy>` in the link's
+/// frame.
+#[derive(Debug, Clone)]
+pub struct ToolFrameDecl {
+    /// The output's name.
+    pub name: Ident,
+    /// The link's name as the URDF spells it, with the span of its token
+    /// (an identifier or a string literal).
+    pub link: (String, Span),
+    /// The origin in the link's frame.
+    pub xyz: [f64; 3],
+    /// The rotation (URDF's fixed-axis roll, pitch, yaw).
+    pub rpy: [f64; 3],
+}
+
+/// `[a, b, c]` of number literals, each maybe negated.
+fn three_numbers(input: ParseStream, what: &str) -> syn::Result<[f64; 3]> {
+    let content;
+    let bracket = syn::bracketed!(content in input);
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let negative = content.peek(Token![-]);
+        if negative {
+            content.parse::<Token![-]>()?;
+        }
+        let look = content.lookahead1();
+        let (value, span) = if look.peek(syn::LitFloat) {
+            let l: syn::LitFloat = content.parse()?;
+            (l.base10_parse::<f64>()?, l.span())
+        } else if look.peek(syn::LitInt) {
+            let l: syn::LitInt = content.parse()?;
+            (l.base10_parse::<f64>()?, l.span())
+        } else {
+            return Err(look.error());
+        };
+        if !value.is_finite() {
+            return Err(syn::Error::new(span, "a number too large for `f64`"));
+        }
+        out.push(if negative { -value } else { value });
+        if content.is_empty() {
+            break;
+        }
+        content.parse::<Token![,]>()?;
+    }
+    <[f64; 3]>::try_from(out.as_slice()).map_err(|_| {
+        syn::Error::new(
+            bracket.span.join(),
+            format!("{what} is three numbers `[a, b, c]`, found {}", out.len()),
+        )
+    })
+}
+
+impl Parse for ToolFrameDecl {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let content;
+        syn::parenthesized!(content in input);
+        let name: Ident = content.parse()?;
+        content.parse::<Token![,]>()?;
+        let look = content.lookahead1();
+        let link = if look.peek(syn::LitStr) {
+            let l: syn::LitStr = content.parse()?;
+            (l.value(), l.span())
+        } else if look.peek(Ident) {
+            let l: Ident = content.parse()?;
+            (l.to_string(), l.span())
+        } else {
+            return Err(look.error());
+        };
+        content.parse::<Token![,]>()?;
+        let xyz = three_numbers(&content, "the origin `xyz`")?;
+        content.parse::<Token![,]>()?;
+        let rpy = three_numbers(&content, "the rotation `rpy`")?;
+        if content.peek(Token![,]) {
+            content.parse::<Token![,]>()?;
+        }
+        if !content.is_empty() {
+            return Err(content.error(
+                "expected `)`: a tool frame is `frame(name, link, [x, y, z], [roll, pitch, yaw])`",
+            ));
+        }
+        Ok(ToolFrameDecl {
+            name,
+            link,
+            xyz,
+            rpy,
+        })
+    }
+}
+
 /// The parsed attribute.
 #[derive(Debug, Clone, Default)]
 pub struct Attr {
@@ -228,6 +358,11 @@ pub struct Attr {
     /// `urdf = "path"` with its `lock(..)`: the declaration comes from a
     /// robot file ([`crate::urdf::apply`] fills the fields above from it).
     pub urdf: Option<crate::urdf::UrdfDecl>,
+    /// `outputs(...)`: the kinematics outputs, in order (with `urdf`, the
+    /// links' frames and the centre of mass come first).
+    pub outputs: Vec<OutputDecl>,
+    /// The span of the `outputs` keyword.
+    pub outputs_span: Option<Span>,
 }
 
 fn names(input: ParseStream) -> syn::Result<Vec<NameDecl>> {
@@ -259,6 +394,8 @@ impl Parse for Attr {
         let mut inputs_seen: Option<Span> = None;
         let mut locked: Option<(Span, Vec<Ident>)> = None;
         let mut floating: Option<Span> = None;
+        let mut tool_frames: Vec<ToolFrameDecl> = Vec::new();
+        let mut first_frame: Option<Span> = None;
         while !input.is_empty() {
             let look = input.lookahead1();
             if look.peek(Token![let]) {
@@ -374,11 +511,23 @@ impl Parse for Attr {
                     path,
                     locked: Vec::new(),
                     floating: false,
+                    tool_frames: Vec::new(),
                 };
                 set_once(&mut attr.urdf, decl, k.span, "urdf")?;
             } else if look.peek(kw::floating_base) {
                 let k: kw::floating_base = input.parse()?;
                 set_once(&mut floating, k.span, k.span, "floating_base")?;
+            } else if look.peek(kw::outputs) {
+                let k: kw::outputs = input.parse()?;
+                let content;
+                syn::parenthesized!(content in input);
+                let list = Punctuated::<OutputDecl, Token![,]>::parse_terminated(&content)?;
+                set_once(&mut attr.outputs_span, k.span, k.span, "outputs")?;
+                attr.outputs = list.into_iter().collect();
+            } else if look.peek(kw::frame) {
+                let k: kw::frame = input.parse()?;
+                first_frame.get_or_insert(k.span);
+                tool_frames.push(input.parse()?);
             } else if look.peek(kw::lock) {
                 let k: kw::lock = input.parse()?;
                 let content;
@@ -425,6 +574,16 @@ impl Parse for Attr {
                 ));
             };
             urdf.floating = true;
+        }
+        if let Some(span) = first_frame {
+            let Some(urdf) = attr.urdf.as_mut() else {
+                return Err(syn::Error::new(
+                    span,
+                    "`frame(name, link, xyz, rpy)` adds a tool frame to a link of a `urdf = \"..\"` \
+                     robot; this declaration has no `urdf` (write `outputs(name = frame(R, p))`)",
+                ));
+            };
+            urdf.tool_frames = tool_frames;
         }
         Ok(attr)
     }

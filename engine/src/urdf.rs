@@ -53,6 +53,8 @@ pub struct UrdfDecl {
     /// `floating_base`: the root link moves freely (six more coordinates
     /// first, `base_x` .. `base_roll`).
     pub floating: bool,
+    /// `frame(name, link, xyz, rpy)`: tool frames fixed to links.
+    pub tool_frames: Vec<crate::parse::ToolFrameDecl>,
 }
 
 /// Where the file is: relative paths from the manifest directory of the
@@ -124,7 +126,23 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<(PathBuf, Tree)>> {
             ));
         }
     }
-    let declaration = build(&robot, &locked, decl.floating, span).map_err(file_error)?;
+    for tool in &decl.tool_frames {
+        if !robot.links.iter().any(|l| l.name == tool.link.0) {
+            let mut known: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+            known.truncate(40);
+            return Err(syn::Error::new(
+                tool.link.1,
+                format!(
+                    "`{written}` has no link `{}` to fix the tool frame `{}` to; its links are: {}",
+                    tool.link.0,
+                    tool.name,
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    let declaration =
+        build(&robot, &locked, decl.floating, &decl.tool_frames, span).map_err(file_error)?;
     let parsed: Attr = syn::parse2(declaration.tokens).map_err(|e| {
         syn::Error::new(
             span,
@@ -138,6 +156,10 @@ pub fn apply(attr: &mut Attr) -> syn::Result<Option<(PathBuf, Tree)>> {
     attr.potential = parsed.potential;
     attr.forces = parsed.forces;
     attr.dissipation = parsed.dissipation;
+    // The robot's frames first, then the outputs the attribute declares.
+    let declared = std::mem::take(&mut attr.outputs);
+    attr.outputs = parsed.outputs;
+    attr.outputs.extend(declared);
     Ok(Some((path, declaration.tree)))
 }
 
@@ -151,7 +173,7 @@ mod tests {
     }
 
     fn err(text: &str) -> String {
-        match read_robot(text).and_then(|r| build(&r, &[], false, Span::call_site())) {
+        match read_robot(text).and_then(|r| build(&r, &[], false, &[], Span::call_site())) {
             Ok(_) => panic!("expected an error"),
             Err(e) => format!("{}: {}", e.line, e.message),
         }
@@ -242,8 +264,8 @@ mod tests {
              <dynamics damping=\"0.5\"/></joint>"
         ));
         let r = read_robot(&text).unwrap_or_else(|e| panic!("{}", e.message));
-        let d =
-            build(&r, &[], false, Span::call_site()).unwrap_or_else(|e| panic!("{}", e.message));
+        let d = build(&r, &[], false, &[], Span::call_site())
+            .unwrap_or_else(|e| panic!("{}", e.message));
         let s = d.tokens.to_string();
         assert!(
             s.starts_with("coordinates (shoulder , elbow) , inputs (tau_shoulder , tau_elbow)"),

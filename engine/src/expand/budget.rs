@@ -86,6 +86,16 @@ impl Derived {
             }
             e = e.saturating_add(rows.saturating_mul(n.saturating_add(5)));
         }
+        // Each output's methods (a frame's read its pose too) and its
+        // entries in EQUATIONS.
+        for o in &self.outputs {
+            e = e.saturating_add(reach(&o.value).saturating_mul(5));
+            if let Some(r) = &o.rates {
+                for roots in [&r.velocity, &r.jacobian, &r.bias] {
+                    e = e.saturating_add(reach(roots));
+                }
+            }
+        }
         e.saturating_add(self.mass_entries())
             .saturating_add(entry_floor(n))
     }

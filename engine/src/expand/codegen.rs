@@ -239,6 +239,7 @@ impl Derived {
             },
         );
         let constrained_impl = self.constrained_impl(&sigs);
+        let (output_methods, outputs_impl) = self.output_items(&sigs);
         let Signatures { nl, kl, .. } = &sigs;
         quote! {
             impl #name {
@@ -248,9 +249,11 @@ impl Derived {
                 pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
                 #(#methods)*
                 #prepared_inherent
+                #output_methods
             }
             #trait_impl
             #constrained_impl
+            #outputs_impl
         }
     }
 
@@ -655,7 +658,7 @@ fn composed(method: &Method, doc: &str, sigs: &Signatures, body: TokenStream) ->
 }
 
 /// Locals for the velocities: `{coordinate}_dot`, made unique.
-fn velocity_names(m: &Model) -> Vec<Ident> {
+pub(super) fn velocity_names(m: &Model) -> Vec<Ident> {
     let mut taken: HashSet<String> = m
         .params
         .iter()

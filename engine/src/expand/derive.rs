@@ -84,6 +84,8 @@ pub struct Derived {
     pub forcing_route: ForcingRoute,
     /// φ, J, c and γ of the declared constraints, when there are any.
     pub constraints: Option<ConstraintEquations>,
+    /// The kinematics outputs, in declaration order.
+    pub outputs: Vec<super::outputs::Output>,
 }
 
 impl Derived {
@@ -252,6 +254,8 @@ impl Derived {
             .chain(constraint_decl.holonomic.iter().copied())
             .chain(constraint_decl.velocity.iter().copied())
             .any(|x| low.g.kinds(x).has(crate::expr::Kinds::VAR));
+        let outputs =
+            super::outputs::lower_outputs(&mut low, &attr.outputs, model.coords.len(), &mut errors);
         let bodies = low.take_bodies();
         if escaped {
             errors.push(syn::Error::new(
@@ -406,6 +410,7 @@ impl Derived {
             urdf_items: urdf_tree.as_ref().map(crate::urdf::limit_items),
             constraints,
             forcing_route,
+            outputs,
         };
         let size = derived.emitted_estimate();
         if size > emit_budget {

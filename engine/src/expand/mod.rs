@@ -29,6 +29,7 @@ mod merge;
 mod messages;
 mod methods;
 mod model;
+mod outputs;
 mod prepared;
 mod signature;
 mod text;
@@ -41,6 +42,7 @@ pub use derive::{
     Derived, ForcingRoute, MAX_WRITTEN_SOLVE_OPS, WRITTEN_SOLVE_OPS_PER_ENTRY, written_solve_bound,
 };
 pub use model::{Elem, MAX_INDEXED, Model};
+pub use outputs::{Output, OutputShape, Rates};
 
 /// Expands `#[lagrangian(attr)] item`: the entry point of the proc-macro.
 /// Never panics on any input; errors become `compile_error!`s.

@@ -23,6 +23,9 @@ enum Label {
     Holonomic(usize),
     /// A velocity constraint ψᵢ = Aᵢ q̇ + bᵢ = 0 (row i of the stack).
     Velocity(usize),
+    /// Entry `entry` of output `output`'s value (see
+    /// `Output::entry_label`), written by [`Derived::label_text`].
+    Output(usize, usize),
 }
 
 impl Label {
@@ -47,6 +50,7 @@ impl Label {
             (Label::Velocity(i), Style::Text) => format!("psi[{i}]"),
             (Label::Holonomic(i), Style::Latex) => format!("\\phi_{{{}}}", i + 1),
             (Label::Velocity(i), Style::Latex) => format!("\\psi_{{{}}}", i + 1),
+            (Label::Output(..), _) => unreachable!("an output's label is `Derived::label_text`'s"),
         }
     }
 }
@@ -83,6 +87,42 @@ impl OwnedNames {
 }
 
 impl Derived {
+    /// A line's left-hand side: [`Label::write`], or an output's entry
+    /// (`tip[0]`; in LaTeX `\mathrm{tip}_{1}`, `\mathrm{tool}.R_{12}`).
+    fn label_text(&self, label: Label, style: Style) -> String {
+        let n = self.equations.forcing.len();
+        match label {
+            Label::Output(o, e) => {
+                let text = self.outputs[o].entry_label(e);
+                match style {
+                    Style::Text => text,
+                    Style::Latex => {
+                        let (head, index) = text.split_once('[').unwrap_or((&text, ""));
+                        let (base, member) = head.split_once('.').unwrap_or((head, ""));
+                        let base = format!("\\mathrm{{{}}}", base.replace('_', "\\_"));
+                        let member = if member.is_empty() {
+                            String::new()
+                        } else {
+                            format!(".{member}")
+                        };
+                        let index: Vec<usize> = index
+                            .split(['[', ']'])
+                            .filter_map(|x| x.parse::<usize>().ok())
+                            .map(|x| x + 1)
+                            .collect();
+                        match index.as_slice() {
+                            [] => format!("{base}{member}"),
+                            [i] => format!("{base}{member}_{{{i}}}"),
+                            [i, j] => format!("{base}{member}_{{{i},{j}}}"),
+                            _ => format!("{base}{member}"),
+                        }
+                    }
+                }
+            }
+            other => other.write(style, n),
+        }
+    }
+
     fn owned_names(&self) -> OwnedNames {
         OwnedNames {
             params: Model::strings(&self.model.params),
@@ -120,6 +160,15 @@ impl Derived {
                     (Label::Velocity(i), w)
                 });
             }
+        }
+        for (o, output) in self.outputs.iter().enumerate() {
+            lines.extend(
+                output
+                    .value
+                    .iter()
+                    .enumerate()
+                    .map(|(e, &id)| (Label::Output(o, e), id)),
+            );
         }
         lines
     }
@@ -200,11 +249,10 @@ impl Derived {
         let names = owned.names();
         let shared = self.shared_names();
         let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
-        let n = self.equations.forcing.len();
         self.labelled()
             .into_iter()
             .filter(|(l, _)| matches!(l, Label::Holonomic(_) | Label::Velocity(_)))
-            .map(|(l, id)| format!("{} = {}", l.write(Style::Text, n), sheet.entry(id)))
+            .map(|(l, id)| format!("{} = {}", self.label_text(l, Style::Text), sheet.entry(id)))
             .collect()
     }
 
@@ -229,7 +277,7 @@ impl Derived {
             }
             lines.push(match label {
                 Label::MassRest => label.write(style, n),
-                _ => format!("{}{eq}{}", label.write(style, n), sheet.line(id)),
+                _ => format!("{}{eq}{}", self.label_text(label, style), sheet.line(id)),
             });
         }
         match style {
@@ -250,11 +298,10 @@ impl Derived {
         let names = owned.names();
         let shared = self.shared_names();
         let sheet = Sheet::new(&self.graph, &names, &shared, Style::Text);
-        let n = self.equations.forcing.len();
         let chosen: Vec<(Label, String, Id)> = self
             .labelled()
             .into_iter()
-            .map(|(label, id)| (label, label.write(Style::Text, n), id))
+            .map(|(label, id)| (label, self.label_text(label, Style::Text), id))
             .filter(|(label, lhs, _)| {
                 prefixes
                     .iter()

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use proc_macro2::{Delimiter, Group, Ident, Literal, Punct, Spacing, Span, TokenStream, TokenTree};
 use quote::{format_ident, quote_spanned};
 
-use super::geometry::{I3, Inertial, M3, NO_MASS, Pose, V3, mul_v, snap};
+use super::geometry::{I3, Inertial, M3, NO_MASS, Pose, V3, mul_v, rpy, snap};
 use super::read::{FileError, Joint, Kind, Robot, at};
 
 /// An identifier from a URDF name, in Rust's snake case so the generated
@@ -136,6 +136,7 @@ pub(super) fn build(
     robot: &Robot,
     locked: &[(String, Span)],
     floating: bool,
+    tools: &[crate::parse::ToolFrameDecl],
     span: Span,
 ) -> Result<Declaration, FileError> {
     let link_index: HashMap<&str, usize> = {
@@ -282,8 +283,12 @@ pub(super) fn build(
     }
     let mut stack: Vec<(usize, Option<usize>, Pose)> = vec![(root, root_body, Pose::IDENTITY)];
     let mut base_inertial = NO_MASS;
+    // Each link's body and its pose in that body's frame (the base's: in
+    // the world), for the links' frame outputs.
+    let mut link_frames: Vec<Option<(Option<usize>, Pose)>> = vec![None; robot.links.len()];
     while let Some((link, body, pose)) = stack.pop() {
         seen[link] = true;
+        link_frames[link] = Some((body, pose));
         if let Some(inertial) = &robot.links[link].inertial {
             let moved = inertial.moved(&pose);
             match body {
@@ -488,6 +493,7 @@ pub(super) fn build(
             "no moving link has a mass: the kinetic energy is zero",
         ));
     }
+    let outputs = frame_outputs(robot, &bodies, &link_frames, tools, span);
     let names: Vec<&Ident> = coords.iter().map(|(c, _)| c).collect();
     let taus: Vec<Ident> = names
         .iter()
@@ -508,6 +514,7 @@ pub(super) fn build(
         kinetic = #(#kinetic)+*,
         potential = #(#potential)+*,
         forces = [#(#taus),*],
+        #outputs
     );
     if !damping.is_empty() {
         tokens.extend(quote_spanned!(span=> dissipation = #(#damping)+*,));
@@ -530,6 +537,82 @@ pub(super) fn build(
         limits: coords.iter().map(|(_, j)| j.limits).collect(),
     };
     Ok(Declaration { tokens, tree })
+}
+
+/// `outputs(...)` of a robot: every link's frame `link_<name>` (its name in
+/// snake case, as the coordinates'), in file order; the centre of mass of
+/// the moving bodies `com` (Pinocchio's `centerOfMass`, which leaves out
+/// the fixed base); and the tool frames, each `frame(name, link, xyz, rpy)`
+/// placed as a URDF `<origin>` in its link's frame.
+fn frame_outputs(
+    robot: &Robot,
+    bodies: &[Body],
+    link_frames: &[Option<(Option<usize>, Pose)>],
+    tools: &[crate::parse::ToolFrameDecl],
+    span: Span,
+) -> TokenStream {
+    // A frame at `pose` in body `body`'s frame (in the world for `None`).
+    let frame = |body: Option<usize>, pose: &Pose| -> TokenStream {
+        let r_local = (pose.r != I3).then(|| mat_tokens(&pose.r, span));
+        let p_local = (pose.p != [0.0; 3]).then(|| vec_tokens(&pose.p, span));
+        let (rot, pos) = match body {
+            None => (
+                r_local.unwrap_or_else(|| quote_spanned!(span=> identity())),
+                p_local.unwrap_or_else(|| vec_tokens(&[0.0; 3], span)),
+            ),
+            Some(b) => {
+                let r = format_ident!("r_{}", bodies[b].stem, span = span);
+                let p = format_ident!("p_{}", bodies[b].stem, span = span);
+                (
+                    match r_local {
+                        Some(rl) => quote_spanned!(span=> #r * #rl),
+                        None => quote_spanned!(span=> #r),
+                    },
+                    match p_local {
+                        Some(pl) => quote_spanned!(span=> #p + #r * #pl),
+                        None => quote_spanned!(span=> #p),
+                    },
+                )
+            }
+        };
+        quote_spanned!(span=> frame(#rot, #pos))
+    };
+    let mut items: Vec<TokenStream> = Vec::new();
+    for (l, link) in robot.links.iter().enumerate() {
+        let Some((body, pose)) = &link_frames[l] else {
+            continue;
+        };
+        let name = format_ident!("link_{}", ident_text(&link.name), span = span);
+        let f = frame(*body, pose);
+        items.push(quote_spanned!(span=> #name = #f));
+    }
+    let moving: Vec<&Body> = bodies.iter().filter(|b| b.inertial.mass > 0.0).collect();
+    let total: f64 = moving.iter().map(|b| b.inertial.mass).sum();
+    if total > 0.0 {
+        let terms = moving.iter().map(|b| {
+            let c = format_ident!("c_{}", b.stem, span = span);
+            let m = num(b.inertial.mass / total, span);
+            quote_spanned!(span=> #m * #c)
+        });
+        items.push(quote_spanned!(span=> com = #(#terms)+*));
+    }
+    for tool in tools {
+        // `urdf::apply` refused a link the file lacks.
+        let Some(l) = robot.links.iter().position(|l| l.name == tool.link.0) else {
+            continue;
+        };
+        let Some((body, pose)) = &link_frames[l] else {
+            continue;
+        };
+        let placed = pose.then(&Pose {
+            r: rpy(&tool.rpy).map(|row| row.map(snap)),
+            p: tool.xyz,
+        });
+        let f = frame(*body, &placed);
+        let name = &tool.name;
+        items.push(quote_spanned!(span=> #name = #f));
+    }
+    quote_spanned!(span=> outputs(#(#items),*),)
 }
 
 /// `impl` items of a URDF robot: its joints' limits as constants.
