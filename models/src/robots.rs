@@ -6,7 +6,14 @@
 use lagrangian::lagrangian;
 
 /// Universal Robots' UR5: six revolute joints, torques `tau_<joint>`.
-#[lagrangian(urdf = "robots/ur5_robot.urdf")]
+/// Outputs: every link's frame `link_<name>`, the centre of mass `com`, and
+/// a tool frame `tool` fixed to `wrist_3_link` (15 cm out along its z axis,
+/// slightly offset and turned, so that the checks against Pinocchio see
+/// every term).
+#[lagrangian(
+    urdf = "robots/ur5_robot.urdf",
+    frame(tool, wrist_3_link, [0.01, -0.02, 0.15], [0.1, -0.2, 0.3])
+)]
 #[derive(Debug, Clone, Copy)]
 pub struct Ur5 {
     /// Gravity, m/s².
@@ -15,8 +22,14 @@ pub struct Ur5 {
 
 /// Franka Emika's Panda arm: seven revolute joints; the gripper's two
 /// finger joints (one a `mimic` of the other) are locked shut and merged
-/// into the hand.
-#[lagrangian(urdf = "robots/panda.urdf", lock(panda_finger_joint1))]
+/// into the hand. Outputs: the links' frames, `com`, and the tool frame
+/// `tool` between the fingertips (Franka's flange-to-TCP offset: 10.34 cm
+/// along the hand's z, turned −45° about it).
+#[lagrangian(
+    urdf = "robots/panda.urdf",
+    lock(panda_finger_joint1),
+    frame(tool, panda_hand, [0.0, 0.0, 0.1034], [0.0, 0.0, -0.785398163397448])
+)]
 #[derive(Debug, Clone, Copy)]
 pub struct PandaArm {
     /// Gravity, m/s².
@@ -37,8 +50,13 @@ pub struct Ur5Floating {
 
 /// The Solo12 quadruped of `example-robot-data` with its base held fixed:
 /// a tree of four three-joint legs (`fl_haa`, `fl_hfe`, `fl_kfe`, … from the
-/// file's `FL_HAA`, … in snake case).
-#[lagrangian(urdf = "robots/solo12.urdf")]
+/// file's `FL_HAA`, … in snake case). Outputs: the links' frames, `com`,
+/// and `tool`, the front-left foot's contact point (1.6 cm below
+/// `FL_FOOT`'s origin).
+#[lagrangian(
+    urdf = "robots/solo12.urdf",
+    frame(tool, "FL_FOOT", [0.0, 0.0, -0.016], [0.0, 0.0, 0.0])
+)]
 #[derive(Debug, Clone, Copy)]
 pub struct Solo12 {
     /// Gravity, m/s².

@@ -11,6 +11,11 @@ use lagrangian::lagrangian;
 /// use lagrangian_models::brick_rod::BrickRods;
 /// println!("{}", BrickRods::EQUATIONS);
 /// assert_eq!(BrickRods::COORDINATES, ["x", "theta1", "theta2"]);
+/// // The rods' free ends, through the generic `Outputs` table too.
+/// use lagrangian::runtime::kinematics::Outputs;
+/// let tip = BrickRods::default().tip1(0.0, &[0.1, 0.0, 0.0].into());
+/// assert_eq!(tip[0], 0.1);
+/// assert_eq!(BrickRods::output_index("tip2"), Ok(1));
 /// ```
 #[lagrangian(
     coordinates(x, theta1, theta2),
@@ -29,6 +34,12 @@ use lagrangian::lagrangian;
         + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
     // Symbolic ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q, for linearization.
     jacobians,
+    // The rods' free ends, a length l from the pivot on the brick, as
+    // kinematics outputs (`tip1(t, q)`, `tip1_velocity`, `tip1_jacobian`, …).
+    outputs(
+        tip1 = [x + l * theta1.sin(), -l * theta1.cos(), w / 4.0 * l],
+        tip2 = [x + l * theta2.sin(), -l * theta2.cos(), -w / 4.0 * l],
+    ),
 )]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BrickRods {
