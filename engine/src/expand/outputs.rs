@@ -840,7 +840,6 @@ impl Derived {
                 }
             }
         };
-        let _ = na;
         quote! {
             #[automatically_derived]
             impl #kin::Outputs<#nl> for #name {
