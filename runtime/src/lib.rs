@@ -6,6 +6,7 @@
 pub mod check;
 pub mod constraint;
 pub mod csv;
+pub mod ik;
 pub mod input;
 pub mod integrate;
 pub mod linearize;
@@ -15,6 +16,7 @@ pub mod plot;
 mod sample;
 pub mod sink;
 mod system;
+pub mod task_space;
 #[doc(hidden)]
 pub mod test_systems;
 pub mod trajectory;
