@@ -9,6 +9,7 @@ pub mod csv;
 pub mod ik;
 pub mod input;
 pub mod integrate;
+pub mod kinematics;
 pub mod linearize;
 pub mod lqr;
 pub mod modal;
