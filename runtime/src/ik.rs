@@ -20,6 +20,11 @@
 //! refused when the target is made, and kinematics that are not finite at
 //! the start are an error.
 //!
+//! [`Ik::solve`] takes any residual closure; [`Ik::solve_frame`] and
+//! [`Ik::solve_position`] solve for an output of a generated system by its
+//! name (through [`Outputs`]: a URDF robot's `link_<name>` frames, a tool
+//! frame, any declared point).
+//!
 //! ```
 //! use lagrangian_runtime::ik::{Ik, PositionTarget};
 //! use nalgebra::{Matrix2, Vector2};
@@ -52,6 +57,8 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+use crate::kinematics::{OutputError, Outputs, ReferenceFrame, Shape};
+
 /// Why a target was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TargetError {
@@ -76,6 +83,10 @@ pub enum TargetError {
 /// Why inverse kinematics gave no configuration.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError<const N: usize, const R: usize> {
+    /// The output to solve for could not be evaluated (unknown, of the
+    /// wrong shape, depending on q̇).
+    #[error(transparent)]
+    Output(#[from] OutputError),
     /// The settings or the limits are not usable.
     #[error("invalid inverse-kinematics settings: {0}")]
     Invalid(String),
@@ -408,6 +419,136 @@ impl<const N: usize> Ik<N> {
     }
 }
 
+impl<const N: usize> Ik<N> {
+    /// Solves for the frame output named `frame` of `system` (a URDF link
+    /// `link_<name>`, a tool frame, any `frame(R, p)`) to reach `target` at
+    /// time `t`, from `q0`: the residual [p* − p; log(R* Rᵀ)] with the
+    /// frame's Jacobian in world-aligned axes at its origin.
+    pub fn solve_frame<S: Outputs<N> + ?Sized>(
+        &self,
+        system: &S,
+        frame: &str,
+        target: &FrameTarget,
+        t: f64,
+        q0: SVector<f64, N>,
+    ) -> Result<IkSolution<N, 6>, IkError<N, 6>> {
+        let index = frame_index(system, frame)?;
+        self.solve(q0, |q| {
+            let world = ReferenceFrame::LocalWorldAligned;
+            match (
+                system.frame_pose(index, t, q),
+                system.frame_jacobian(index, t, q, world),
+            ) {
+                (Ok(pose), Ok(j)) => target.residual(&pose.rotation, &pose.position, &j),
+                // Not finite there: a rejected trial, or NonFinite at the start.
+                _ => not_finite(),
+            }
+        })
+    }
+
+    /// Solves for the output named `output` of `system` to reach the
+    /// position `target` at time `t`, from `q0`: a vector output of R
+    /// entries (a point), or for R = 3 the origin of a frame output.
+    pub fn solve_position<S: Outputs<N> + ?Sized, const R: usize>(
+        &self,
+        system: &S,
+        output: &str,
+        target: &PositionTarget<R>,
+        t: f64,
+        q0: SVector<f64, N>,
+    ) -> Result<IkSolution<N, R>, IkError<N, R>> {
+        let index = S::output_index(output)?;
+        let spec = S::output_spec(index)?;
+        let frame = match spec.shape {
+            Shape::Vector(n) if n == R => false,
+            Shape::Frame if R == 3 => true,
+            shape => {
+                return Err(IkError::Invalid(format!(
+                    "output `{output}` is a {shape:?}: a position of {R} entries needs a vector of \
+                     {R} entries{}",
+                    if R == 3 { " or a frame" } else { "" }
+                )));
+            }
+        };
+        if spec.depends_on_velocity {
+            return Err(OutputError::DependsOnVelocity {
+                name: spec.name,
+                quantity: "Jacobian",
+            }
+            .into());
+        }
+        self.solve(q0, |q| {
+            let zero = SVector::<f64, N>::zeros();
+            let (mut p, mut j) = (SVector::<f64, R>::zeros(), SMatrix::<f64, R, N>::zeros());
+            let ok = if frame {
+                let world = ReferenceFrame::LocalWorldAligned;
+                match (
+                    system.frame_pose(index, t, q),
+                    system.frame_jacobian(index, t, q, world),
+                ) {
+                    (Ok(pose), Ok(jf)) => {
+                        p.copy_from_slice(&pose.position.as_slice()[..R]);
+                        j.copy_from(&jf.fixed_rows::<R>(0));
+                        true
+                    }
+                    _ => false,
+                }
+            } else {
+                system
+                    .output_into(
+                        index,
+                        crate::kinematics::Quantity::Value,
+                        t,
+                        q,
+                        &zero,
+                        p.as_mut_slice(),
+                    )
+                    .and_then(|()| {
+                        system.output_into(
+                            index,
+                            crate::kinematics::Quantity::Jacobian,
+                            t,
+                            q,
+                            &zero,
+                            j.as_mut_slice(),
+                        )
+                    })
+                    .is_ok()
+            };
+            if ok {
+                target.residual(&p, &j)
+            } else {
+                not_finite()
+            }
+        })
+    }
+}
+
+/// The index of the frame output `frame`, or why it is none.
+fn frame_index<const N: usize, S: Outputs<N> + ?Sized>(
+    _system: &S,
+    frame: &str,
+) -> Result<usize, OutputError> {
+    let index = S::output_index(frame)?;
+    let spec = S::output_spec(index)?;
+    if spec.shape == Shape::Frame {
+        Ok(index)
+    } else {
+        Err(OutputError::NotAFrame {
+            name: spec.name,
+            shape: spec.shape,
+        })
+    }
+}
+
+/// A residual that [`Ik::solve`] rejects as a trial (and refuses at the start).
+fn not_finite<const N: usize, const R: usize>() -> Residual<N, R> {
+    Residual {
+        error: SVector::repeat(f64::NAN),
+        jacobian: SMatrix::repeat(f64::NAN),
+    }
+}
+
 /// The damped least-squares step for `r` with damping λ, by Cholesky; `None`
 /// when the damped normal matrix is not numerically positive definite.
 fn damped_step<const N: usize, const R: usize>(
@@ -433,6 +574,7 @@ fn finite_slice(values: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kinematics::Outputs;
     use crate::task_space::planar_arm::Arm;
     use nalgebra::{Rotation3, SMatrix, Vector2, Vector3};
 
@@ -569,6 +711,63 @@ mod tests {
             err.to_string().contains("target not reached: residual 6"),
             "{err}"
         );
+    }
+
+    /// Through the arm's hand-written outputs: a frame target (6 rows for 3
+    /// joints, the R > N form of the step) and the positions of a vector
+    /// output and of a frame's origin, each reached to 1e-10; outputs of
+    /// the wrong shape or depending on q̇ are refused.
+    #[test]
+    fn frame_and_position_outputs_are_solved_by_name() {
+        let arm = arm3();
+        let truth = Vector3::new(0.4, 1.1, -0.7);
+        let mut truth_frame = [0.0; 12];
+        arm.write_output(
+            0,
+            crate::kinematics::Quantity::Value,
+            0.0,
+            &truth,
+            &Vector3::zeros(),
+            &mut truth_frame,
+        );
+        let pose = crate::kinematics::Pose::from_flat(&truth_frame);
+        let target = FrameTarget::new(pose.rotation, pose.position).unwrap();
+        let q0 = Vector3::new(0.0, 0.5, 0.5);
+        let s = Ik::new()
+            .solve_frame(&arm, "tool", &target, 0.0, q0)
+            .unwrap();
+        let (dp, dr) = target.errors(
+            &Rotation3::from_axis_angle(&Vector3::z_axis(), s.q.sum()).into_inner(),
+            &Vector3::new(arm.tip(&s.q).x, arm.tip(&s.q).y, 0.0),
+        );
+        assert!(dp <= 1e-10 && dr <= 1e-10, "{dp} {dr}");
+        assert!((s.q - truth).amax() < 1e-8, "{} vs {truth}", s.q);
+
+        let elbow = PositionTarget::new(arm.point(0, &truth)).unwrap();
+        let s = Ik::new()
+            .solve_position(&arm, "elbow", &elbow, 0.0, q0)
+            .unwrap();
+        assert!((arm.point(0, &s.q) - elbow.position()).norm() <= 1e-10);
+
+        let origin = PositionTarget::new(pose.position).unwrap();
+        let s = Ik::new()
+            .solve_position(&arm, "tool", &origin, 0.0, q0)
+            .unwrap();
+        assert!((arm.tip(&s.q) - arm.tip(&truth)).norm() <= 1e-10);
+
+        assert!(matches!(
+            Ik::new().solve_frame(&arm, "elbow", &target, 0.0, q0),
+            Err(IkError::Output(OutputError::NotAFrame { .. }))
+        ));
+        let scalar = PositionTarget::new(SVector::<f64, 1>::from([1.0])).unwrap();
+        assert!(matches!(
+            Ik::new().solve_position(&arm, "speed", &scalar, 0.0, q0),
+            Err(IkError::Invalid(_))
+        ));
+        assert!(matches!(
+            Ik::new().solve_position(&arm, "wrist", &elbow, 0.0, q0),
+            Err(IkError::Output(OutputError::UnknownName { .. }))
+        ));
     }
 
     #[test]

@@ -17,7 +17,9 @@
 //! is singular (an arm stretched straight, a wrist at gimbal lock).
 //!
 //! [`TaskSpacePd`] is a task-space PD controller with gravity compensation,
-//! an [`Input`] for a system whose inputs are its generalized forces.
+//! an [`Input`] for a system whose inputs are its generalized forces, on any
+//! [`Task`]: a closure, or [`FrameTask`], a frame output of a generated
+//! system (through [`Outputs`]) following a reference pose.
 //!
 //! ```
 //! use lagrangian_runtime::task_space::task_space;
@@ -41,6 +43,7 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::System;
 use crate::input::Input;
+use crate::kinematics::{OutputError, Outputs, Pose, ReferenceFrame, Shape};
 
 /// The smallest relative pivot of J M⁻¹ Jᵀ accepted as a task of full rank,
 /// the rule of [`crate::constraint::RANK_TOLERANCE`]: the pivot over its
@@ -88,6 +91,10 @@ pub enum TaskSpaceError {
         /// The entry found.
         value: f64,
     },
+    /// A task's output could not be evaluated (unknown, not a frame, not
+    /// finite).
+    #[error(transparent)]
+    Output(#[from] OutputError),
     /// A gain is NaN, infinite or negative.
     #[error("the {name} gain {index} must be finite and non-negative, got {value}")]
     InvalidGain {
@@ -228,19 +235,129 @@ pub struct TaskState<const N: usize, const R: usize> {
     pub acceleration: SVector<f64, R>,
 }
 
-/// A task for [`TaskSpacePd`]: its [`TaskState`] at (t, q, q̇). Closures
-/// `Fn(f64, &q, &q̇) -> TaskState` are tasks.
+/// A task for [`TaskSpacePd`]: its [`TaskState`] at (t, q, q̇), or why there
+/// is none. Closures `Fn(f64, &q, &q̇) -> Result<TaskState, TaskSpaceError>`
+/// are tasks; [`FrameTask`] tracks a frame output of a generated system.
 pub trait Task<const N: usize, const R: usize> {
     /// The task's Jacobian, bias and errors at (t, q, q̇).
-    fn state(&self, t: f64, q: &SVector<f64, N>, v: &SVector<f64, N>) -> TaskState<N, R>;
+    fn state(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+    ) -> Result<TaskState<N, R>, TaskSpaceError>;
 }
 
 impl<F, const N: usize, const R: usize> Task<N, R> for F
 where
-    F: Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> TaskState<N, R>,
+    F: Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> Result<TaskState<N, R>, TaskSpaceError>,
 {
-    fn state(&self, t: f64, q: &SVector<f64, N>, v: &SVector<f64, N>) -> TaskState<N, R> {
+    fn state(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+    ) -> Result<TaskState<N, R>, TaskSpaceError> {
         self(t, q, v)
+    }
+}
+
+/// Where a frame should be at one time: its pose, and its spatial velocity
+/// and acceleration in world-aligned axes at its origin (linear part first:
+/// ṗ and ω, then p̈ and ω̇).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameReference {
+    /// The pose.
+    pub pose: Pose,
+    /// (ṗ, ω).
+    pub velocity: SVector<f64, 6>,
+    /// (p̈, ω̇).
+    pub acceleration: SVector<f64, 6>,
+}
+
+/// A [`Task`] of six rows: a frame output of a generated system (an
+/// [`Outputs`] implementation; a URDF link `link_<name>`, a tool frame, any
+/// `frame(R, p)`) following a reference `Fn(t) -> FrameReference`. Rows 0–2
+/// are the position of the frame's origin, 3–5 its orientation, in
+/// world-aligned axes at the origin (Pinocchio's LOCAL_WORLD_ALIGNED): J the
+/// frame's geometric Jacobian there, b its classical acceleration at q̈ = 0,
+/// e = [p_d − p; log(R_d Rᵀ)] ([`crate::ik::rotation_error`]), ė = [ṗ_d − ṗ;
+/// ω_d − ω].
+pub struct FrameTask<'a, S: ?Sized, F> {
+    system: &'a S,
+    index: usize,
+    reference: F,
+}
+
+impl<S: ?Sized, F> std::fmt::Debug for FrameTask<'_, S, F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FrameTask")
+            .field("index", &self.index)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a, S: ?Sized, F> FrameTask<'a, S, F> {
+    /// The task of the frame output named `frame` of `system`; an error when
+    /// there is no such output or it is not a frame.
+    pub fn new<const N: usize>(
+        system: &'a S,
+        frame: &str,
+        reference: F,
+    ) -> Result<Self, OutputError>
+    where
+        S: Outputs<N>,
+        F: Fn(f64) -> FrameReference,
+    {
+        let index = S::output_index(frame)?;
+        let spec = S::output_spec(index)?;
+        if spec.shape != Shape::Frame {
+            return Err(OutputError::NotAFrame {
+                name: spec.name,
+                shape: spec.shape,
+            });
+        }
+        Ok(FrameTask {
+            system,
+            index,
+            reference,
+        })
+    }
+
+    /// The frame's index in the system's `OUTPUTS`.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+}
+
+impl<S, F, const N: usize> Task<N, 6> for FrameTask<'_, S, F>
+where
+    S: Outputs<N> + ?Sized,
+    F: Fn(f64) -> FrameReference,
+{
+    fn state(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+    ) -> Result<TaskState<N, 6>, TaskSpaceError> {
+        let world = ReferenceFrame::LocalWorldAligned;
+        let pose = self.system.frame_pose(self.index, t, q)?;
+        let jacobian = self.system.frame_jacobian(self.index, t, q, world)?;
+        let velocity = self.system.frame_velocity(self.index, t, q, v, world)?;
+        let bias = self
+            .system
+            .frame_bias_acceleration(self.index, t, q, v, world)?;
+        let r = (self.reference)(t);
+        let dp = r.pose.position - pose.position;
+        let dr = crate::ik::rotation_error(&r.pose.rotation, &pose.rotation);
+        Ok(TaskState {
+            jacobian,
+            bias,
+            error: SVector::<f64, 6>::from([dp[0], dp[1], dp[2], dr[0], dr[1], dr[2]]),
+            velocity_error: r.velocity - velocity,
+            acceleration: r.acceleration,
+        })
     }
 }
 
@@ -362,7 +479,7 @@ where
         let (m, f0) = self
             .system
             .mass_matrix_and_forcing(t, q, v, &SVector::zeros());
-        let s = self.task.state(t, q, v);
+        let s = self.task.state(t, q, v)?;
         let ts = task_space(&m, &s.jacobian)?;
         let a = s.acceleration
             + self.kd.component_mul(&s.velocity_error)
@@ -440,6 +557,7 @@ pub(crate) mod planar_arm {
     use nalgebra::{SMatrix, SVector, Vector2};
 
     use crate::System;
+    use crate::kinematics::{OutputSpec, Outputs, Pose, Quantity, Shape};
 
     pub struct Arm<const N: usize> {
         pub l: [f64; N],
@@ -503,6 +621,82 @@ pub(crate) mod planar_arm {
 
         pub fn tip_bias(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Vector2<f64> {
             self.point_bias(N - 1, q, v)
+        }
+    }
+
+    /// Outputs of the arm, written by hand: `tool`, the frame at the tip
+    /// turned by the absolute angle of the last link about z; `elbow`, the
+    /// end of the first link; `speed`, the tip's speed (depends on q̇).
+    impl<const N: usize> Outputs<N> for Arm<N> {
+        const OUTPUTS: &'static [OutputSpec] = &[
+            OutputSpec {
+                name: "tool",
+                shape: Shape::Frame,
+                depends_on_velocity: false,
+            },
+            OutputSpec {
+                name: "elbow",
+                shape: Shape::Vector(2),
+                depends_on_velocity: false,
+            },
+            OutputSpec {
+                name: "speed",
+                shape: Shape::Scalar,
+                depends_on_velocity: true,
+            },
+        ];
+
+        fn write_output(
+            &self,
+            index: usize,
+            quantity: Quantity,
+            _t: f64,
+            q: &SVector<f64, N>,
+            v: &SVector<f64, N>,
+            out: &mut [f64],
+        ) {
+            let frame_jacobian = |q: &SVector<f64, N>| {
+                let j = self.tip_jacobian(q);
+                let mut jf = SMatrix::<f64, 6, N>::zeros();
+                for c in 0..N {
+                    jf[(0, c)] = j[(0, c)];
+                    jf[(1, c)] = j[(1, c)];
+                    jf[(5, c)] = 1.0;
+                }
+                jf
+            };
+            match (index, quantity) {
+                (0, Quantity::Value) => {
+                    let p = self.tip(q);
+                    let pose = Pose {
+                        rotation: *nalgebra::Rotation3::from_axis_angle(
+                            &nalgebra::Vector3::z_axis(),
+                            q.sum(),
+                        )
+                        .matrix(),
+                        position: nalgebra::Vector3::new(p.x, p.y, 0.0),
+                    };
+                    out.copy_from_slice(&pose.to_flat());
+                }
+                (0, Quantity::Jacobian) => out.copy_from_slice(frame_jacobian(q).as_slice()),
+                (0, Quantity::Velocity) => out.copy_from_slice((frame_jacobian(q) * v).as_slice()),
+                (0, Quantity::BiasAcceleration) => {
+                    let b = self.tip_bias(q, v);
+                    out.copy_from_slice(&[b.x, b.y, 0.0, 0.0, 0.0, 0.0]);
+                }
+                (1, Quantity::Value) => out.copy_from_slice(self.point(0, q).as_slice()),
+                (1, Quantity::Jacobian) => {
+                    out.copy_from_slice(self.point_jacobian(0, q).as_slice())
+                }
+                (1, Quantity::Velocity) => {
+                    out.copy_from_slice((self.point_jacobian(0, q) * v).as_slice())
+                }
+                (1, Quantity::BiasAcceleration) => {
+                    out.copy_from_slice(self.point_bias(0, q, v).as_slice())
+                }
+                (2, Quantity::Value) => out[0] = (self.tip_jacobian(q) * v).norm(),
+                _ => out.fill(f64::NAN),
+            }
         }
     }
 
@@ -704,13 +898,13 @@ mod tests {
         let task = |t: f64, q: &Vector3<f64>, v: &Vector3<f64>| {
             let (x, xd, xdd) = reference(t);
             let j = arm.tip_jacobian(q);
-            TaskState {
+            Ok(TaskState {
                 jacobian: j,
                 bias: arm.tip_bias(q, v),
                 error: x - arm.tip(q),
                 velocity_error: xd - j * v,
                 acceleration: xdd,
-            }
+            })
         };
         let pd = TaskSpacePd::new(
             &arm,
@@ -757,13 +951,13 @@ mod tests {
         let target = Vector2::new(0.5, 0.5);
         let task = |_t: f64, q: &Vector2<f64>, v: &Vector2<f64>| {
             let j = arm.tip_jacobian(q);
-            TaskState {
+            Ok(TaskState {
                 jacobian: j,
                 bias: arm.tip_bias(q, v),
                 error: target - arm.tip(q),
                 velocity_error: -(j * v),
                 acceleration: Vector2::zeros(),
-            }
+            })
         };
         let pd =
             TaskSpacePd::new(&arm, task, Vector2::repeat(100.0), Vector2::repeat(20.0)).unwrap();
@@ -792,15 +986,69 @@ mod tests {
         ));
     }
 
+    /// A frame output as a task: its rows are the hand-written pose's
+    /// errors, Jacobian and bias; on the planar arm (3 joints for 6 rows)
+    /// the task is singular, an error naming the first row out of the plane
+    /// (z), and names that are not frames are refused.
+    #[test]
+    fn a_frame_output_is_a_task() {
+        let arm = arm3();
+        let reference = |t: f64| FrameReference {
+            pose: Pose {
+                rotation: *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5 + t)
+                    .matrix(),
+                position: Vector3::new(0.4, 0.6, 0.0),
+            },
+            velocity: SVector::<f64, 6>::from([0.1, 0.0, 0.0, 0.0, 0.0, 1.0]),
+            acceleration: SVector::<f64, 6>::from([0.0, 0.2, 0.0, 0.0, 0.0, 0.0]),
+        };
+        let task = FrameTask::new(&arm, "tool", reference).unwrap();
+        let (q, v) = (Vector3::new(0.3, 0.8, -0.2), Vector3::new(0.5, -0.4, 1.0));
+        let s = task.state(0.25, &q, &v).unwrap();
+        let tip = arm.tip(&q);
+        let expected_error =
+            SVector::<f64, 6>::from([0.4 - tip.x, 0.6 - tip.y, 0.0, 0.0, 0.0, 0.75 - q.sum()]);
+        assert!((s.error - expected_error).amax() < 1e-15, "{}", s.error);
+        let jt = arm.tip_jacobian(&q);
+        assert_eq!(s.jacobian.fixed_rows::<2>(0), jt);
+        assert_eq!(s.jacobian.row(5), Vector3::repeat(1.0).transpose());
+        let tb = arm.tip_bias(&q, &v);
+        assert_eq!(
+            s.bias,
+            SVector::<f64, 6>::from([tb.x, tb.y, 0.0, 0.0, 0.0, 0.0])
+        );
+        let jv = jt * v;
+        assert_eq!(
+            s.velocity_error,
+            SVector::<f64, 6>::from([0.1 - jv.x, -jv.y, 0.0, 0.0, 0.0, 1.0 - v.sum()])
+        );
+        assert_eq!(s.acceleration, reference(0.25).acceleration);
+        let pd = TaskSpacePd::new(&arm, task, SVector::repeat(1.0), SVector::repeat(1.0)).unwrap();
+        assert!(matches!(
+            pd.torque(0.25, &q, &v),
+            Err(TaskSpaceError::Singular { row: 2, .. })
+        ));
+        assert!(matches!(
+            FrameTask::new(&arm, "elbow", reference),
+            Err(OutputError::NotAFrame { name: "elbow", .. })
+        ));
+        assert!(matches!(
+            FrameTask::new(&arm, "tip", reference),
+            Err(OutputError::UnknownName { .. })
+        ));
+    }
+
     #[test]
     fn bad_gains_and_non_torque_inputs_are_refused() {
         let arm = arm2();
-        let task = |_t: f64, q: &Vector2<f64>, _v: &Vector2<f64>| TaskState {
-            jacobian: arm.tip_jacobian(q),
-            bias: Vector2::zeros(),
-            error: Vector2::zeros(),
-            velocity_error: Vector2::zeros(),
-            acceleration: Vector2::zeros(),
+        let task = |_t: f64, q: &Vector2<f64>, _v: &Vector2<f64>| {
+            Ok(TaskState {
+                jacobian: arm.tip_jacobian(q),
+                bias: Vector2::zeros(),
+                error: Vector2::zeros(),
+                velocity_error: Vector2::zeros(),
+                acceleration: Vector2::zeros(),
+            })
         };
         let err = TaskSpacePd::new(&arm, task, Vector2::new(1.0, f64::NAN), Vector2::zeros())
             .unwrap_err();
