@@ -11,6 +11,8 @@
 //! - [`quadrotor`]: a quadrotor with a tethered load hovering, then moving
 //!   under PD feedback, with plots (`cargo run --release --example quadrotor`);
 //! - [`ur5_pd`]: the UR5, declared from its URDF, under joint-space PD control;
+//! - [`ur5_circle`]: the UR5's tool frame tracking a circle under task-space
+//!   control; [`panda_ik`]: the Panda arm's inverse kinematics to random poses;
 //! - [`events`]: the runtime's events against closed forms (a bouncing
 //!   ball, the brick stopped at its target, the rods' periods, end stops),
 //!   behind `cargo run --release --example events`.
@@ -20,8 +22,10 @@ pub mod brick_rod;
 pub mod events;
 pub mod lqr_brick_rod;
 pub mod lqr_cart_pole;
+pub mod panda_ik;
 pub mod quadrotor;
 pub mod thrust_sweep;
+pub mod ur5_circle;
 pub mod ur5_pd;
 
 /// The output folder of an example that takes only `--out DIR` (default

@@ -9,7 +9,9 @@
 //!
 //! Columns: `t`, each coordinate, each `{coordinate}_dot`, each input,
 //! `kinetic, potential, energy, input_power, energy_balance`, then
-//! `momentum_{coordinate}` for the chosen coordinates. Numbers are written in
+//! `momentum_{coordinate}` for the chosen coordinates, then any extra columns
+//! given to [`CsvWriter::with_columns`] (a system's outputs through
+//! [`OutputColumns`]: rod tips, a tool position). Numbers are written in
 //! Rust's shortest round-trip form (plain for 1e-5 ≤ |x| < 1e16, scientific
 //! otherwise), so parsing them gives back the same `f64` bits.
 
@@ -61,6 +63,20 @@ pub enum CsvError {
         /// The path given.
         path: PathBuf,
     },
+    /// A row was written with a number of extra values other than the
+    /// extra columns of the header ([`CsvWriter::with_columns`]).
+    #[error("{path}: a row with {got} extra values for {expected} extra columns")]
+    ExtraColumns {
+        /// The final path.
+        path: PathBuf,
+        /// The extra columns of the header.
+        expected: usize,
+        /// The extra values given.
+        got: usize,
+    },
+    /// An output column could not be named or evaluated.
+    #[error(transparent)]
+    Output(#[from] crate::kinematics::OutputError),
     /// A momentum column names a coordinate the system does not have.
     #[error("no coordinate `{name}` for a momentum column (coordinates: {available})")]
     UnknownCoordinate {
@@ -131,6 +147,7 @@ pub struct CsvWriter<const N: usize, const M: usize> {
     temp: PathBuf,
     file: Option<BufWriter<File>>,
     momenta: Vec<usize>,
+    extra: usize,
     line: String,
     rows: usize,
 }
@@ -143,6 +160,19 @@ impl<const N: usize, const M: usize> CsvWriter<N, M> {
         coordinates: [&str; N],
         inputs: [&str; M],
         momenta: &[&str],
+    ) -> Result<Self, CsvError> {
+        Self::with_columns(path, coordinates, inputs, momenta, &[])
+    }
+
+    /// [`create`](Self::create) with `extra` columns after all the others,
+    /// whose values each row then gives to
+    /// [`write_row_with`](Self::write_row_with).
+    pub fn with_columns(
+        path: impl AsRef<Path>,
+        coordinates: [&str; N],
+        inputs: [&str; M],
+        momenta: &[&str],
+        extra: &[String],
     ) -> Result<Self, CsvError> {
         let path = path.as_ref().to_path_buf();
         let momenta = momenta
@@ -162,6 +192,7 @@ impl<const N: usize, const M: usize> CsvWriter<N, M> {
             temp,
             file: Some(BufWriter::new(file)),
             momenta,
+            extra: extra.len(),
             line: String::new(),
             rows: 0,
         };
@@ -185,6 +216,7 @@ impl<const N: usize, const M: usize> CsvWriter<N, M> {
                 .iter()
                 .map(|&i| format!("momentum_{}", coordinates[i])),
         );
+        header.extend(extra.iter().cloned());
         writer.line = header.join(",");
         writer.line.push('\n');
         writer.flush_line()?;
@@ -214,8 +246,21 @@ impl<const N: usize, const M: usize> CsvWriter<N, M> {
         result.map_err(|e| self.write_error(e))
     }
 
-    /// Writes one row.
+    /// Writes one row (of a writer without extra columns).
     pub fn write_row(&mut self, row: &Row<N, M>) -> Result<(), CsvError> {
+        self.write_row_with(row, &[])
+    }
+
+    /// Writes one row with the values of the extra columns, as many as the
+    /// header has ([`CsvError::ExtraColumns`] otherwise, nothing written).
+    pub fn write_row_with(&mut self, row: &Row<N, M>, extra: &[f64]) -> Result<(), CsvError> {
+        if extra.len() != self.extra {
+            return Err(CsvError::ExtraColumns {
+                path: self.path.clone(),
+                expected: self.extra,
+                got: extra.len(),
+            });
+        }
         let line = &mut self.line;
         push_number(line, row.t);
         let values = row
@@ -230,7 +275,8 @@ impl<const N: usize, const M: usize> CsvWriter<N, M> {
                 &row.input_power,
                 &row.energy_balance,
             ])
-            .chain(self.momenta.iter().map(|&i| &row.momenta[i]));
+            .chain(self.momenta.iter().map(|&i| &row.momenta[i]))
+            .chain(extra);
         for &x in values {
             line.push(',');
             push_number(line, x);
@@ -277,6 +323,71 @@ impl<const N: usize, const M: usize> Drop for CsvWriter<N, M> {
             // Best effort: the run failed or was abandoned; leave no temp file.
             let _ = std::fs::remove_file(&self.temp);
         }
+    }
+}
+
+/// Columns of a system's outputs (by name, through
+/// [`Outputs`](crate::kinematics::Outputs)) for
+/// [`CsvWriter::with_columns`]: their labels
+/// ([`Shape::labels`](crate::kinematics::Shape::labels): `tip1[0]`,
+/// `tool.p[2]`, …) and, at each sample, their values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputColumns {
+    indices: Vec<usize>,
+    labels: Vec<String>,
+}
+
+impl OutputColumns {
+    /// The columns of the outputs named `names` of `S`, in that order; an
+    /// error for a name `S` lacks.
+    pub fn new<S, const N: usize>(names: &[&str]) -> Result<Self, CsvError>
+    where
+        S: crate::kinematics::Outputs<N> + ?Sized,
+    {
+        let mut indices = Vec::with_capacity(names.len());
+        let mut labels = Vec::new();
+        for name in names {
+            let index = S::output_index(name)?;
+            labels.extend(S::output_spec(index)?.shape.labels(name));
+            indices.push(index);
+        }
+        Ok(OutputColumns { indices, labels })
+    }
+
+    /// The column names.
+    pub fn labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// The outputs' values at (t, q, q̇), flat in the order of
+    /// [`labels`](Self::labels), into `out` (cleared first); an error when
+    /// one is not finite.
+    pub fn values_into<S, const N: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        q: &nalgebra::SVector<f64, N>,
+        v: &nalgebra::SVector<f64, N>,
+        out: &mut Vec<f64>,
+    ) -> Result<(), CsvError>
+    where
+        S: crate::kinematics::Outputs<N> + ?Sized,
+    {
+        out.clear();
+        for &index in &self.indices {
+            let len = S::output_spec(index)?.shape.len();
+            let start = out.len();
+            out.resize(start + len, 0.0);
+            system.output_into(
+                index,
+                crate::kinematics::Quantity::Value,
+                t,
+                q,
+                v,
+                &mut out[start..],
+            )?;
+        }
+        Ok(())
     }
 }
 
