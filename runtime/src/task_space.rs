@@ -43,7 +43,7 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::System;
 use crate::input::Input;
-use crate::kinematics::{OutputError, Outputs, Pose, ReferenceFrame, Shape};
+use crate::kinematics::{OutputError, Outputs, Pose, Quantity, Shape};
 
 /// The smallest relative pivot of J M⁻¹ Jᵀ accepted as a task of full rank,
 /// the rule of [`crate::constraint::RANK_TOLERANCE`]: the pivot over its
@@ -341,13 +341,22 @@ where
         q: &SVector<f64, N>,
         v: &SVector<f64, N>,
     ) -> Result<TaskState<N, 6>, TaskSpaceError> {
-        let world = ReferenceFrame::LocalWorldAligned;
-        let pose = self.system.frame_pose(self.index, t, q)?;
-        let jacobian = self.system.frame_jacobian(self.index, t, q, world)?;
-        let velocity = self.system.frame_velocity(self.index, t, q, v, world)?;
-        let bias = self
-            .system
-            .frame_bias_acceleration(self.index, t, q, v, world)?;
+        // The world-aligned quantities are the ones generated code writes:
+        // one evaluation each.
+        let (i, zero) = (self.index, SVector::<f64, N>::zeros());
+        let mut flat = [0.0; 12];
+        self.system
+            .output_into(i, Quantity::Value, t, q, &zero, &mut flat)?;
+        let pose = Pose::from_flat(&flat);
+        let mut jacobian = SMatrix::<f64, 6, N>::zeros();
+        self.system
+            .output_into(i, Quantity::Jacobian, t, q, &zero, jacobian.as_mut_slice())?;
+        let mut velocity = SVector::<f64, 6>::zeros();
+        self.system
+            .output_into(i, Quantity::Velocity, t, q, v, velocity.as_mut_slice())?;
+        let mut bias = SVector::<f64, 6>::zeros();
+        self.system
+            .output_into(i, Quantity::BiasAcceleration, t, q, v, bias.as_mut_slice())?;
         let r = (self.reference)(t);
         let dp = r.pose.position - pose.position;
         let dr = crate::ik::rotation_error(&r.pose.rotation, &pose.rotation);
