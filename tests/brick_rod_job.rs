@@ -66,7 +66,7 @@ fn default_run_writes_both_profiles_and_summarizes_them() {
     ];
     for profile in ["bang-coast-bang", "swing-free"] {
         expected.push(format!("{profile}.csv"));
-        for figure in ["states", "model-error", "energy"] {
+        for figure in ["states", "model-error", "energy", "tip-paths"] {
             for ext in ["png", "svg"] {
                 expected.push(format!("{profile}-{figure}.{ext}"));
             }
@@ -152,12 +152,32 @@ fn scenario_csv_has_the_exact_header_and_one_row_per_output_time() {
     assert_eq!(
         text.lines().next().unwrap(),
         "t,x,theta1,theta2,x_dot,theta1_dot,theta2_dot,f1,f2,kinetic,potential,energy,\
-         input_power,energy_balance,momentum_x"
+         input_power,energy_balance,momentum_x,tip1[0],tip1[1],tip1[2],tip2[0],tip2[1],tip2[2]"
     );
     let (_, rows) = read_csv(&out.join("short.csv"));
     assert_eq!(rows.len(), 301, "t_end / output_dt + 1 = 3 / 0.01 + 1");
+    // The default parameters: rods of l = 1 m at ±w/4 · l = ±0.075 m along z.
+    let (l, z) = (1.0, 0.3 / 4.0);
     for (k, row) in rows.iter().enumerate() {
-        assert_eq!(row.len(), 15);
+        assert_eq!(row.len(), 21);
+        // The rod tips, from the generated outputs, against the closed form
+        // (x + l sin θ, −l cos θ, ±z) of the same row's state: the same
+        // operations to the last bit or one rounding apart.
+        let (x, th1, th2) = (row[1], row[2], row[3]);
+        let tips = [
+            x + l * th1.sin(),
+            -l * th1.cos(),
+            z,
+            x + l * th2.sin(),
+            -l * th2.cos(),
+            -z,
+        ];
+        for (got, want) in row[15..].iter().zip(tips) {
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON,
+                "row {k}: {got} vs {want}"
+            );
+        }
         assert!(
             (row[0] - k as f64 * 0.01).abs() < 1e-12,
             "row {k}: t = {}",

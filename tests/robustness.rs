@@ -600,7 +600,7 @@ fn output_larger_than_the_limit_is_refused_with_its_size() {
     let e = failing_run("huge-output", "t_end = 1000.0\noutput_dt = 1e-6\n");
     assert_refused_field(&e, "simulation.output_dt", "1000000001 output rows");
     let message = e.to_string();
-    assert!(message.contains("about 250.0 GB of CSV"), "{message}");
+    assert!(message.contains("about 350.0 GB of CSV"), "{message}");
     assert!(message.contains("max_output_rows = 10000000"), "{message}");
     let e = failing_run(
         "raised-but-not-enough",

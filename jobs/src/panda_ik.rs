@@ -1,7 +1,8 @@
 //! Inverse kinematics of the Panda arm of `lagrangian_models::robots`
 //! (declared from its URDF) by damped least squares
 //! ([`lagrangian::runtime::ik::Ik::solve_frame`]) on its tool frame
-//! (`link_panda_hand_tcp`, the URDF's `panda_hand_tcp`), within its
+//! (`tool`, declared in `lagrangian_models::robots` with Franka's TCP
+//! offset from the hand, between the fingertips), within its
 //! `JOINT_LIMITS`.
 //!
 //! The targets are reachable by construction: the tool poses, by the
@@ -24,8 +25,8 @@ use lagrangian::runtime::kinematics::Outputs;
 /// Joint-space vectors of the Panda arm.
 pub type Joints = SVector<f64, 7>;
 
-/// The tool frame.
-pub const TOOL: &str = "link_panda_hand_tcp";
+/// The tool frame output of the model.
+pub const TOOL: &str = "tool";
 /// How many random poses.
 pub const POSES: usize = 100;
 /// The fraction of each joint's range kept free at both ends when drawing
@@ -37,6 +38,12 @@ pub const TOLERANCE: f64 = 1e-10;
 pub const MAX_ITERATIONS: usize = 50;
 /// The seed of the configurations.
 pub const SEED: u64 = 24;
+/// Starts tried per target: the middle of the limits, then configurations
+/// drawn like the targets' (from a second generator), each given the full
+/// iteration budget, until one converges. Damped least squares is a local
+/// method: from one start a few targets end in a local minimum on a joint
+/// limit, reported as unreachable from there.
+pub const STARTS: usize = 10;
 
 /// The error of the example's steps, as a sentence.
 pub type Error = Box<dyn std::error::Error + Send + Sync>;
@@ -62,8 +69,11 @@ impl SplitMix {
 pub struct Solved {
     /// The configuration the target was made from.
     pub truth: Joints,
-    /// The configuration found, or why none was.
+    /// The configuration found with the iterations of the start that
+    /// converged, or why none was (the last start's error).
     pub result: Result<(Joints, usize), IkError<7, 6>>,
+    /// Starts tried (1 when the middle of the limits converged).
+    pub starts: usize,
     /// ‖p* − p‖ at the configuration found, from the generated pose (m).
     pub position_error: f64,
     /// The angle of R* Rᵀ there (rad).
@@ -75,8 +85,10 @@ pub struct Solved {
 pub struct Figures {
     /// Each pose.
     pub poses: Vec<Solved>,
-    /// The most iterations any pose took.
+    /// The most iterations any pose took from the start that converged.
     pub worst_iterations: usize,
+    /// Poses solved from the first start.
+    pub first_start: usize,
     /// The largest position error (m).
     pub worst_position: f64,
     /// The largest orientation error (rad).
@@ -97,7 +109,7 @@ pub fn random_configuration(rng: &mut SplitMix, limits: &[[f64; 2]; 7]) -> Joint
 }
 
 /// Solves the [`POSES`] targets and the unreachable one on `robot` (the
-/// Panda arm, or any seven-joint robot with a `link_panda_hand_tcp` frame)
+/// Panda arm, or any seven-joint robot with a `tool` frame output)
 /// within `limits`.
 pub fn run<R: Outputs<7>>(robot: &R, limits: &[[f64; 2]; 7]) -> Result<Figures, Error> {
     let index = R::output_index(TOOL)?;
@@ -107,14 +119,24 @@ pub fn run<R: Outputs<7>>(robot: &R, limits: &[[f64; 2]; 7]) -> Result<Figures, 
         .limits(*limits);
     let start = Joints::from_fn(|i, _| 0.5 * (limits[i][0] + limits[i][1]));
     let mut rng = SplitMix(SEED);
+    let mut restarts = SplitMix(SEED + 1);
     let mut poses = Vec::with_capacity(POSES);
     for _ in 0..POSES {
         let truth = random_configuration(&mut rng, limits);
         let pose = robot.frame_pose(index, 0.0, &truth)?;
         let target = FrameTarget::new(pose.rotation, pose.position)?;
-        let result = ik
-            .solve_frame(robot, TOOL, &target, 0.0, start)
-            .map(|s| (s.q, s.iterations));
+        let mut from = start;
+        let mut starts = 0;
+        let result = loop {
+            starts += 1;
+            let r = ik
+                .solve_frame(robot, TOOL, &target, 0.0, from)
+                .map(|s| (s.q, s.iterations));
+            if r.is_ok() || starts == STARTS {
+                break r;
+            }
+            from = random_configuration(&mut restarts, limits);
+        };
         let (position_error, orientation_error) = match &result {
             Ok((q, _)) => {
                 let found = robot.frame_pose(index, 0.0, q)?;
@@ -125,6 +147,7 @@ pub fn run<R: Outputs<7>>(robot: &R, limits: &[[f64; 2]; 7]) -> Result<Figures, 
         poses.push(Solved {
             truth,
             result,
+            starts,
             position_error,
             orientation_error,
         });
@@ -139,8 +162,13 @@ pub fn run<R: Outputs<7>>(robot: &R, limits: &[[f64; 2]; 7]) -> Result<Figures, 
     let unreachable = ik.solve_frame(robot, TOOL, &far, 0.0, start).map(|s| s.q);
     let non_finite =
         FrameTarget::new(Matrix3::identity(), Vector3::new(0.5, f64::NAN, 0.5)).map(|_| ());
+    let first_start = poses
+        .iter()
+        .filter(|s| s.starts == 1 && s.result.is_ok())
+        .count();
     Ok(Figures {
         worst_iterations,
+        first_start,
         worst_position: worst(|s| s.position_error),
         worst_orientation: worst(|s| s.orientation_error),
         poses,

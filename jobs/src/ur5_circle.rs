@@ -1,6 +1,8 @@
 //! The UR5 of `lagrangian_models::robots` (declared from its URDF) tracks a
 //! horizontal circle of 10 cm diameter at 0.5 Hz with its tool frame
-//! (`link_tool0`, the URDF's `tool0`), its orientation held, under
+//! (`tool`, declared in `lagrangian_models::robots` with
+//! `frame(tool, wrist_3_link, ..)` 15 cm beyond the wrist), its orientation
+//! held, under
 //! task-space control with gravity compensation
 //! ([`lagrangian::runtime::task_space::TaskSpacePd`] on a
 //! [`FrameTask`]).
@@ -33,8 +35,8 @@ use lagrangian::runtime::task_space::{FrameReference, FrameTask, TaskSpacePd};
 /// Joint-space vectors of the UR5.
 pub type Joints = SVector<f64, 6>;
 
-/// The tool frame: the URDF's `tool0` link.
-pub const TOOL: &str = "link_tool0";
+/// The tool frame output of the model.
+pub const TOOL: &str = "tool";
 /// The start configuration (rad): elbow up, the tool pointing down, well
 /// away from the UR5's singularities (wrist 2 at −π/2).
 pub const START: [f64; 6] = [0.3, -1.2, 1.6, -1.97, -PI / 2.0, 0.0];
@@ -115,7 +117,7 @@ pub struct Figures {
 }
 
 /// Runs the tracking on `robot` (the UR5, or any six-joint robot with a
-/// `link_tool0` frame and the joint torques as inputs) with its effort
+/// `tool` frame output and the joint torques as inputs) with its effort
 /// limits.
 pub fn run<R>(robot: &R, effort_limits: &[f64; 6]) -> Result<Figures, Error>
 where
@@ -211,7 +213,7 @@ pub fn plot(f: &Figures, png: &Path, svg: &Path) -> Result<(), Error> {
             Panel::new("tool path against the circle")
                 .series(Series::new("circle", cx, cy))
                 .series(Series::new(
-                    "tool0",
+                    "tool",
                     f.tool.iter().map(|p| p.x).collect(),
                     f.tool.iter().map(|p| p.y).collect(),
                 ))

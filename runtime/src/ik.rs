@@ -14,7 +14,8 @@
 //! (quadratic convergence at a regular solution) and is large far from it;
 //! a step that does not reduce ‖e‖ is retried with μ ten times larger. Each
 //! new configuration is clamped into the joint limits (`JOINT_LIMITS` of a
-//! URDF robot). The result is `Ok` only when ‖e‖ ≤ the tolerance (1e-10 by
+//! URDF robot), and a coordinate on a limit that the step would push past it
+//! is held (its column of J dropped) while the others move. The result is `Ok` only when ‖e‖ ≤ the tolerance (1e-10 by
 //! default); otherwise an [`IkError::Unreachable`] names the residual and
 //! the closest configuration found. Never NaN: a non-finite target is
 //! refused when the target is made, and kinematics that are not finite at
@@ -327,6 +328,35 @@ impl<const N: usize> Ik<N> {
         self
     }
 
+    /// The damped step at `q`, with the coordinates that sit on a limit and
+    /// that the step would push past it held (their columns of J dropped,
+    /// the step taken again), so that the others slide along the limit
+    /// rather than the clamp undoing the step.
+    fn limited_step<const R: usize>(
+        &self,
+        q: &SVector<f64, N>,
+        r: &Residual<N, R>,
+        lambda: f64,
+    ) -> Option<SVector<f64, N>> {
+        let step = damped_step(r, lambda)?;
+        let Some(limits) = &self.limits else {
+            return Some(step);
+        };
+        let mut held = *r;
+        let mut any = false;
+        for (k, [lo, hi]) in limits.iter().enumerate() {
+            if (q[k] <= *lo && step[k] < 0.0) || (q[k] >= *hi && step[k] > 0.0) {
+                held.jacobian.column_mut(k).fill(0.0);
+                any = true;
+            }
+        }
+        if any {
+            damped_step(&held, lambda)
+        } else {
+            Some(step)
+        }
+    }
+
     fn clamp(&self, mut q: SVector<f64, N>) -> SVector<f64, N> {
         if let Some(limits) = &self.limits {
             for (x, [lo, hi]) in q.iter_mut().zip(limits) {
@@ -382,7 +412,7 @@ impl<const N: usize> Ik<N> {
             let mut accepted = false;
             while mu <= MAX_MU {
                 let lambda = mu * norm * norm;
-                let Some(step) = damped_step(&r, lambda) else {
+                let Some(step) = self.limited_step(&q, &r, lambda) else {
                     mu *= 10.0;
                     continue;
                 };

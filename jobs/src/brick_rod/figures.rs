@@ -2,12 +2,13 @@
 
 use lagrangian::runtime::plot::{Figure, Panel, Series};
 use lagrangian::runtime::trajectory::Row;
+use lagrangian_models::brick_rod::BrickRods;
 
 use super::{Job, Runs};
 
 /// The figures of each profile, as file-name suffixes: `{name}-{figure}.png`
 /// and `.svg`.
-pub(super) const FIGURES: [&str; 3] = ["states", "model-error", "energy"];
+pub(super) const FIGURES: [&str; 4] = ["states", "model-error", "energy", "tip-paths"];
 
 /// `columns` scaled by one power of ten that keeps tick labels short, and
 /// the factor to put in the axis label (`"×1e-13 "`, or `""` if unscaled).
@@ -135,12 +136,43 @@ pub(super) fn profile(job: &Job, runs: &Runs) -> Vec<(String, Figure)> {
             .series(series("E - E(0) - W", balance)),
     );
 
-    let [s, m, e] = FIGURES;
+    let [s, m, e, p] = FIGURES;
     vec![
         (format!("{name}-{s}"), states),
         (format!("{name}-{m}"), errors),
         (format!("{name}-{e}"), energy),
+        (format!("{name}-{p}"), tip_paths(job, runs)),
     ]
+}
+
+/// The paths of the rods' free ends in the plane of the swing (x along the
+/// rail, y up), from the generated model's `tip1` and `tip2` outputs at the
+/// kept rows.
+fn tip_paths(job: &Job, runs: &Runs) -> Figure {
+    let system = BrickRods::from(job.scenario.parameters);
+    let tr = &runs.generated;
+    let (mut x1, mut y1, mut x2, mut y2) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for r in &tr.rows {
+        let (a, b) = (system.tip1(r.t, &r.q), system.tip2(r.t, &r.q));
+        x1.push(a[0]);
+        y1.push(a[1]);
+        x2.push(b[0]);
+        y2.push(b[1]);
+    }
+    // The tips only (not the pivots at y = 0), so that the axis zooms onto
+    // their rise 1 − cos θ of a few millimetres.
+    let mut panel = Panel::new("Rod tips in the plane of the swing").y_label("y [m]");
+    if coincide(&x1, &x2, 1e-9) && coincide(&y1, &y2, 1e-9) {
+        panel = panel.series(Series::new("tip1 = tip2", x1, y1));
+    } else {
+        panel = panel
+            .series(Series::new("tip1", x1, y1))
+            .series(Series::new("tip2", x2, y2));
+    }
+    Figure::new(format!("Brick-rod, {}: paths of the rod tips", job.name))
+        .x_label("x [m]")
+        .size(1200, 500)
+        .panel(panel)
 }
 
 /// The default profiles side by side: brick position and rod angle.

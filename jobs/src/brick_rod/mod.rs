@@ -82,7 +82,7 @@ use staging::Staging;
 pub use error::AppError;
 pub use options::{Job, Options, coast_for_distance, default_jobs, jobs_with};
 pub use profile::{BuiltProfile, build_profile};
-pub use simulate::{Differences, MAX_PLOT_ROWS, ModelError, Runs, simulate};
+pub use simulate::{Differences, MAX_PLOT_ROWS, ModelError, Runs, TIP_OUTPUTS, simulate};
 pub use summary::{Periods, ProfileSummary, Summary, periods};
 
 /// Thrust of each thruster in both default profiles (N).
@@ -101,8 +101,10 @@ pub const DEFAULT_DISTANCE: f64 = 2.0;
 pub const DEFAULT_BANG_BURN: f64 = 1.0;
 /// Time at rest before the first burn in both default profiles (s).
 pub const DEFAULT_START: f64 = 0.5;
-/// Names of the CSV columns, in order.
-pub const CSV_COLUMNS: [&str; 15] = [
+/// Names of the CSV columns, in order: the state, inputs, energies and
+/// momentum, then the rods' free ends ([`TIP_OUTPUTS`], labelled
+/// by [`Shape::labels`](lagrangian::runtime::kinematics::Shape::labels)).
+pub const CSV_COLUMNS: [&str; 21] = [
     "t",
     "x",
     "theta1",
@@ -118,12 +120,19 @@ pub const CSV_COLUMNS: [&str; 15] = [
     "input_power",
     "energy_balance",
     "momentum_x",
+    "tip1[0]",
+    "tip1[1]",
+    "tip1[2]",
+    "tip2[0]",
+    "tip2[1]",
+    "tip2[2]",
 ];
 
 /// Upper bound of the CSV's bytes per row, for the output-size estimate:
-/// 15 columns of shortest-round-trip `f64`s (measured: 244 bytes per row on
-/// the default swing-free run, 234 on the bang-coast-bang).
-pub const CSV_BYTES_PER_ROW: u64 = 250;
+/// 21 columns of shortest-round-trip `f64`s (measured: 334 bytes per row on
+/// the default swing-free run, 323 on the bang-coast-bang, with the six
+/// columns of the rod tips).
+pub const CSV_BYTES_PER_ROW: u64 = 350;
 
 /// The output files of `jobs`, in the order written: per job its CSV and
 /// figures, the comparison with both default profiles, then the summary

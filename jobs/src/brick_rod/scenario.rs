@@ -36,7 +36,7 @@
 //!                       # steps), default the runtime's DEFAULT_MAX_STEPS
 //!                       # (10000000); exhausting it is an error
 //! max_output_rows = 10000000  # the most CSV rows (t_end / output_dt + 1) a run
-//!                       # may write, default 10000000 (about 2.5 GB of CSV)
+//!                       # may write, default 10000000 (about 3.5 GB of CSV)
 //!
 //! [flexible]     # optional: also run the flexible rods (models/src/flexible.rs)
 //! modes = 3      # assumed modes per rod, 1 to 6, required
@@ -110,7 +110,7 @@ pub const DEFAULT_RTOL: f64 = 1e-12;
 pub const DEFAULT_ATOL: f64 = 1e-14;
 /// Default sampling interval of the output (s).
 pub const DEFAULT_OUTPUT_DT: f64 = 0.01;
-/// Default of `simulation.max_output_rows`: ten million rows, about 2.5 GB of
+/// Default of `simulation.max_output_rows`: ten million rows, about 3.5 GB of
 /// CSV at [`CSV_BYTES_PER_ROW`](super::CSV_BYTES_PER_ROW); the default
 /// profiles write 2,001.
 pub const DEFAULT_MAX_OUTPUT_ROWS: u64 = 10_000_000;

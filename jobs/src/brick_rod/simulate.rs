@@ -8,8 +8,8 @@ use lagrangian::nalgebra::Vector3;
 use lagrangian::runtime::integrate::{RunError, SinkError};
 use lagrangian::runtime::trajectory::Trajectory;
 use lagrangian::runtime::{
-    Sample, csv::CsvWriter, input::BangCoastBang, integrate::SimError, integrate::Stats,
-    trajectory::Row, trajectory::RowBuilder,
+    Sample, csv::CsvWriter, csv::OutputColumns, input::BangCoastBang, integrate::SimError,
+    integrate::Stats, trajectory::Row, trajectory::RowBuilder,
 };
 use lagrangian_models::brick_rod::{BrickRods, HandWritten, NewtonEuler};
 
@@ -23,6 +23,11 @@ use super::summary::RowStats;
 /// memory does not grow with the run: the CSV still has every row and the
 /// summary is computed from every row as they stream past.
 pub const MAX_PLOT_ROWS: u64 = 20_000;
+
+/// The generated model's outputs written after the other CSV columns, and
+/// plotted: the rods' free ends (`tip1`, `tip2` of the declaration, each
+/// (x, y, z) with y up and z across the brick).
+pub const TIP_OUTPUTS: [&str; 2] = ["tip1", "tip2"];
 
 /// Capacity of the channels that carry the reference models' samples to the
 /// generated model's run (samples buffered ahead at most).
@@ -144,8 +149,16 @@ pub fn simulate(
 
     let generated = BrickRods::from(p);
     let mut rows = RowBuilder::new(&generated, input);
+    let tips = OutputColumns::new::<BrickRods, 3>(&TIP_OUTPUTS)?;
+    let mut tip_values = Vec::with_capacity(tips.labels().len());
     let mut writer = match csv {
-        Some(path) => Some(CsvWriter::<3, 2>::for_system::<BrickRods>(path, &["x"])?),
+        Some(path) => Some(CsvWriter::<3, 2>::with_columns(
+            path,
+            BrickRods::COORDINATES,
+            BrickRods::INPUTS,
+            &["x"],
+            tips.labels(),
+        )?),
         None => None,
     };
     let mut trajectory = Trajectory::new();
@@ -183,7 +196,8 @@ pub fn simulate(
             let row = rows.row(s);
             row_stats.push(&row);
             if let Some(w) = writer.as_mut() {
-                w.write_row(&row)?;
+                tips.values_into(&generated, s.t, &s.q, &s.v, &mut tip_values)?;
+                w.write_row_with(&row, &tip_values)?;
             }
             if samples.is_multiple_of(stride) {
                 trajectory.push(row);
