@@ -1,7 +1,12 @@
 //! The URDF robots' generated code timed as `benches/pinocchio/bench.cpp`
 //! times Pinocchio: median over 31 rounds of 1,000 random states, ns per
 //! call, for M (`mass_matrix`), f (`forcing`), both
-//! (`mass_matrix_and_forcing`) and q̈ (`accelerations`, M q̈ = τ + f(0)).
+//! (`mass_matrix_and_forcing`) and q̈ (`accelerations`, M q̈ = τ + f(0));
+//! and the kinematics outputs of issue 24 beside Pinocchio's
+//! forwardKinematics + updateFramePlacements and forwardKinematics +
+//! computeFrameJacobian(LOCAL_WORLD_ALIGNED): every `link_*` frame's pose
+//! (one `write_output` each, through `Outputs`), and the `tool` frame's
+//! pose and 6 × N world-aligned Jacobian (`tool` then `tool_jacobian`).
 //! `benches/pinocchio/run.sh` runs both in the same run, alternating.
 //!
 //! `cargo run --release -p lagrangian-bench --bin urdf_speed`
@@ -12,6 +17,7 @@ use std::time::Instant;
 
 use lagrangian::nalgebra::SVector;
 use lagrangian::runtime::System;
+use lagrangian::runtime::kinematics::{Outputs, Quantity, ReferenceFrame, Shape};
 use lagrangian_models::robots::{PandaArm, Solo12, Ur5};
 
 const STATES: usize = 1000;
@@ -75,8 +81,52 @@ fn run<S: System<N, N>, const N: usize>(name: &str, robot: &S) {
     );
 }
 
+/// Every `link_*` frame's pose, one `write_output` each.
+fn link_poses<S: Outputs<N>, const N: usize>(name: &str, robot: &S) -> f64 {
+    let s = states::<N>();
+    let links: Vec<usize> = S::OUTPUTS
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.shape == Shape::Frame && o.name.starts_with("link_"))
+        .map(|(i, _)| i)
+        .collect();
+    let mut out = [0.0; 12];
+    let t = median_ns(|i| {
+        for &k in &links {
+            black_box(robot).write_output(k, Quantity::Value, 0.0, &s[i].0, &s[i].1, &mut out);
+            black_box(&out);
+        }
+    });
+    println!(
+        "generated {name}: {} link frames, all poses {t:.0} ns",
+        links.len()
+    );
+    t
+}
+
+macro_rules! tool {
+    ($name:expr, $robot:expr, $n:literal) => {{
+        let s = states::<$n>();
+        let r = $robot;
+        let t = median_ns(|i| {
+            black_box(black_box(&r).tool(0.0, &s[i].0));
+            black_box(black_box(&r).tool_jacobian(0.0, &s[i].0, ReferenceFrame::LocalWorldAligned));
+        });
+        println!(
+            "generated {}: tool pose + 6x{} Jacobian (LOCAL_WORLD_ALIGNED) {t:.0} ns",
+            $name, $n
+        );
+    }};
+}
+
 fn main() {
     run("ur5", &Ur5 { g: 9.81 });
     run("panda", &PandaArm { g: 9.81 });
     run("solo12", &Solo12 { g: 9.81 });
+    link_poses("ur5", &Ur5 { g: 9.81 });
+    link_poses("panda", &PandaArm { g: 9.81 });
+    link_poses("solo12", &Solo12 { g: 9.81 });
+    tool!("ur5", Ur5 { g: 9.81 }, 6);
+    tool!("panda", PandaArm { g: 9.81 }, 7);
+    tool!("solo12", Solo12 { g: 9.81 }, 12);
 }
