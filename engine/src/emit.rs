@@ -18,6 +18,7 @@ mod cse;
 mod hoist;
 mod paar;
 mod render;
+pub mod scalar;
 
 pub use cse::{Let, Op, Operand, Program};
 pub use hoist::Hoisted;

@@ -13,6 +13,7 @@
 //! constraints = [<expr>, ...],   // holonomic constraints φ(t, q) = 0
 //! velocity_constraints = [<expr>, ...], // A(t, q) q̇ + b(t, q) = 0
 //! crate = ::lagrangian,          // path of the facade crate, if renamed
+//! scalar = f32,                  // the inherent methods in f32 (default f64)
 //! node_budget = 5000000,         // most expression nodes the derivation may create
 //! emit_budget = 8000000,         // most operations and entries the generated code may hold
 //! jacobians,                     // also derive ∂f/∂q, ∂f/∂q̇, ∂f/∂u and ∂M/∂q symbolically
@@ -111,6 +112,27 @@ mod kw {
     syn::custom_keyword!(urdf);
     syn::custom_keyword!(lock);
     syn::custom_keyword!(floating_base);
+    syn::custom_keyword!(scalar);
+}
+
+/// The floating-point type of the generated code: `scalar = f32 | f64`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scalar {
+    /// `f64`, the default: the inherent methods and `impl System`.
+    #[default]
+    F64,
+    /// `f32`: the inherent methods alone (the runtime's `System` is `f64`).
+    F32,
+}
+
+impl Scalar {
+    /// The type's name, `"f64"` or `"f32"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scalar::F64 => "f64",
+            Scalar::F32 => "f32",
+        }
+    }
 }
 
 /// The length of an indexed name: `theta[5]` or `theta[N]`.
@@ -213,6 +235,8 @@ pub struct Attr {
     pub velocity_constraints: Option<Decl>,
     /// `crate = path`.
     pub krate: Option<syn::Path>,
+    /// `scalar = f32 | f64`, with the span of the type.
+    pub scalar: Option<(Span, Scalar)>,
     /// `node_budget = <integer>`: the most expression nodes the derivation
     /// may create, instead of [`crate::expr::Graph::DEFAULT_NODE_BUDGET`].
     pub node_budget: Option<usize>,
@@ -390,6 +414,32 @@ impl Parse for Attr {
                     k.span,
                     "lock",
                 )?;
+            } else if look.peek(kw::scalar) {
+                let k: kw::scalar = input.parse()?;
+                input.parse::<Token![=]>()?;
+                let ty: syn::Type = input.parse()?;
+                let name = match &ty {
+                    syn::Type::Path(p) if p.qself.is_none() => {
+                        p.path.get_ident().map(Ident::to_string)
+                    }
+                    _ => None,
+                };
+                let scalar = match name.as_deref() {
+                    Some("f64") => Scalar::F64,
+                    Some("f32") => Scalar::F32,
+                    _ => {
+                        let text = quote::ToTokens::to_token_stream(&ty).to_string();
+                        return Err(syn::Error::new_spanned(
+                            &ty,
+                            format!(
+                                "`scalar` is `f32` or `f64`, not `{text}`: the generated code is \
+                                 plain floating-point arithmetic"
+                            ),
+                        ));
+                    }
+                };
+                let span = syn::spanned::Spanned::span(&ty);
+                set_once(&mut attr.scalar, (span, scalar), k.span, "scalar")?;
             } else {
                 return Err(look.error());
             }

@@ -726,3 +726,75 @@ fn allow_unused_inputs_accepts_an_input_in_no_force() {
         "expected `unused_inputs`",
     );
 }
+
+#[test]
+fn scalar_is_f32_or_f64_at_its_token() {
+    // Parsed from text, so the span has a line and column.
+    let text = "coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), scalar = i32";
+    let attr: TokenStream = text.parse().unwrap();
+    let f = assert_error(attr, "`scalar` is `f32` or `f64`, not `i32`");
+    let span = f.error.into_iter().next().unwrap().span();
+    let column = text.find("i32").unwrap();
+    assert_eq!((span.start().line, span.start().column), (1, column));
+    assert_eq!(span.end().column, column + 3, "the span covers `i32` alone");
+    assert_error(
+        quote!(coordinates(x), kinetic = 0.5 * m * dt(x).powi(2), scalar = Vec<f32>),
+        "not `Vec < f32 >`",
+    );
+    assert_error(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            scalar = f32,
+            scalar = f64
+        ),
+        "`scalar` is declared twice",
+    );
+}
+
+#[test]
+fn f32_fields_with_scalar_f32() {
+    let attr = quote!(
+        coordinates(x),
+        kinetic = 0.5 * m * dt(x).powi(2),
+        scalar = f32
+    );
+    assert_errors(
+        attr.clone(),
+        quote!(
+            pub struct S {
+                pub m: f64,
+            }
+        ),
+        &["parameter field `m` must be `f32`"],
+    );
+    let ok = expand_checked(
+        attr,
+        quote!(
+            pub struct S {
+                pub m: f32,
+            }
+        ),
+    )
+    .unwrap_or_else(|f| panic!("{}", f.error));
+    let text = ok.to_string();
+    // The inherent methods in f32, and no `impl System` (which is f64).
+    assert!(text.contains("SVector < f32 , 1 >"), "{text}");
+    assert!(!text.contains("f64 ,") && !text.contains(": f64"), "{text}");
+    assert!(!text.contains("System <"), "{text}");
+    // `jacobians` needs the runtime's f64 Jacobians.
+    assert_errors(
+        quote!(
+            coordinates(x),
+            kinetic = 0.5 * m * dt(x).powi(2),
+            scalar = f32,
+            jacobians
+        ),
+        quote!(
+            pub struct S {
+                pub m: f32,
+            }
+        ),
+        &["`scalar = f32` emits the inherent methods alone, and `jacobians` needs"],
+    );
+}

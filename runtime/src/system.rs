@@ -5,7 +5,7 @@
 //! any generated system can be simulated without glue code. Hand-written and
 //! independent reference models implement it too.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// Why the accelerations q̈ could not be computed from M(q) q̈ = f.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -323,11 +323,14 @@ where
 /// `benches/instructions.sh`) for the brick-rod (523 against 618) and the
 /// 10-link pendulum (5637 against 6350), and as many at 20 links (23008
 /// against 22977).
-pub fn solve_spd<const N: usize>(
-    m: SMatrix<f64, N, N>,
-    f: SVector<f64, N>,
-) -> Result<SVector<f64, N>, MassMatrixError> {
-    let all_finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
+///
+/// Generic over the scalar for the `f32` systems of `scalar = f32`; the
+/// same code for `f64`.
+pub fn solve_spd<T: RealField + Copy, const N: usize>(
+    m: SMatrix<T, N, N>,
+    f: SVector<T, N>,
+) -> Result<SVector<T, N>, MassMatrixError> {
+    let all_finite = |xs: &[T]| xs.iter().all(|x| x.is_finite());
     if !(all_finite(m.as_slice()) && all_finite(f.as_slice())) {
         return Err(MassMatrixError::NonFinite);
     }
@@ -335,45 +338,45 @@ pub fn solve_spd<const N: usize>(
     // overwrites rows j.. of it with column j of L. Left-looking: column j
     // takes `L[j][k] ·` column k away for each k < j, an update over
     // contiguous entries that needs no reassociation to vectorize.
-    let mut l: [[f64; N]; N] = m.data.0;
-    let mut inv_diag = [0.0; N];
+    let mut l: [[T; N]; N] = m.data.0;
+    let mut inv_diag = [T::zero(); N];
     for j in 0..N {
         let (done, rest) = l.split_at_mut(j);
         let col = &mut rest[0];
         for prev in done.iter() {
             let ljk = prev[j];
             for (x, y) in col[j..].iter_mut().zip(&prev[j..]) {
-                *x -= ljk * y;
+                *x -= ljk * *y;
             }
         }
         let d = col[j];
         // NaN is not greater than zero either.
-        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        if d.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
             return Err(MassMatrixError::NotPositiveDefinite);
         }
-        let inv = 1.0 / d.sqrt();
+        let inv = T::one() / d.sqrt();
         inv_diag[j] = inv;
         for x in &mut col[j..] {
             *x *= inv;
         }
     }
     // L y = f by columns, then Lᵀ a = y by rows of Lᵀ (columns of L).
-    let mut a: [f64; N] = f.data.0[0];
+    let mut a: [T; N] = f.data.0[0];
     for j in 0..N {
         a[j] *= inv_diag[j];
         let aj = a[j];
         for (x, y) in a[j + 1..].iter_mut().zip(&l[j][j + 1..]) {
-            *x -= y * aj;
+            *x -= *y * aj;
         }
     }
     for i in (0..N).rev() {
         let mut s = a[i];
         for (x, y) in a[i + 1..].iter().zip(&l[i][i + 1..]) {
-            s -= y * x;
+            s -= *y * *x;
         }
         a[i] = s * inv_diag[i];
     }
-    let a = SVector::<f64, N>::from(a);
+    let a = SVector::<T, N>::from(a);
     if all_finite(a.as_slice()) {
         Ok(a)
     } else {
@@ -390,8 +393,8 @@ pub fn solve_spd<const N: usize>(
 /// [`solve_spd`] would.
 #[cold]
 #[inline(never)]
-pub fn solve_failure<const N: usize>(
-    (m, f): (SMatrix<f64, N, N>, SVector<f64, N>),
+pub fn solve_failure<T: RealField + Copy, const N: usize>(
+    (m, f): (SMatrix<T, N, N>, SVector<T, N>),
 ) -> MassMatrixError {
     if m.iter().chain(f.iter()).all(|x| x.is_finite()) {
         MassMatrixError::NotPositiveDefinite
@@ -406,13 +409,19 @@ pub fn solve_failure<const N: usize>(
 #[inline(always)]
 pub fn all_finite<const N: usize>(a: &SVector<f64, N>) -> bool {
     // From the first term, not from 0.0 + …: one addition fewer.
-    let mut terms = a
-        .iter()
-        .map(|&x| crate::integrate::state::zero_if_finite(x));
+    let mut terms = a.iter().map(|&x| zero_if_finite(x));
     match terms.next() {
         Some(first) => terms.fold(first, |z, x| z + x) == 0.0,
         None => true,
     }
+}
+
+/// x − x: 0 for a finite x, NaN otherwise (as `integrate::state`'s, which
+/// needs `std`).
+#[allow(clippy::eq_op)]
+#[inline(always)]
+fn zero_if_finite(x: f64) -> f64 {
+    x - x
 }
 
 /// `f()`, out of line and marked cold: the failure path of a generated

@@ -14,6 +14,7 @@ use super::prepared::{Prep, prepared_value};
 use super::signature::{Side, Signatures, doc_attrs, lit};
 use crate::emit::{Program, Renderer};
 use crate::expr::Sym;
+use crate::parse::Scalar;
 use crate::print::Style;
 
 /// Why code generation never meets an integration variable: `integral(..)`
@@ -61,8 +62,17 @@ impl Derived {
             // The file's numbers as written: 6.28318530718 is the file's
             // limit, not a mistyped τ.
             .map(|items| quote!(#[allow(clippy::approx_constant)] impl #name { #items }));
+        // The elementary functions as methods of `math::Float` too: with std
+        // `x.sin()` is still f64's inherent method (inherent methods come
+        // first), without std, where f64 has none, the trait's (libm). The
+        // anonymous const scopes the import to the generated impls.
+        let krate = &self.model.krate;
         quote! {
-            #body
+            const _: () = {
+                #[allow(unused_imports)]
+                use #krate::__private::math::Float as _;
+                #body
+            };
             #(#checks)*
             #tracked
             #urdf_items
@@ -114,7 +124,10 @@ impl Derived {
         let constrained = self.constraints.is_some();
         // The integrators' right-hand side with the values of the
         // parameters alone computed once per run (`prepared.rs`).
-        let prepared = plan.as_ref().and_then(|plan| {
+        // An f32 system has the inherent methods alone: the runtime's
+        // `System`, `Prepared` and `Jacobians` are f64.
+        let single = m.scalar == Scalar::F32;
+        let prepared = plan.as_ref().filter(|_| !single).and_then(|plan| {
             let program = super::merge::merge(
                 &programs.cut(self, Cut::Solve),
                 &programs.cut(self, Cut::Forces),
@@ -127,6 +140,7 @@ impl Derived {
             .iter()
             .filter(|method| derived || !method.only_with_jacobians)
             .filter(|method| constrained || !method.only_with_constraints)
+            .filter(|method| !(single && method.body == Body::Jacobians))
             .map(|method| match method.body {
                 Body::Program(cut) => {
                     let doc = self.with_equations(method);
@@ -240,6 +254,18 @@ impl Derived {
         );
         let constrained_impl = self.constrained_impl(&sigs);
         let Signatures { nl, kl, .. } = &sigs;
+        if single {
+            let inherent = quote! {
+                impl #name {
+                    /// Names of the generalized coordinates, in declaration order.
+                    pub const COORDINATES: [&'static str; #nl] = [#(#coords),*];
+                    /// Names of the inputs, in declaration order.
+                    pub const INPUTS: [&'static str; #kl] = [#(#inputs),*];
+                    #(#methods)*
+                }
+            };
+            return crate::emit::scalar::retype(inherent, m.scalar);
+        }
         quote! {
             impl #name {
                 /// Names of the generalized coordinates, in declaration order.

@@ -10,7 +10,7 @@ use quote::{format_ident, quote};
 use super::signature::lit;
 use crate::expr::Id;
 use crate::lower::Value;
-use crate::parse::{Attr, ConstDecl, NameDecl, Size};
+use crate::parse::{Attr, ConstDecl, NameDecl, Scalar, Size};
 
 /// The checked shape of a system: names and where they came from.
 pub struct Model {
@@ -28,6 +28,8 @@ pub struct Model {
     pub const_checks: Vec<(Ident, i64)>,
     /// Path of the facade crate.
     pub krate: TokenStream,
+    /// The floating-point type of the parameters and the generated code.
+    pub scalar: Scalar,
 }
 
 /// One scalar of the system: a parameter, coordinate or input, or one
@@ -162,10 +164,12 @@ impl Model {
             Some(p) => quote!(#p),
             None => quote!(::lagrangian),
         };
+        let scalar = attr.scalar.map_or(Scalar::F64, |(_, s)| s);
+        let sc = scalar.name();
         if !item.generics.params.is_empty() {
             errors.push(syn::Error::new_spanned(
                 &item.generics,
-                "`#[lagrangian]` structs cannot be generic: parameters are `f64` fields",
+                format!("`#[lagrangian]` structs cannot be generic: parameters are `{sc}` fields"),
             ));
         }
         let mut params = Vec::new();
@@ -186,14 +190,14 @@ impl Model {
                         continue;
                     }
                     fields.push(ident.clone());
-                    if is_f64(&f.ty) {
+                    if is_float(&f.ty, sc) {
                         params.push(Elem::plain(&ident));
-                    } else if let Some(ok) = f64_matrix(&f.ty) {
+                    } else if let Some(ok) = float_matrix(&f.ty, sc) {
                         if !ok {
                             errors.push(syn::Error::new_spanned(
                                 &f.ty,
                                 format!(
-                                    "matrix parameter `{ident}` must be `[[f64; 3]; 3]` (an \
+                                    "matrix parameter `{ident}` must be `[[{sc}; 3]; 3]` (an \
                                      inertia tensor, products of inertia off the diagonal)"
                                 ),
                             ));
@@ -201,7 +205,7 @@ impl Model {
                         for i in 0..3 {
                             params.extend((0..3).map(|j| Elem::entry(&ident, i, j)));
                         }
-                    } else if let Some(len) = f64_array(&f.ty) {
+                    } else if let Some(len) = float_array(&f.ty, sc) {
                         let size = match len {
                             Ok(l) => Size::Literal(l),
                             Err(id) => Size::Const(id),
@@ -216,7 +220,7 @@ impl Model {
                         errors.push(syn::Error::new_spanned(
                             &f.ty,
                             format!(
-                                "parameter field `{ident}` must be `f64`: the struct's fields are the \
+                                "parameter field `{ident}` must be `{sc}`: the struct's fields are the \
                                  system's physical parameters"
                             ),
                         ));
@@ -227,7 +231,9 @@ impl Model {
             syn::Fields::Unit => {}
             syn::Fields::Unnamed(u) => errors.push(syn::Error::new_spanned(
                 u,
-                "`#[lagrangian]` needs named `f64` fields (the parameters), not a tuple struct",
+                format!(
+                    "`#[lagrangian]` needs named `{sc}` fields (the parameters), not a tuple struct"
+                ),
             )),
         }
         let coords = match &attr.coordinates {
@@ -329,6 +335,25 @@ impl Model {
                 "missing `kinetic = ...`: declare the kinetic energy T(q, dt(q))",
             ));
         }
+        if let Some((span, Scalar::F32)) = attr.scalar {
+            // The runtime's `Jacobians` and KKT solve are f64.
+            for (what, given) in [
+                ("jacobians", attr.jacobians.is_some()),
+                ("constraints", attr.constraints.is_some()),
+                ("velocity_constraints", attr.velocity_constraints.is_some()),
+            ] {
+                if given {
+                    errors.push(syn::Error::new(
+                        span,
+                        format!(
+                            "`scalar = f32` emits the inherent methods alone, and `{what}` needs \
+                             the runtime's f64 types: declare this system with `scalar = f64` \
+                             (the default)"
+                        ),
+                    ));
+                }
+            }
+        }
         Some(Model {
             name: item.ident.clone(),
             params,
@@ -336,6 +361,7 @@ impl Model {
             inputs,
             const_checks,
             krate,
+            scalar,
         })
     }
 
@@ -380,8 +406,9 @@ impl Model {
     }
 }
 
-/// For a field typed as an array of arrays: whether it is `[[f64; 3]; 3]`.
-fn f64_matrix(ty: &syn::Type) -> Option<bool> {
+/// For a field typed as an array of arrays: whether it is `[[f64; 3]; 3]`
+/// (`sc` the scalar's name, `f64` or `f32`).
+fn float_matrix(ty: &syn::Type, sc: &str) -> Option<bool> {
     match ty {
         syn::Type::Array(outer) => match &*outer.elem {
             syn::Type::Array(inner) => {
@@ -389,16 +416,19 @@ fn f64_matrix(ty: &syn::Type) -> Option<bool> {
                     matches!(e, syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. })
                         if i.base10_digits() == "3" && matches!(i.suffix(), "" | "usize"))
                 };
-                Some(is_f64(&inner.elem) && three(&inner.len) && three(&outer.len))
+                Some(is_float(&inner.elem, sc) && three(&inner.len) && three(&outer.len))
             }
-            syn::Type::Group(g) => f64_matrix(&syn::Type::Array(syn::TypeArray {
-                elem: g.elem.clone(),
-                ..outer.clone()
-            })),
+            syn::Type::Group(g) => float_matrix(
+                &syn::Type::Array(syn::TypeArray {
+                    elem: g.elem.clone(),
+                    ..outer.clone()
+                }),
+                sc,
+            ),
             _ => None,
         },
-        syn::Type::Group(g) => f64_matrix(&g.elem),
-        syn::Type::Paren(p) => f64_matrix(&p.elem),
+        syn::Type::Group(g) => float_matrix(&g.elem, sc),
+        syn::Type::Paren(p) => float_matrix(&p.elem, sc),
         _ => None,
     }
 }
@@ -446,9 +476,9 @@ fn velocity_clashes(
 }
 
 /// The length of an `[f64; LEN]` field: a literal, or a constant's name.
-fn f64_array(ty: &syn::Type) -> Option<Result<syn::LitInt, Ident>> {
+fn float_array(ty: &syn::Type, sc: &str) -> Option<Result<syn::LitInt, Ident>> {
     match ty {
-        syn::Type::Array(a) if is_f64(&a.elem) => {
+        syn::Type::Array(a) if is_float(&a.elem, sc) => {
             let mut len = &a.len;
             while let syn::Expr::Paren(syn::ExprParen { expr, .. })
             | syn::Expr::Group(syn::ExprGroup { expr, .. }) = len
@@ -464,13 +494,15 @@ fn f64_array(ty: &syn::Type) -> Option<Result<syn::LitInt, Ident>> {
                 _ => None,
             }
         }
-        syn::Type::Group(g) => f64_array(&g.elem),
-        syn::Type::Paren(p) => f64_array(&p.elem),
+        syn::Type::Group(g) => float_array(&g.elem, sc),
+        syn::Type::Paren(p) => float_array(&p.elem, sc),
         _ => None,
     }
 }
 
-fn is_f64(ty: &syn::Type) -> bool {
+/// Whether `ty` is the scalar `sc` (`f64` or `f32`, also as
+/// `core::primitive::f64`).
+fn is_float(ty: &syn::Type, sc: &str) -> bool {
     match ty {
         syn::Type::Path(p) if p.qself.is_none() => {
             let segs: Vec<String> = p
@@ -482,11 +514,11 @@ fn is_f64(ty: &syn::Type) -> bool {
             let segs: Vec<&str> = segs.iter().map(String::as_str).collect();
             matches!(
                 segs.as_slice(),
-                ["f64"] | ["core", "primitive", "f64"] | ["std", "primitive", "f64"]
+                [t] | ["core", "primitive", t] | ["std", "primitive", t] if *t == sc
             ) && p.path.segments.iter().all(|s| s.arguments.is_none())
         }
-        syn::Type::Group(g) => is_f64(&g.elem),
-        syn::Type::Paren(p) => is_f64(&p.elem),
+        syn::Type::Group(g) => is_float(&g.elem, sc),
+        syn::Type::Paren(p) => is_float(&p.elem, sc),
         _ => false,
     }
 }
