@@ -29,6 +29,54 @@ pub struct CartPole {
     pub k: f64,
 }
 
+/// The same cart-pole in single precision, for an f32 FPU: the inherent
+/// methods alone (the runtime's `System` is f64).
+#[lagrangian(
+    coordinates(x, theta),
+    inputs(force),
+    let bob = [x + l * theta.sin(), -l * theta.cos()],
+    kinetic = 0.5 * mc * dt(x).powi(2) + 0.5 * mp * dt(bob).norm_squared(),
+    potential = mp * g * bob[1] + 0.5 * k * (x.powi(2) + 1.0).sqrt() * x.powi(4),
+    power = force * dt(x),
+    scalar = f32,
+)]
+pub struct CartPole32 {
+    /// Cart mass.
+    pub mc: f32,
+    /// Tip mass.
+    pub mp: f32,
+    /// Pole length.
+    pub l: f32,
+    /// Gravity.
+    pub g: f32,
+    /// A stiff rail spring.
+    pub k: f32,
+}
+
+/// The f32 system.
+pub const CART_POLE_32: CartPole32 = CartPole32 {
+    mc: 1.0,
+    mp: 0.3,
+    l: 0.8,
+    g: 9.81,
+    k: 2.0,
+};
+
+/// One f32 RK4 step of the f32 system under a constant push.
+#[allow(clippy::type_complexity)]
+pub fn rk4_32(
+    t: f32,
+    h: f32,
+    q: &SVector<f32, 2>,
+    v: &SVector<f32, 2>,
+    u: f32,
+) -> Result<(SVector<f32, 2>, SVector<f32, 2>), MassMatrixError> {
+    let u = SVector::<f32, 1>::new(u);
+    step::rk4(t, h, q, v, |t, q, v| {
+        CART_POLE_32.accelerations(t, q, v, &u)
+    })
+}
+
 /// The system a controller holds.
 pub const CART_POLE: CartPole = CartPole {
     mc: 1.0,
@@ -119,6 +167,43 @@ mod tests {
             let residual = m * a - f;
             close(residual.norm(), 0.0, f.norm());
         }
+    }
+
+    /// The f32 system against the f64 one at the same (f32) inputs: M and f
+    /// to a few f32 ulps of their scale (1e-6 relative), q̈ to κ(M)·1e-6
+    /// (κ below 20 here), and 100 f32 RK4 steps against 100 f64 ones.
+    #[test]
+    fn f32_agrees_with_f64() {
+        let wide = |x: &SVector<f32, 2>| x.map(f64::from);
+        for i in 0..50 {
+            let s = i as f32;
+            let q = SVector::<f32, 2>::new(0.05 * s - 1.2, 0.31 * s - 7.0);
+            let v = SVector::<f32, 2>::new(0.5 - 0.02 * s, 1.5 - 0.06 * s);
+            let u = 3.0 - 0.1 * s;
+            let (m32, f32v) =
+                CART_POLE_32.mass_matrix_and_forcing(0.0, &q, &v, &SVector::<f32, 1>::new(u));
+            let (m64, f64v) = (mass(&wide(&q)), forcing(&wide(&q), &wide(&v), u.into()));
+            assert!((m32.map(f64::from) - m64).norm() <= 1e-6 * m64.norm());
+            assert!((wide(&f32v) - f64v).norm() <= 1e-6 * f64v.norm().max(1.0));
+            let a32 = CART_POLE_32
+                .accelerations(0.0, &q, &v, &SVector::<f32, 1>::new(u))
+                .unwrap();
+            let a64 = accelerations(&wide(&q), &wide(&v), u.into()).unwrap();
+            assert!(
+                (wide(&a32) - a64).norm() <= 2e-5 * a64.norm().max(1.0),
+                "{a32} {a64}"
+            );
+        }
+        let (mut q32, mut v32) = (SVector::<f32, 2>::new(0.1, 2.5), SVector::<f32, 2>::zeros());
+        let (mut q64, mut v64) = (wide(&q32), wide(&v32));
+        for i in 0..100 {
+            (q32, v32) = rk4_32(i as f32 * 1e-2, 1e-2, &q32, &v32, 1.0).unwrap();
+            (q64, v64) = rk4(f64::from(i) * 1e-2, 1e-2, &q64, &v64, 1.0).unwrap();
+        }
+        let err = (wide(&q32) - q64).norm() / q64.norm();
+        std::println!("f32 RK4 after 1 s: relative error of q {err:e}");
+        assert!(err < 1e-4, "{err:e}");
+        let _ = v64;
     }
 
     /// 2,000 RK4 steps of 1 ms without a push keep the energy: RK4's error
