@@ -1,6 +1,7 @@
 //! `scalar = f32` against the f64 code: the brick-rod, the 3D quadrotor with
-//! its tethered load and the UR5 (from its URDF file), declared twice (the
-//! f64 declarations of `lagrangian-models`, and here their f32 twins).
+//! its tethered load and the UR5 (from its URDF file), each declared twice by
+//! one macro_rules (the declarations of `lagrangian-models`), with
+//! `scalar = f32` and without.
 //!
 //! Accuracy: at random states, the relative error of M, f and q̈ in f32
 //! against f64 evaluated at the same inputs (the f32 parameters, states and
@@ -12,73 +13,92 @@
 //! Time: the median over rounds of the time per evaluation of
 //! `mass_matrix_and_forcing` and of `accelerations` over the same states.
 //!
-//! `cargo run --release -p lagrangian-bench --bin single_precision`
+//! `cargo run --release --manifest-path benches/single_precision/Cargo.toml`
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use lagrangian::lagrangian;
-use lagrangian::nalgebra::{SMatrix, SVector};
-use lagrangian_models::brick_rod::BrickRods;
-use lagrangian_models::quadrotor::Quadrotor;
-use lagrangian_models::robots::Ur5;
+use lagrangian::nalgebra::{DMatrix, SMatrix, SVector};
 
-/// The brick-rod of `lagrangian_models::brick_rod::BrickRods`, in f32.
-#[lagrangian(
-    coordinates(x, theta1, theta2),
-    inputs(f1, f2),
-    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 4.0 * l],
-    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 4.0 * l],
-    let j = mr * (3.0 * r * r + l * l) / 12.0,
-    kinetic = 0.5 * mb * dt(x).powi(2)
-        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
-        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
-    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
-    power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
-        + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
-    scalar = f32,
-)]
-struct BrickRods32 {
-    mb: f32,
-    w: f32,
-    l: f32,
-    r: f32,
-    mr: f32,
-    g: f32,
+/// The brick-rod of `lagrangian_models::brick_rod::BrickRods` (without
+/// its `jacobians`), in the scalar `$t`.
+macro_rules! brick_rod {
+    ($name:ident, $t:ident) => {
+        #[lagrangian(
+                    coordinates(x, theta1, theta2),
+                    inputs(f1, f2),
+                    let rod1 = [x + l / 2.0 * theta1.sin(), -l / 2.0 * theta1.cos(), w / 4.0 * l],
+                    let rod2 = [x + l / 2.0 * theta2.sin(), -l / 2.0 * theta2.cos(), -w / 4.0 * l],
+                    let j = mr * (3.0 * r * r + l * l) / 12.0,
+                    kinetic = 0.5 * mb * dt(x).powi(2)
+                        + 0.5 * mr * (dt(rod1).norm_squared() + dt(rod2).norm_squared())
+                        + 0.5 * j * (dt(theta1).powi(2) + dt(theta2).powi(2)),
+                    potential = -mr * g * l / 2.0 * (theta1.cos() + theta2.cos()),
+                    power = f1 * [theta1.cos(), theta1.sin(), 0.0].dot(dt(rod1))
+                        + f2 * [theta2.cos(), theta2.sin(), 0.0].dot(dt(rod2)),
+                    scalar = $t,
+                )]
+        // `w` only offsets the rods along z, which no derived term reads.
+        #[allow(dead_code)]
+        struct $name {
+            mb: $t,
+            w: $t,
+            l: $t,
+            r: $t,
+            mr: $t,
+            g: $t,
+        }
+    };
+}
+brick_rod!(BrickRods, f64);
+brick_rod!(BrickRods32, f32);
+
+/// The quadrotor of `lagrangian_models::quadrotor::Quadrotor`, in `$t`.
+macro_rules! quadrotor {
+    ($name:ident, $t:ident) => {
+        #[lagrangian(
+                    coordinates(x, y, z, psi, theta, phi, alpha, beta),
+                    inputs(f1, f2, f3, f4),
+                    let rot = rot_z(psi) * rot_y(theta) * rot_x(phi),
+                    let p = [x, y, z],
+                    let load = p + tether * (rot_y(alpha) * rot_x(beta) * [0.0, 0.0, -1.0]),
+                    let up = rot * [0.0, 0.0, 1.0],
+                    let w = body_angular_velocity(rot),
+                    kinetic = rigid_body(m, diag(ixx, iyy, izz), rot, p)
+                        + 0.5 * m_load * dt(load).norm_squared(),
+                    potential = g * (m * z + m_load * load[2]),
+                    power = f1 * up.dot(dt(p + rot * [arm, 0.0, 0.0]))
+                        + f2 * up.dot(dt(p + rot * [0.0, arm, 0.0]))
+                        + f3 * up.dot(dt(p + rot * [-arm, 0.0, 0.0]))
+                        + f4 * up.dot(dt(p + rot * [0.0, -arm, 0.0]))
+                        + drag * (f1 - f2 + f3 - f4) * w[2],
+                    scalar = $t,
+                )]
+        struct $name {
+            m: $t,
+            ixx: $t,
+            iyy: $t,
+            izz: $t,
+            arm: $t,
+            drag: $t,
+            m_load: $t,
+            tether: $t,
+            g: $t,
+        }
+    };
+}
+quadrotor!(Quadrotor, f64);
+quadrotor!(Quadrotor32, f32);
+
+/// The UR5 of `lagrangian_models::robots::Ur5`, from the same file.
+#[lagrangian(urdf = "../../models/robots/ur5_robot.urdf")]
+struct Ur5 {
+    g: f64,
 }
 
-/// The quadrotor of `lagrangian_models::quadrotor::Quadrotor`, in f32.
-#[lagrangian(
-    coordinates(x, y, z, psi, theta, phi, alpha, beta),
-    inputs(f1, f2, f3, f4),
-    let rot = rot_z(psi) * rot_y(theta) * rot_x(phi),
-    let p = [x, y, z],
-    let load = p + tether * (rot_y(alpha) * rot_x(beta) * [0.0, 0.0, -1.0]),
-    let up = rot * [0.0, 0.0, 1.0],
-    let w = body_angular_velocity(rot),
-    kinetic = rigid_body(m, diag(ixx, iyy, izz), rot, p) + 0.5 * m_load * dt(load).norm_squared(),
-    potential = g * (m * z + m_load * load[2]),
-    power = f1 * up.dot(dt(p + rot * [arm, 0.0, 0.0]))
-        + f2 * up.dot(dt(p + rot * [0.0, arm, 0.0]))
-        + f3 * up.dot(dt(p + rot * [-arm, 0.0, 0.0]))
-        + f4 * up.dot(dt(p + rot * [0.0, -arm, 0.0]))
-        + drag * (f1 - f2 + f3 - f4) * w[2],
-    scalar = f32,
-)]
-struct Quadrotor32 {
-    m: f32,
-    ixx: f32,
-    iyy: f32,
-    izz: f32,
-    arm: f32,
-    drag: f32,
-    m_load: f32,
-    tether: f32,
-    g: f32,
-}
-
-/// The UR5 of `lagrangian_models::robots::Ur5`, from the same file, in f32.
-#[lagrangian(urdf = "../models/robots/ur5_robot.urdf", scalar = f32)]
+/// The UR5 in f32.
+#[lagrangian(urdf = "../../models/robots/ur5_robot.urdf", scalar = f32)]
 struct Ur532 {
     g: f32,
 }
@@ -155,7 +175,7 @@ fn report<const N: usize, const K: usize>(p: &Pair<'_, N, K>) {
         ef.push((wide(&f32v) - f64v).norm() / f64v.norm());
         let rel_a = (wide(&a32) - a64).norm() / a64.norm();
         ea.push(rel_a);
-        let eig = m64.symmetric_eigenvalues();
+        let eig = DMatrix::from_column_slice(N, N, m64.as_slice()).symmetric_eigenvalues();
         let kappa = eig.max() / eig.min();
         worst_kappa = worst_kappa.max(kappa);
         ratio.push(rel_a / (kappa * f64::from(f32::EPSILON)));
@@ -212,19 +232,18 @@ fn report<const N: usize, const K: usize>(p: &Pair<'_, N, K>) {
 const STATES: usize = 2000;
 
 fn main() {
-    let mut rng = Rng(0x5EED_F32);
+    let mut rng = Rng(0x05EE_DF32);
     println!("f32 code against the f64 code at the same inputs ({STATES} random states each)");
 
-    // Brick-rod: the default parameters, rounded to f32 for both.
-    let d = BrickRods::default();
-    let r = |x: f64| x as f32;
+    // Brick-rod: the default parameters (`BrickRodParams::default()`),
+    // rounded to f32 for both.
     let b32 = BrickRods32 {
-        mb: r(d.mb),
-        w: r(d.w),
-        l: r(d.l),
-        r: r(d.r),
-        mr: r(d.mr),
-        g: r(d.g),
+        mb: 2.0,
+        w: 0.3,
+        l: 1.0,
+        r: 0.025,
+        mr: 0.5,
+        g: 9.81,
     };
     let b64 = BrickRods {
         mb: b32.mb.into(),
@@ -260,17 +279,17 @@ fn main() {
 
     // Quadrotor: pitch within ±1 rad (Z-Y-X angles are singular at ±π/2),
     // the tether within ±1 rad of hanging, thrusts about hover.
-    let d = Quadrotor::default();
+    // `Quadrotor::default()`: 1 kg, 25 cm arms, 0.2 kg on a 0.8 m tether.
     let q32 = Quadrotor32 {
-        m: r(d.m),
-        ixx: r(d.ixx),
-        iyy: r(d.iyy),
-        izz: r(d.izz),
-        arm: r(d.arm),
-        drag: r(d.drag),
-        m_load: r(d.m_load),
-        tether: r(d.tether),
-        g: r(d.g),
+        m: 1.0,
+        ixx: 0.01,
+        iyy: 0.01,
+        izz: 0.018,
+        arm: 0.25,
+        drag: 0.02,
+        m_load: 0.2,
+        tether: 0.8,
+        g: 9.81,
     };
     let q64 = Quadrotor {
         m: q32.m.into(),
@@ -283,7 +302,7 @@ fn main() {
         tether: q32.tether.into(),
         g: q32.g.into(),
     };
-    let hover = q64.hover_thrust();
+    let hover = (q64.m + q64.m_load) * q64.g / 4.0;
     let states = (0..STATES)
         .map(|_| {
             let limits = [1.0, 1.0, 1.0, pi, 1.0, 1.0, 1.0, 1.0];
