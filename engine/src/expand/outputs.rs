@@ -451,7 +451,19 @@ impl Derived {
                 }
             }
         }
-        (methods, self.outputs_impl(sigs))
+        // The kinematics types are the runtime's `std` modules: a `no_std`
+        // build of the facade drops these items (`__private::if_std`).
+        let krate = &sigs.krate;
+        let outputs_impl = self.outputs_impl(sigs);
+        let methods = if methods.is_empty() {
+            methods
+        } else {
+            quote!(#krate::__private::if_std! { #methods })
+        };
+        (
+            methods,
+            quote!(#krate::__private::if_std! { #outputs_impl }),
+        )
     }
 
     fn output_method(&self, o: &Output, part: Part, sigs: &Signatures) -> TokenStream {
