@@ -53,7 +53,14 @@ fn close(what: &str, got: &[f64], want: &[f64]) -> f64 {
     err / scale
 }
 
-fn check<const N: usize, S: Outputs<N>>(system: &S, file: &str) {
+/// `poses(q)`: every frame's pose from the robot's `frame_poses`, flat, in
+/// the order of `names` (its `FRAME_POSES`).
+fn check<const N: usize, S: Outputs<N>>(
+    system: &S,
+    file: &str,
+    names: &[&str],
+    poses: impl Fn(&SVector<f64, N>) -> Vec<[f64; 12]>,
+) {
     let text = std::fs::read_to_string(format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR")))
         .expect("the reference data");
     let mut lines = text.lines();
@@ -78,13 +85,23 @@ fn check<const N: usize, S: Outputs<N>>(system: &S, file: &str) {
         assert_eq!(f.len(), 11, "{file}: fields");
         let q = SVector::<f64, N>::from_column_slice(&f[0]);
         let v = SVector::<f64, N>::from_column_slice(&f[1]);
+        let all = poses(&q);
+        assert_eq!(all.len(), names.len());
         for (k, link) in links.iter().enumerate() {
-            let index = S::output_index(&format!("link_{}", snake(link))).unwrap();
+            let name = format!("link_{}", snake(link));
+            let index = S::output_index(&name).unwrap();
             let pose = system.frame_pose(index, 0.0, &q).unwrap().to_flat();
+            let want = &f[2][12 * k..12 * k + 12];
+            worst = worst.max(close(&format!("{file} {link} pose"), &pose, want));
+            // The same pose from the one program of every frame.
+            let at = names
+                .iter()
+                .position(|n| *n == name)
+                .expect("in FRAME_POSES");
             worst = worst.max(close(
-                &format!("{file} {link} pose"),
-                &pose,
-                &f[2][12 * k..12 * k + 12],
+                &format!("{file} {link} pose by frame_poses"),
+                &all[at],
+                want,
             ));
         }
         for (r, reference) in references.into_iter().enumerate() {
@@ -119,15 +136,41 @@ fn check<const N: usize, S: Outputs<N>>(system: &S, file: &str) {
 
 #[test]
 fn ur5_outputs_match_pinocchio() {
-    check(&Ur5 { g: 9.81 }, "ur5_kinematics.txt");
+    let robot = Ur5 { g: 9.81 };
+    check(&robot, "ur5_kinematics.txt", &Ur5::FRAME_POSES, |q| {
+        robot
+            .frame_poses(0.0, q)
+            .iter()
+            .map(|p| p.to_flat())
+            .collect()
+    });
 }
 
 #[test]
 fn panda_outputs_match_pinocchio() {
-    check(&PandaArm { g: 9.81 }, "panda_kinematics.txt");
+    let robot = PandaArm { g: 9.81 };
+    check(
+        &robot,
+        "panda_kinematics.txt",
+        &PandaArm::FRAME_POSES,
+        |q| {
+            robot
+                .frame_poses(0.0, q)
+                .iter()
+                .map(|p| p.to_flat())
+                .collect()
+        },
+    );
 }
 
 #[test]
 fn solo12_outputs_match_pinocchio() {
-    check(&Solo12 { g: 9.81 }, "solo12_kinematics.txt");
+    let robot = Solo12 { g: 9.81 };
+    check(&robot, "solo12_kinematics.txt", &Solo12::FRAME_POSES, |q| {
+        robot
+            .frame_poses(0.0, q)
+            .iter()
+            .map(|p| p.to_flat())
+            .collect()
+    });
 }

@@ -104,6 +104,23 @@ fn link_poses<S: Outputs<N>, const N: usize>(name: &str, robot: &S) -> f64 {
     t
 }
 
+/// Every frame's pose from the one program of `frame_poses` (the chain
+/// shared, as forward kinematics shares it).
+macro_rules! all_poses {
+    ($name:expr, $robot:expr, $n:literal) => {{
+        let s = states::<$n>();
+        let r = $robot;
+        let t = median_ns(|i| {
+            black_box(black_box(&r).frame_poses(0.0, &s[i].0));
+        });
+        println!(
+            "generated {}: {} frames, all poses by frame_poses {t:.0} ns",
+            $name,
+            r.frame_poses(0.0, &s[0].0).len()
+        );
+    }};
+}
+
 macro_rules! tool {
     ($name:expr, $robot:expr, $n:literal) => {{
         let s = states::<$n>();
@@ -126,6 +143,9 @@ fn main() {
     link_poses("ur5", &Ur5 { g: 9.81 });
     link_poses("panda", &PandaArm { g: 9.81 });
     link_poses("solo12", &Solo12 { g: 9.81 });
+    all_poses!("ur5", Ur5 { g: 9.81 }, 6);
+    all_poses!("panda", PandaArm { g: 9.81 }, 7);
+    all_poses!("solo12", Solo12 { g: 9.81 }, 12);
     tool!("ur5", Ur5 { g: 9.81 }, 6);
     tool!("panda", PandaArm { g: 9.81 }, 7);
     tool!("solo12", Solo12 { g: 9.81 }, 12);

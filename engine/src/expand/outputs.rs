@@ -143,6 +143,8 @@ const RESERVED: &[&str] = &[
     "frame_velocity",
     "frame_jacobian",
     "frame_bias_acceleration",
+    "frame_poses",
+    "FRAME_POSES",
 ];
 
 fn is_frame_call(low: &Lowerer<'_>, e: &Expr) -> Option<(syn::ExprCall, Span)> {
@@ -451,6 +453,7 @@ impl Derived {
                 }
             }
         }
+        methods.extend(self.frame_poses_method(sigs));
         // The kinematics types are the runtime's `std` modules: a `no_std`
         // build of the facade drops these items (`__private::if_std`).
         let krate = &sigs.krate;
@@ -466,19 +469,73 @@ impl Derived {
         )
     }
 
-    fn output_method(&self, o: &Output, part: Part, sigs: &Signatures) -> TokenStream {
-        let m = &self.model;
-        let Signatures {
-            t,
-            q,
-            v,
-            na,
-            krate,
-            nl,
-            ..
-        } = sigs;
+    /// `frame_poses(t, q)`: the pose of every frame output of (t, q) from
+    /// one program, so the chain of rotations and positions the frames share
+    /// (a robot's links) is computed once, as forward kinematics does;
+    /// `FRAME_POSES` names them. Nothing when there is no such frame.
+    fn frame_poses_method(&self, sigs: &Signatures) -> TokenStream {
+        let frames: Vec<&Output> = self
+            .outputs
+            .iter()
+            .filter(|o| o.shape == OutputShape::Frame && o.rates.is_some())
+            .collect();
+        if frames.is_empty() {
+            return TokenStream::new();
+        }
+        let Signatures { na, krate, .. } = sigs;
         let kin = quote!(#krate::__private::kinematics);
-        let program = Program::optimized(&self.graph, &Self::output_roots(o, part));
+        let roots: Vec<Id> = frames
+            .iter()
+            .flat_map(|o| o.value.iter().copied())
+            .collect();
+        let (stmts, outs, params) = self.render_roots(&roots, Args::Positions, sigs);
+        let columns = |xs: &[TokenStream]| {
+            let cols = xs.chunks(3).map(|c| quote!([#(#c),*]));
+            quote!(#na::ArrayStorage([#(#cols),*]))
+        };
+        let poses = outs.chunks(12).map(|pose| {
+            let (r, p) = pose.split_at(9);
+            let (rs, ps) = (columns(r), columns(p));
+            quote!(#kin::Pose {
+                rotation: #na::Matrix3::<f64>::from_array_storage(#rs),
+                position: #na::Vector3::<f64>::from_array_storage(#ps),
+            })
+        });
+        let names = frames.iter().map(|o| o.name.to_string());
+        let count = lit(frames.len());
+        let doc = doc_attrs(
+            "The poses of every frame output of (t, q), in the order of `FRAME_POSES`, \
+             from one program: what the frames share (a robot's chain of links) is \
+             computed once, as Pinocchio's `forwardKinematics` + \
+             `updateFramePlacements`. Each is the same pose as the frame's own method \
+             (to round-off: the sums may be associated differently).",
+            true,
+        );
+        quote! {
+            /// The names of the frame outputs [`Self::frame_poses`] returns, in its order.
+            pub const FRAME_POSES: [&'static str; #count] = [#(#names),*];
+            #doc
+            #[inline]
+            #[allow(clippy::all)]
+            pub fn frame_poses(&self, #params) -> [#kin::Pose; #count] {
+                #stmts
+                [#(#poses),*]
+            }
+        }
+    }
+
+    /// The straight-line program of `roots` rendered as statements, its
+    /// results, and the parameter list of a method taking `args` (the
+    /// arguments the program does not read named `_t`, `_q`, `_v`).
+    fn render_roots(
+        &self,
+        roots: &[Id],
+        args: Args,
+        sigs: &Signatures,
+    ) -> (TokenStream, Vec<TokenStream>, TokenStream) {
+        let m = &self.model;
+        let Signatures { t, q, v, .. } = sigs;
+        let program = Program::optimized(&self.graph, roots);
         let vel_names = velocity_names(m);
         let symbol = |s: Sym| -> TokenStream {
             match s {
@@ -529,10 +586,6 @@ impl Derived {
         };
         let (stmts, outs) = renderer.render_with_bindings(&program, Some(&bind));
         let used: HashSet<Sym> = program.symbols.iter().copied().collect();
-        let args = match (part, o.rates.is_some()) {
-            (Part::Value, true) | (Part::Jacobian, _) => Args::Positions,
-            _ => Args::Velocities,
-        };
         let params = sigs.params(args, Side::Inherent, false, |id| {
             let read = used.iter().any(|s| match s {
                 Sym::Time => id == t,
@@ -548,6 +601,18 @@ impl Derived {
                 x
             }
         });
+        (stmts, outs, params)
+    }
+
+    fn output_method(&self, o: &Output, part: Part, sigs: &Signatures) -> TokenStream {
+        let m = &self.model;
+        let Signatures { na, krate, nl, .. } = sigs;
+        let kin = quote!(#krate::__private::kinematics);
+        let args = match (part, o.rates.is_some()) {
+            (Part::Value, true) | (Part::Jacobian, _) => Args::Positions,
+            _ => Args::Velocities,
+        };
+        let (stmts, outs, params) = self.render_roots(&Self::output_roots(o, part), args, sigs);
         let columns = |outs: &[TokenStream], rows: usize| -> TokenStream {
             let cols = outs.chunks(rows.max(1)).map(|c| quote!([#(#c),*]));
             quote!(#na::ArrayStorage([#(#cols),*]))
