@@ -71,7 +71,9 @@ fn check_definitions(text: &str) -> usize {
 fn small_systems_print_inline_as_derived() {
     let (attr, item) = brick_rod::brick_rod();
     let text = derived(attr, item).equations_text(Style::Text);
-    assert_eq!(text.lines().count(), 14, "{text}");
+    // T, V, Q (3), M (6), f (3), and the rod tips' outputs (2 × 3).
+    assert_eq!(text.lines().count(), 20, "{text}");
+    assert!(text.contains("\ntip1[0] = x + l*sin(theta1)\n"), "{text}");
     assert!(names_in(&text).is_empty(), "{text}");
     assert!(
         text.contains("\nf[1] = 1/2*l*(f1 - mr*g*sin(theta1))\n"),
