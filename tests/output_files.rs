@@ -106,10 +106,12 @@ fn is_root() -> bool {
 }
 
 /// An immutable file among the targets (`chattr +i`, which needs root and a
-/// file system with the flag) is refused and the previous set kept. CI
-/// (`.ci/run`) runs as root, where the case must run: `chattr` failing there
-/// fails the test. Not as root it cannot run, and says so.
+/// file system with the flag) is refused and the previous set kept. Ignored
+/// by `cargo test`: `.ci/run` probes `chattr +i` and, where it works, runs it
+/// with `--ignored` (then `chattr` failing fails the test); it says so where
+/// it cannot.
 #[test]
+#[ignore = "needs root and a file system with chattr +i: .ci/run runs it where chattr works"]
 fn an_immutable_target_is_refused_and_the_previous_set_is_kept() {
     if !is_root() {
         eprintln!("not root: `chattr +i` needs root, case not run");
